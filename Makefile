@@ -1,0 +1,29 @@
+# The README's two commands: `make demo` and `make test`. Each creates .venv when missing.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+
+.PHONY: demo test bench lint clean
+
+$(STAMP): requirements.txt constraints.txt
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.txt -c constraints.txt
+	touch $(STAMP)
+
+demo: $(STAMP)
+	$(PY) -m mpc_walking.experiments --out out
+
+test: $(STAMP)
+	$(PY) -m pytest test
+
+bench: $(STAMP)
+	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements-bench.txt
+	$(PY) -m mpc_walking.bench
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check mpc_walking test setup.py
+	$(VENV)/bin/mypy mpc_walking/core
+
+clean:
+	rm -rf $(VENV) out build install log

@@ -1,0 +1,100 @@
+"""
+The output of one MPC cycle: CoM and ZMP trajectories and the footstep plan.
+
+All positions are in the world frame [m], times in seconds on the planner's clock.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import enum
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from mpc_walking.core.footsteps import Footstep, SupportRectangle
+from mpc_walking.core.qp_solver import SolveStatus
+
+FloatArray = NDArray[np.float64]
+
+
+class PlanStatus(enum.Enum):
+    """How a plan was obtained."""
+
+    OPTIMAL = 'optimal'
+    """The QP was solved."""
+    PREVIOUS_SHIFTED = 'previous_shifted'
+    """The QP failed; the previous plan, advanced one sample, is reused."""
+
+
+@dataclass(frozen=True)
+class VelocityCommand:
+    """
+    A walking velocity in the robot frame.
+
+    :param forward: along the robot's heading [m/s].
+    :param lateral: to the robot's left [m/s].
+    :param yaw_rate: counter-clockwise turn rate [rad/s].
+    """
+
+    forward: float = 0.0
+    lateral: float = 0.0
+    yaw_rate: float = 0.0
+
+    @property
+    def is_finite(self) -> bool:
+        """Return True when every component is a finite number."""
+        return all(math.isfinite(v) for v in (self.forward, self.lateral, self.yaw_rate))
+
+
+@dataclass(frozen=True)
+class WalkPlan:
+    """
+    One receding-horizon plan, sampled every T from its start time.
+
+    Sample 0 is the state at ``time``; sample i is at ``time + i T``. Between samples the
+    CoM follows the constant jerk ``jerks[i]`` exactly.
+
+    :param time: time of sample 0 [s].
+    :param sample_period: T [s].
+    :param status: how the plan was obtained.
+    :param solve_status: the QP solver's status this cycle.
+    :param com_position: CoM ``[x, y]`` at samples 0..N, (N+1, 2) [m].
+    :param com_velocity: (N+1, 2) [m/s].
+    :param com_acceleration: (N+1, 2) [m/s^2].
+    :param zmp: ZMP at samples 0..N, (N+1, 2) [m].
+    :param jerks: CoM jerk over samples 0..N-1, (N, 2) [m/s^3].
+    :param footsteps: planned footsteps 1..N_f.
+    :param touchdown_times: when each planned footstep lands, (N_f,) [s].
+    :param support_foot: the foot on the ground now.
+    :param swing_foot: where the other foot is now (on the ground during the first step).
+    :param lift_off_foot: where the swing foot left the ground for this step.
+    :param support_polygon: the rectangle containing the ZMP now.
+    :param samples_into_step: p, samples of the current step elapsed.
+    :param starting: True during the first, weight-shifting step from standing.
+    :param setup_time: time spent building the QP [s].
+    :param solve_time: time spent in the solver [s].
+    :param iterations: solver iterations.
+    """
+
+    time: float
+    sample_period: float
+    status: PlanStatus
+    solve_status: SolveStatus
+    com_position: FloatArray
+    com_velocity: FloatArray
+    com_acceleration: FloatArray
+    zmp: FloatArray
+    jerks: FloatArray
+    footsteps: tuple[Footstep, ...]
+    touchdown_times: FloatArray
+    support_foot: Footstep
+    swing_foot: Footstep
+    lift_off_foot: Footstep
+    support_polygon: SupportRectangle
+    samples_into_step: int
+    starting: bool
+    setup_time: float
+    solve_time: float
+    iterations: int
