@@ -11,13 +11,12 @@ from dataclasses import dataclass, field
 import math
 from typing import Any
 
-import numpy as np
-from numpy.typing import NDArray
-
 from mpc_walking.core.config import MpcConfig
 from mpc_walking.core.footsteps import Footstep, Side, SupportRectangle
 from mpc_walking.core.walk_plan import VelocityCommand, WalkPlan
 from mpc_walking.core.walk_planner import WalkPlanner
+import numpy as np
+from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
 
@@ -32,12 +31,12 @@ class Experiment:
     """
     One of the paper's gait generation experiments.
 
-    :param id: experiment number (1-4).
+    :param number: experiment number (1-4).
     :param command: the constant velocity command.
     :param zmp_weight: gamma.
     """
 
-    id: int
+    number: int
     command: VelocityCommand
     zmp_weight: float
 

@@ -49,13 +49,13 @@ def run(out: Path, iterations: int, mean_velocity_window: float) -> list[dict]:
         config = MpcConfig(zmp_weight=experiment.zmp_weight,
                            mean_velocity_window=mean_velocity_window)
         walk = simulate(config, experiment.command, iterations)
-        metrics = walk_metrics(walk, experiment.id)
+        metrics = walk_metrics(walk, experiment.number)
         results.append(metrics)
         cmd = experiment.command
-        title = (f'Experiment {experiment.id}: v = ({cmd.forward:g}, {cmd.lateral:g}) m/s, '
+        title = (f'Experiment {experiment.number}: v = ({cmd.forward:g}, {cmd.lateral:g}) m/s, '
                  f'yaw rate {cmd.yaw_rate:.3f} rad/s, gamma = {experiment.zmp_weight:g}')
-        plot_walk(walk, title, out / f'experiment_{experiment.id}.png')
-        plot_time_series(walk, title, out / f'experiment_{experiment.id}_time.png')
+        plot_walk(walk, title, out / f'experiment_{experiment.number}.png')
+        plot_time_series(walk, title, out / f'experiment_{experiment.number}_time.png')
     (out / 'metrics.json').write_text(json.dumps({'experiments': results}, indent=2))
     return results
 

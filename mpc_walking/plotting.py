@@ -10,20 +10,21 @@ import math
 from pathlib import Path
 
 import matplotlib
+
 matplotlib.use('Agg')
 from matplotlib import patches  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
 from mpc_walking.analysis import ExecutedWalk  # noqa: E402
 from mpc_walking.core.footsteps import Side, SupportRectangle  # noqa: E402
+import numpy as np  # noqa: E402
 
 _COLOURS = {Side.LEFT: 'tab:blue', Side.RIGHT: 'tab:red'}
 
 
 def _rectangle(rect: SupportRectangle, colour: str) -> patches.Rectangle:
     c, s = math.cos(rect.yaw), math.sin(rect.yaw)
-    corner = rect.centre - rect.half_length * np.array([c, s]) + rect.half_width * np.array([s, -c])
+    corner = (rect.centre - rect.half_length * np.array([c, s])
+              + rect.half_width * np.array([s, -c]))
     return patches.Rectangle(tuple(corner), 2 * rect.half_length, 2 * rect.half_width,
                              angle=math.degrees(rect.yaw), fill=False, edgecolor=colour)
 

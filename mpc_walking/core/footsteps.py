@@ -130,7 +130,7 @@ class SupportRectangle:
         :return: the margin left before the point leaves the rectangle.
         """
         along, across = np.abs(self.local(point))
-        return max(min(self.half_length - along, self.half_width - across), 0.0)
+        return max(min(self.half_length - float(along), self.half_width - float(across)), 0.0)
 
     def offset_ratio(self, point: FloatArray) -> float:
         """
@@ -141,7 +141,7 @@ class SupportRectangle:
             1 on an edge.
         """
         along, across = np.abs(self.local(point))
-        return max(along / self.half_length, across / self.half_width)
+        return max(float(along) / self.half_length, float(across) / self.half_width)
 
 
 def edge_normals(yaw: float | FloatArray) -> FloatArray:

@@ -62,15 +62,17 @@ class GaitSchedule:
         :return: shape (N_f,).
         """
         j = np.arange(self.footstep_count)
-        return (self.samples_to_touchdown + j * self.samples_per_step) * sample_period
+        steps = self.samples_to_touchdown + j * self.samples_per_step
+        return np.asarray(steps * sample_period, dtype=np.float64)
 
     @property
     def current_selection(self) -> FloatArray:
         """Return U_c: 1 where the current support foot supports the sample, shape (N,)."""
-        return (self.support_index == 0).astype(float)
+        return np.asarray(self.support_index == 0, dtype=np.float64)
 
     @property
     def future_selection(self) -> FloatArray:
         """Return U: U[i, j] = 1 when footstep j + 1 supports sample i, shape (N, N_f)."""
         index = self.support_index
-        return (index[:, None] == np.arange(1, self.footstep_count + 1)[None, :]).astype(float)
+        future = np.arange(1, self.footstep_count + 1)
+        return np.asarray(index[:, None] == future[None, :], dtype=np.float64)

@@ -14,14 +14,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-from numpy.typing import NDArray
-
 from mpc_walking.core.config import MpcConfig
 from mpc_walking.core.footsteps import edge_normals, Side, SupportRectangle
 from mpc_walking.core.gait_schedule import GaitSchedule
 from mpc_walking.core.lipm import LipmAxis, PredictionMatrices
 from mpc_walking.core.qp_problem import QpProblem
+import numpy as np
+from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
 
@@ -237,7 +236,7 @@ class WalkingQpBuilder:
         :param inputs: the current state and references.
         :return: the QP and how to read its solution.
         """
-        cfg, layout = self.config, self.layout
+        layout = self.layout
         phase = self._phases[inputs.schedule.samples_into_step]
         origin = inputs.support.centre
         states = np.column_stack([inputs.com_x, inputs.com_y])

@@ -9,10 +9,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from mpc_walking.core.errors import ProblemShapeError
 import numpy as np
 from numpy.typing import NDArray
-
-from mpc_walking.core.errors import ProblemShapeError
 
 FloatArray = NDArray[np.float64]
 

@@ -11,12 +11,11 @@ from dataclasses import dataclass
 import enum
 import time
 
+from mpc_walking.core.config import SolverConfig
+from mpc_walking.core.qp_problem import QpProblem
 import numpy as np
 from numpy.typing import NDArray
 from proxsuite import proxqp
-
-from mpc_walking.core.config import SolverConfig
-from mpc_walking.core.qp_problem import QpProblem
 
 FloatArray = NDArray[np.float64]
 

@@ -10,11 +10,10 @@ from dataclasses import dataclass
 import enum
 import math
 
-import numpy as np
-from numpy.typing import NDArray
-
 from mpc_walking.core.footsteps import Footstep, SupportRectangle
 from mpc_walking.core.qp_solver import SolveStatus
+import numpy as np
+from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
 

@@ -18,17 +18,15 @@ from dataclasses import dataclass
 import math
 import time
 
-import numpy as np
-from numpy.typing import NDArray
-
 from mpc_walking.core.config import MpcConfig
-from mpc_walking.core.footsteps import (
-    double_support_rectangle, Footstep, Side, SupportRectangle)
+from mpc_walking.core.footsteps import double_support_rectangle, Footstep, Side, SupportRectangle
 from mpc_walking.core.gait_schedule import GaitSchedule
 from mpc_walking.core.lipm import LipmAxis
 from mpc_walking.core.mpc_qp import MpcInputs, WalkingQp, WalkingQpBuilder
-from mpc_walking.core.qp_solver import ProxQpSolver, QpSolution, SolveStatus
+from mpc_walking.core.qp_solver import ProxQpSolver, QpSolution
 from mpc_walking.core.walk_plan import PlanStatus, VelocityCommand, WalkPlan
+import numpy as np
+from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
 
@@ -193,7 +191,8 @@ class WalkPlanner:
             t_touch = schedule.samples_to_touchdown * cfg.sample_period
             reach = t_touch * np.array([cfg.max_foot_speed_x, cfg.max_foot_speed_x,
                                         cfg.max_foot_speed_y, cfg.max_foot_speed_y])
-        sample_yaws = self._heading + command.yaw_rate * cfg.sample_period * np.arange(1, n + 1)
+        sample_yaws = self._heading + command.yaw_rate * cfg.sample_period * np.arange(
+            1.0, n + 1.0)
         velocity = _rotation(sample_yaws) @ np.array([command.forward, command.lateral])
         past = np.array(self._history) if cfg.mean_velocity_samples > 1 else np.zeros((0, 2))
         return MpcInputs(

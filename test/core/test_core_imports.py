@@ -1,0 +1,28 @@
+"""The core and the offline tools import without rclpy or any ROS message package."""
+
+import subprocess
+import sys
+
+CHECK = """
+import importlib, pkgutil, sys
+
+class Forbid:
+    def find_spec(self, name, path=None, target=None):
+        root = name.split('.')[0]
+        if root == 'rclpy' or root.endswith('_msgs') or root == 'rosidl_runtime_py':
+            raise ImportError(f'the core imported {name}')
+        return None
+
+sys.meta_path.insert(0, Forbid())
+import mpc_walking.core
+for module in pkgutil.walk_packages(mpc_walking.core.__path__, 'mpc_walking.core.'):
+    importlib.import_module(module.name)
+import mpc_walking.analysis, mpc_walking.experiments, mpc_walking.bench
+print('modules', len([m for m in sys.modules if m.startswith('mpc_walking')]))
+"""
+
+
+def test_core_imports_without_rclpy():
+    result = subprocess.run([sys.executable, '-c', CHECK], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert int(result.stdout.split()[-1]) >= 10

@@ -1,0 +1,77 @@
+"""The QP's structure, and solver behaviour: warm start equals cold start, no NaN."""
+
+from mpc_walking.analysis import standing_feet
+from mpc_walking.core.config import MpcConfig
+from mpc_walking.core.gait_schedule import GaitSchedule
+from mpc_walking.core.qp_solver import ProxQpSolver
+from mpc_walking.core.walk_plan import PlanStatus, VelocityCommand
+from mpc_walking.core.walk_planner import WalkPlanner
+import numpy as np
+import pytest
+
+
+@pytest.mark.parametrize('p', range(5))
+def test_schedule_has_six_footsteps_in_every_phase(p):
+    schedule = GaitSchedule(p, 5, 30)
+    index = schedule.support_index
+    assert set(index) == set(range(1, 7)) | ({0} if p < 4 else set())
+    assert schedule.future_selection.shape == (30, 6)
+    assert np.all(schedule.future_selection.sum(axis=0) >= 1)
+    np.testing.assert_allclose(schedule.touchdown_offsets(0.1)[0], (5 - p) * 0.1)
+    np.testing.assert_array_equal(schedule.current_selection + schedule.future_selection.sum(1),
+                                  np.ones(30))
+
+
+def _planner_after(cycles, command=VelocityCommand(0.2, 0.0, 0.2), **changes):
+    config = MpcConfig(**changes)
+    planner = WalkPlanner(config, *standing_feet(config))
+    for _ in range(cycles):
+        planner.step(command)
+    return planner, command
+
+
+def _qp(planner, command):
+    schedule = GaitSchedule(planner._samples_into_step, planner.config.samples_per_step,
+                            planner.config.horizon_samples)
+    return planner._builder.build(planner._inputs(schedule, command))
+
+
+def test_problem_size_matches_the_paper():
+    planner, command = _planner_after(7)
+    problem = _qp(planner, command).problem
+    assert (problem.n, problem.m) == (72, 130)
+    np.testing.assert_allclose(problem.H, problem.H.T, rtol=0, atol=0)
+    assert np.linalg.eigvalsh(problem.H).min() > 0.0
+
+
+@pytest.mark.parametrize('cycles', [6, 9, 13, 20])
+def test_warm_started_solve_equals_cold_solve(cycles):
+    planner, command = _planner_after(cycles)
+    qp = _qp(planner, command)
+    guess, dual = planner._shifted_previous(qp)
+    solver = ProxQpSolver(planner.config.solver)
+    cold = solver.solve(qp.problem)
+    warm = solver.solve(qp.problem, guess, dual)
+    assert cold.found and warm.found
+    assert warm.iterations < cold.iterations + 5
+    cold_cost, warm_cost = qp.problem.objective(cold.x), qp.problem.objective(warm.x)
+    assert abs(cold_cost - warm_cost) <= 1e-6 * max(1.0, abs(cold_cost))
+    assert qp.problem.max_violation(warm.x) < 1e-6
+    np.testing.assert_allclose(qp.jerks(warm.x)[0], qp.jerks(cold.x)[0], rtol=0, atol=1e-3)
+    np.testing.assert_allclose(qp.footsteps(warm.x)[0], qp.footsteps(cold.x)[0], rtol=0,
+                               atol=1e-6)
+
+
+def test_infeasible_problem_falls_back_without_nan():
+    # Feet must end up 1 m apart but may move only 1 mm/s: no footstep satisfies both.
+    planner, command = _planner_after(6)
+    config = planner.config.with_changes(foot_separation=1.0, max_foot_speed_x=1e-3,
+                                         max_foot_speed_y=1e-3)
+    stuck = WalkPlanner(config, *standing_feet(planner.config))
+    plans = [stuck.step(command) for _ in range(12)]
+    assert any(plan.status is PlanStatus.PREVIOUS_SHIFTED for plan in plans)
+    for plan in plans:
+        for array in (plan.com_position, plan.zmp, plan.jerks, plan.com_velocity):
+            assert np.all(np.isfinite(array))
+        assert all(np.isfinite([f.x, f.y, f.yaw]).all() for f in plan.footsteps)
+    assert np.all(np.isfinite(stuck.com_state))

@@ -1,0 +1,58 @@
+"""colcon builds the package into the standard install layout that ros2 run resolves."""
+
+import os
+from pathlib import Path
+import re
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _console_scripts():
+    setup = (ROOT / 'setup.py').read_text()
+    return re.findall(r"'(\w+) = mpc_walking\.", setup)
+
+
+@pytest.fixture(scope='module')
+def install_base(tmp_path_factory):
+    colcon = shutil.which('colcon', path=str(Path(sys.executable).parent))
+    assert colcon, 'colcon is a test dependency (colcon-common-extensions)'
+    work = tmp_path_factory.mktemp('colcon')
+    source = work / 'src' / 'mpc_walking'
+    shutil.copytree(ROOT, source, ignore=shutil.ignore_patterns(
+        '.venv', '.git', 'out', 'build', 'install', 'log', '__pycache__', '*.egg-info'))
+    env = dict(os.environ, COLCON_HOME=str(work / 'colcon_home'))
+    result = subprocess.run(
+        [colcon, 'build', '--base-paths', 'src', '--build-base', 'build', '--install-base',
+         'install', '--event-handlers', 'console_direct-'],
+        cwd=work, env=env, capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stdout + result.stderr
+    return work / 'install'
+
+
+def test_installed_layout(install_base):
+    prefix = install_base / 'mpc_walking'
+    scripts = _console_scripts()
+    assert {'walk_experiments', 'walk_bench'} <= set(scripts)
+    for name in scripts:
+        assert os.access(prefix / 'lib' / 'mpc_walking' / name, os.X_OK), name
+    assert (prefix / 'share/ament_index/resource_index/packages/mpc_walking').is_file()
+    assert (prefix / 'share/mpc_walking/package.xml').is_file()
+
+
+def test_ament_index_finds_the_package(install_base):
+    prefix = install_base / 'mpc_walking'
+    env = dict(os.environ, AMENT_PREFIX_PATH=os.pathsep.join(
+        [str(prefix), os.environ.get('AMENT_PREFIX_PATH', sys.prefix)]))
+    code = ('from ament_index_python import get_package_prefix, get_package_share_directory;'
+            "print(get_package_prefix('mpc_walking'));"
+            "print(get_package_share_directory('mpc_walking'))")
+    result = subprocess.run([sys.executable, '-c', code], env=env, capture_output=True,
+                            text=True, check=True)
+    found_prefix, share = result.stdout.split()
+    assert Path(found_prefix) == prefix
+    assert (Path(share) / 'package.xml').is_file()
