@@ -152,8 +152,11 @@ def edge_normals(yaw: float | FloatArray) -> FloatArray:
     :return: shape (4, 2) for one yaw, (M, 4, 2) for M yaws; columns are d_x and d_y.
     """
     c, s = np.cos(yaw), np.sin(yaw)
-    normals = np.stack([np.stack([c, s], -1), np.stack([-c, -s], -1),
-                        np.stack([-s, c], -1), np.stack([s, -c], -1)], -2)
+    normals = np.empty(np.shape(yaw) + (4, 2))
+    normals[..., 0, 0], normals[..., 0, 1] = c, s
+    normals[..., 1, 0], normals[..., 1, 1] = -c, -s
+    normals[..., 2, 0], normals[..., 2, 1] = -s, c
+    normals[..., 3, 0], normals[..., 3, 1] = s, -c
     return normals
 
 

@@ -210,6 +210,8 @@ class WalkingQpBuilder:
         hessian = np.zeros((self.layout.size, self.layout.size))
         hessian[:self.layout.axis_size, :self.layout.axis_size] = axis_h
         hessian[self.layout.axis_size:, self.layout.axis_size:] = axis_h
+        # Products like Z'Z are symmetric only up to rounding; solvers such as CPLEX check.
+        hessian = (hessian + hessian.T) / 2.0
         gv = np.vstack([cfg.velocity_weight * v_u.T, np.zeros((cfg.footstep_count, n_jerk))])
         gz = np.vstack([cfg.zmp_weight * z_u.T, -cfg.zmp_weight * sel.T])
         index = schedule.support_index
@@ -249,10 +251,12 @@ class WalkingQpBuilder:
         g[:layout.axis_size] = axis_g[:, 0]
         g[layout.axis_size:] = axis_g[:, 1]
 
-        zmp_c, zmp_upper = self._zmp_rows(inputs, phase, z_offset)
-        step_c, step_upper = self._footstep_rows(inputs, origin)
-        problem = QpProblem(phase.H, g, np.vstack([zmp_c, step_c]),
-                            np.concatenate([zmp_upper, step_upper]))
+        zmp_rows = 4 * self.config.horizon_samples
+        c = np.empty((zmp_rows + 4 + self.config.footstep_count, layout.size))
+        upper = np.empty(c.shape[0])
+        self._zmp_rows(inputs, phase, z_offset, c[:zmp_rows], upper[:zmp_rows])
+        self._footstep_rows(inputs, origin, c[zmp_rows:], upper[zmp_rows:])
+        problem = QpProblem(phase.H, g, c, upper)
         return WalkingQp(problem, layout, origin)
 
     def shift_multipliers(self, z: FloatArray, step_completed: bool) -> FloatArray:
@@ -272,13 +276,13 @@ class WalkingQpBuilder:
             shifted[separation] = np.append(z[separation][1:], z[separation][-1])
         return shifted
 
-    def _zmp_rows(self, inputs: MpcInputs, phase: _PhaseTerms,
-                  z_offset: FloatArray) -> tuple[FloatArray, FloatArray]:
+    def _zmp_rows(self, inputs: MpcInputs, phase: _PhaseTerms, z_offset: FloatArray,
+                  out_c: FloatArray, out_upper: FloatArray) -> None:
         """ZMP in the rotated rectangle of its support foot at every sample (eqs. 21-24)."""
         layout = self.layout
         yaws = np.concatenate([[inputs.support.yaw], inputs.footstep_yaws])[phase.support_index]
         normals = edge_normals(yaws)                     # (N, 4, 2)
-        rows = np.empty((self.config.horizon_samples, 4, layout.size))
+        rows = out_c.reshape(self.config.horizon_samples, 4, layout.size)
         z_u, sel = self.prediction.z_u, phase.selection
         for axis in (0, 1):
             d = normals[:, :, axis, None]
@@ -288,16 +292,15 @@ class WalkingQpBuilder:
                         self._foot_half_extents)
         upper = half - (normals[:, :, 0] * z_offset[:, 0, None]
                         + normals[:, :, 1] * z_offset[:, 1, None])
-        return rows.reshape(-1, layout.size), upper.reshape(-1)
+        out_upper[:] = upper.reshape(-1)
 
-    def _footstep_rows(self, inputs: MpcInputs,
-                       origin: FloatArray) -> tuple[FloatArray, FloatArray]:
+    def _footstep_rows(self, inputs: MpcInputs, origin: FloatArray, rows: FloatArray,
+                       upper: FloatArray) -> None:
         """Swing reach (eq. 25) and foot separation (eqs. 26-28)."""
         cfg, layout = self.config, self.layout
         n_f = cfg.footstep_count
         fx, fy = layout.footsteps(0), layout.footsteps(1)
-        rows = np.zeros((4 + n_f, layout.size))
-        upper = np.empty(4 + n_f)
+        rows[:] = 0.0
         reach_normals = edge_normals(inputs.reach_yaw)
         rows[:4, fx.start] = reach_normals[:, 0]
         rows[:4, fy.start] = reach_normals[:, 1]
@@ -321,4 +324,3 @@ class WalkingQpBuilder:
         for start, lat in ((fx.start, lateral_x), (fy.start, lateral_y)):
             rows[4 + j, start + j] = lat
             rows[4 + j, start + j - 1] = -lat
-        return rows, upper

@@ -31,9 +31,10 @@ from numpy.typing import NDArray
 FloatArray = NDArray[np.float64]
 
 
-def _rotation(yaw: FloatArray) -> FloatArray:
+def _rotate(yaw: FloatArray, vector: FloatArray) -> FloatArray:
+    """Return ``vector`` rotated by each yaw, (M, 2)."""
     c, s = np.cos(yaw), np.sin(yaw)
-    return np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)
+    return np.column_stack([c * vector[0] - s * vector[1], s * vector[0] + c * vector[1]])
 
 
 @dataclass
@@ -193,7 +194,7 @@ class WalkPlanner:
                                         cfg.max_foot_speed_y, cfg.max_foot_speed_y])
         sample_yaws = self._heading + command.yaw_rate * cfg.sample_period * np.arange(
             1.0, n + 1.0)
-        velocity = _rotation(sample_yaws) @ np.array([command.forward, command.lateral])
+        velocity = _rotate(sample_yaws, np.array([command.forward, command.lateral]))
         past = np.array(self._history) if cfg.mean_velocity_samples > 1 else np.zeros((0, 2))
         return MpcInputs(
             com_x=self._com[:, 0].copy(), com_y=self._com[:, 1].copy(), schedule=schedule,

@@ -36,8 +36,9 @@ def _qp(planner, command):
     return planner._builder.build(planner._inputs(schedule, command))
 
 
-def test_problem_size_matches_the_paper():
-    planner, command = _planner_after(7)
+@pytest.mark.parametrize('zmp_weight', [1e-6, 1e3])
+def test_problem_size_matches_the_paper(zmp_weight):
+    planner, command = _planner_after(7, zmp_weight=zmp_weight)
     problem = _qp(planner, command).problem
     assert (problem.n, problem.m) == (72, 130)
     np.testing.assert_allclose(problem.H, problem.H.T, rtol=0, atol=0)
