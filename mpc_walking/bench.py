@@ -72,13 +72,13 @@ def record(config: MpcConfig, experiment_index: int, iterations: int) -> Recorde
     return recorded
 
 
-def reference_solver() -> Solve:
+def reference_solver() -> tuple[str, Solve]:
     """Return a high-accuracy solve: daqp's exact active set, or proxsuite at 1e-12."""
     exact = daqp_solver()
     if exact is not None:
-        return exact
+        return 'daqp (reference)', exact
     solver = ProxQpSolver(SolverConfig(eps_abs=1e-12, max_iter=100_000))
-    return lambda problem: solver.solve(problem).x
+    return 'proxsuite 1e-12 (ref)', lambda problem: solver.solve(problem).x
 
 
 def daqp_solver() -> Solve | None:
@@ -190,7 +190,8 @@ def main(argv: list[str] | None = None) -> int:
         config = MpcConfig(zmp_weight=experiment.zmp_weight)
         run = record(config, index, args.iterations)
         problems = [qp.problem for qp in run.qps]
-        ref_times, refs = _timed(reference_solver(), problems)
+        ref_name, ref_solve = reference_solver()
+        ref_times, refs = _timed(ref_solve, problems)
         total = np.add(run.setup, run.solve)
         print(f'\nexperiment {experiment.number} ({len(problems)} QPs, n = {problems[0].n}, '
               f'm = {problems[0].m})')
@@ -207,7 +208,7 @@ def main(argv: list[str] | None = None) -> int:
             foot.append(float(np.linalg.norm(qp.footsteps(x)[0] - qp.footsteps(ref)[0])))
         print(f'  accuracy vs reference: objective gap (relative) max {max(gaps):.1e}, first '
               f'jerk max {max(jerk):.1e} m/s^3, first footstep max {max(foot):.1e} m')
-        print(f'  daqp (reference)   {_stats(ref_times)}  '
+        print(f'  {ref_name:<18} {_stats(ref_times)}  '
               f'({float(np.median(ref_times)) / float(np.median(run.solve)):.2f} x proxsuite '
               'median)')
         others = {'cplex': cplex_solver()}
