@@ -19,7 +19,7 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements-bench.txt
-	$(PY) -m mpc_walking.bench
+	OPENBLAS_NUM_THREADS=1 $(PY) -m mpc_walking.bench
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check mpc_walking test setup.py

@@ -107,7 +107,6 @@ def simulate(config: MpcConfig, command: VelocityCommand, iterations: int) -> Ex
     :return: the executed walk.
     """
     planner = WalkPlanner(config, *standing_feet(config))
-    planner.choose_first_support(command)
     walk = ExecutedWalk(config, command)
     for _ in range(iterations):
         support_before = planner.support_foot

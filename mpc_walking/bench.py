@@ -52,16 +52,15 @@ def record(config: MpcConfig, experiment_index: int, iterations: int) -> Recorde
     """
     command = PAPER_EXPERIMENTS[experiment_index].command
     planner = WalkPlanner(config, *standing_feet(config))
-    planner.choose_first_support(command)
     recorded = Recorded([], [], [], [])
-    build = planner._builder.build  # noqa: SLF001 -- observe without changing the planner
+    build = planner._walking_qp.build  # noqa: SLF001 -- observe without changing the planner
 
     def observed_build(inputs):  # type: ignore[no-untyped-def]
         qp = build(inputs)
         recorded.qps.append(qp)
         return qp
 
-    planner._builder.build = observed_build  # type: ignore[method-assign]
+    planner._walking_qp.build = observed_build  # type: ignore[method-assign]
     for _ in range(iterations):
         plan = planner.step(command)
         qp = recorded.qps[-1]
@@ -77,7 +76,7 @@ def reference_solver() -> tuple[str, Solve]:
     exact = daqp_solver()
     if exact is not None:
         return 'daqp (reference)', exact
-    solver = ProxQpSolver(SolverConfig(eps_abs=1e-12, max_iter=100_000))
+    solver = ProxQpSolver(SolverConfig(eps_abs=1e-12, max_iter=100_000, preconditioner=True))
     return 'proxsuite 1e-12 (ref)', lambda problem: solver.solve(problem).x
 
 
@@ -143,6 +142,9 @@ def kkt_lower_bound(problem: QpProblem, x: FloatArray) -> float:
     """
     active = problem.C[problem.C @ x - problem.upper > -1e-9]
     active = active[np.any(active != 0.0, axis=1)]
+    # A pinned footstep makes opposite rows both active: keep one of each pair.
+    sign = np.sign(active[np.arange(active.shape[0]), np.argmax(active != 0.0, axis=1)])
+    active = np.unique(active * sign[:, None], axis=0)
     size = problem.n + active.shape[0]
     kkt = np.zeros((size, size))
     kkt[:problem.n, :problem.n] = problem.H
@@ -150,11 +152,7 @@ def kkt_lower_bound(problem: QpProblem, x: FloatArray) -> float:
     kkt[problem.n:, :problem.n] = active
     rhs = np.concatenate([-problem.g, np.zeros(active.shape[0])])
     start = time.perf_counter()
-    try:
-        np.linalg.solve(kkt, rhs)
-    except np.linalg.LinAlgError:
-        # Degenerate active set (the pinned first footstep): least squares instead.
-        np.linalg.lstsq(kkt, rhs, rcond=None)
+    np.linalg.solve(kkt, rhs)
     return time.perf_counter() - start
 
 

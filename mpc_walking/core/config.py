@@ -13,33 +13,12 @@ import math
 from typing import Any
 
 from mpc_walking.core.errors import ConfigError
-
-_RATIO_TOLERANCE = 1e-9
-
-
-def _finite(name: str, value: float) -> None:
-    if not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ConfigError(name, value, 'a finite number')
-
-
-def _positive(name: str, value: float) -> None:
-    _finite(name, value)
-    if value <= 0.0:
-        raise ConfigError(name, value, '> 0')
-
-
-def _non_negative(name: str, value: float) -> None:
-    _finite(name, value)
-    if value < 0.0:
-        raise ConfigError(name, value, '>= 0')
-
-
-def _integer_ratio(name: str, value: float, unit: float, unit_name: str) -> int:
-    ratio = value / unit
-    count = round(ratio)
-    if abs(ratio - count) > _RATIO_TOLERANCE * max(1.0, ratio):
-        raise ConfigError(name, value, f'an integer multiple of {unit_name} = {unit}')
-    return count
+from mpc_walking.core.validation import (
+    require_finite,
+    require_integer_ratio,
+    require_non_negative,
+    require_positive,
+)
 
 
 @dataclass(frozen=True)
@@ -54,6 +33,8 @@ class SolverConfig:
         wrongly flags some walking QPs as infeasible.
     :param warm_start_mu_in: proxsuite's initial inequality penalty on warm starts.
     :param warm_start_rho: proxsuite's initial primal proximal parameter on warm starts.
+    :param preconditioner: compute proxsuite's Ruiz preconditioner for every QP; off by
+        default, as it costs more than the solve on these QPs (see the README).
     """
 
     eps_abs: float = 1e-8
@@ -62,13 +43,14 @@ class SolverConfig:
     eps_primal_inf: float = 1e-12
     warm_start_mu_in: float = 1e-3
     warm_start_rho: float = 1e-8
+    preconditioner: bool = False
 
     def __post_init__(self) -> None:
-        _positive('eps_abs', self.eps_abs)
-        _non_negative('eps_rel', self.eps_rel)
-        _positive('eps_primal_inf', self.eps_primal_inf)
-        _positive('warm_start_mu_in', self.warm_start_mu_in)
-        _positive('warm_start_rho', self.warm_start_rho)
+        require_positive('eps_abs', self.eps_abs)
+        require_non_negative('eps_rel', self.eps_rel)
+        require_positive('eps_primal_inf', self.eps_primal_inf)
+        require_positive('warm_start_mu_in', self.warm_start_mu_in)
+        require_positive('warm_start_rho', self.warm_start_rho)
         if not isinstance(self.max_iter, int) or self.max_iter < 1:
             raise ConfigError('max_iter', self.max_iter, 'an integer >= 1')
 
@@ -112,23 +94,23 @@ class MpcConfig:
     jerk_weight: float = 1e-6
     velocity_weight: float = 1.0
     zmp_weight: float = 1e-6
-    mean_velocity_window: float = 0.0
+    mean_velocity_window: float = 1.0
     solver: SolverConfig = field(default_factory=SolverConfig)
 
     def __post_init__(self) -> None:
         for name in ('sample_period', 'com_height', 'gravity', 'step_duration',
                      'foot_length', 'foot_width', 'max_foot_speed_x', 'max_foot_speed_y'):
-            _positive(name, getattr(self, name))
+            require_positive(name, getattr(self, name))
         for name in ('foot_separation', 'velocity_weight', 'mean_velocity_window'):
-            _non_negative(name, getattr(self, name))
+            require_non_negative(name, getattr(self, name))
         # Both must be strictly positive: alpha pins the jerks and gamma the footsteps,
         # otherwise the Hessian is singular and the footsteps are not unique.
-        _positive('jerk_weight', self.jerk_weight)
-        _positive('zmp_weight', self.zmp_weight)
-        _finite('double_support_ratio', self.double_support_ratio)
+        require_positive('jerk_weight', self.jerk_weight)
+        require_positive('zmp_weight', self.zmp_weight)
+        require_finite('double_support_ratio', self.double_support_ratio)
         if not 0.0 <= self.double_support_ratio < 1.0:
             raise ConfigError('double_support_ratio', self.double_support_ratio, 'in [0, 1)')
-        samples_per_step = _integer_ratio(
+        samples_per_step = require_integer_ratio(
             'step_duration', self.step_duration, self.sample_period, 'sample_period')
         if not isinstance(self.horizon_samples, int) or self.horizon_samples < samples_per_step:
             raise ConfigError('horizon_samples', self.horizon_samples,
@@ -137,8 +119,8 @@ class MpcConfig:
             raise ConfigError('horizon_samples', self.horizon_samples,
                               f'a multiple of samples per step ({samples_per_step}) so that '
                               'the number of footsteps is constant')
-        window = _integer_ratio('mean_velocity_window', self.mean_velocity_window,
-                                self.sample_period, 'sample_period')
+        window = require_integer_ratio('mean_velocity_window', self.mean_velocity_window,
+                                       self.sample_period, 'sample_period')
         if window > self.horizon_samples:
             raise ConfigError('mean_velocity_window', self.mean_velocity_window,
                               f'<= the horizon ({self.horizon_samples * self.sample_period} s)')

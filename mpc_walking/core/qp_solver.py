@@ -115,7 +115,7 @@ class ProxQpSolver:
         warm = {} if x0 is None else {'mu_in': self.settings.warm_start_mu_in,
                                       'rho': self.settings.warm_start_rho}
         qp.init(H=problem.H, g=problem.g, C=problem.C, l=self._lower[problem.m],
-                u=problem.upper, compute_preconditioner=False, **warm)
+                u=problem.upper, compute_preconditioner=self.settings.preconditioner, **warm)
         if x0 is not None:
             qp.solve(x0, None, z0)
         else:

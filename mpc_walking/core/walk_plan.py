@@ -18,6 +18,17 @@ from numpy.typing import NDArray
 FloatArray = NDArray[np.float64]
 
 
+class GaitMode(enum.Enum):
+    """What the robot is doing."""
+
+    STANDING = 'standing'
+    """In double support, CoM brought to rest over both feet; no stepping."""
+    STARTING = 'starting'
+    """The first, weight-shifting step: the ZMP moves onto the first support foot."""
+    WALKING = 'walking'
+    """Stepping, one footstep every step duration."""
+
+
 class PlanStatus(enum.Enum):
     """How a plan was obtained."""
 
@@ -64,14 +75,14 @@ class WalkPlan:
     :param com_acceleration: (N+1, 2) [m/s^2].
     :param zmp: ZMP at samples 0..N, (N+1, 2) [m].
     :param jerks: CoM jerk over samples 0..N-1, (N, 2) [m/s^3].
-    :param footsteps: planned footsteps 1..N_f.
+    :param footsteps: planned footsteps 1..N_f (none while standing).
     :param touchdown_times: when each planned footstep lands, (N_f,) [s].
     :param support_foot: the foot on the ground now.
     :param swing_foot: where the other foot is now (on the ground during the first step).
     :param lift_off_foot: where the swing foot left the ground for this step.
     :param support_polygon: the rectangle containing the ZMP now.
     :param samples_into_step: p, samples of the current step elapsed.
-    :param starting: True during the first, weight-shifting step from standing.
+    :param mode: standing, starting (the first, weight-shifting step) or walking.
     :param setup_time: time spent building the QP [s].
     :param solve_time: time spent in the solver [s].
     :param iterations: solver iterations.
@@ -93,7 +104,17 @@ class WalkPlan:
     lift_off_foot: Footstep
     support_polygon: SupportRectangle
     samples_into_step: int
-    starting: bool
+    mode: GaitMode
     setup_time: float
     solve_time: float
     iterations: int
+
+    @property
+    def starting(self) -> bool:
+        """Return True during the weight-shifting first step."""
+        return self.mode is GaitMode.STARTING
+
+    @property
+    def horizon(self) -> int:
+        """Return N, the number of predicted samples."""
+        return int(self.jerks.shape[0])

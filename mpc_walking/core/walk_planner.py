@@ -1,14 +1,16 @@
 """
 The receding-horizon walking pattern generator.
 
-Each :meth:`WalkPlanner.step` builds and solves the QP at the current state, applies the
+Each :meth:`WalkPlanner.step` builds and solves a QP at the current state, applies the
 first jerk on both axes, advances the state one sample and, when a step completes, lands
 the swing foot on the planned first footstep and swaps the feet.
 
-The robot starts standing, CoM above the middle of both feet. Its first step is a weight
-shift: the ZMP may use both feet's hull while the first support foot is pinned in place as
-footstep 1, so walking starts without the sideways lurch that a full single-support step
-from rest would cause.
+The robot starts standing, CoM above both feet. The first non-zero command starts walking
+with a weight-shift step: the ZMP may use both feet's hull while the first support foot is
+pinned as footstep 1, so walking starts without the sideways lurch that a full
+single-support step from rest would cause. After a whole step of zero command, at a
+touchdown with the feet side by side and the capture point well inside both feet's hull,
+the robot stands again and the CoM is brought to rest over both feet.
 """
 
 from __future__ import annotations
@@ -19,22 +21,41 @@ import math
 import time
 
 from mpc_walking.core.config import MpcConfig
+from mpc_walking.core.errors import ConfigError
 from mpc_walking.core.footsteps import double_support_rectangle, Footstep, Side, SupportRectangle
 from mpc_walking.core.gait_schedule import GaitSchedule
 from mpc_walking.core.lipm import LipmAxis
 from mpc_walking.core.mpc_qp import MpcInputs, WalkingQp, WalkingQpBuilder
-from mpc_walking.core.qp_solver import ProxQpSolver, QpSolution
-from mpc_walking.core.walk_plan import PlanStatus, VelocityCommand, WalkPlan
+from mpc_walking.core.qp_solver import ProxQpSolver, QpSolution, SolveStatus
+from mpc_walking.core.standing_qp import StandingQpBuilder
+from mpc_walking.core.walk_plan import GaitMode, PlanStatus, VelocityCommand, WalkPlan
 import numpy as np
 from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
+
+STOP_MAX_YAW_DIFFERENCE = 0.02
+"""Feet must be this parallel to stop walking [rad]."""
+STOP_HULL_SHARE = 0.9
+"""The capture point must be inside this share of the double-support rectangle to stop."""
+REST_TOLERANCE = 1e-6
+"""Below this CoM speed [m/s] and acceleration [m/s^2] a standing robot is at rest."""
+_STRUCTURAL_FIELDS = ('sample_period', 'horizon_samples', 'step_duration',
+                      'mean_velocity_window')
 
 
 def _rotate(yaw: FloatArray, vector: FloatArray) -> FloatArray:
     """Return ``vector`` rotated by each yaw, (M, 2)."""
     c, s = np.cos(yaw), np.sin(yaw)
     return np.column_stack([c * vector[0] - s * vector[1], s * vector[0] + c * vector[1]])
+
+
+def _wrap(angle: float) -> float:
+    return math.atan2(math.sin(angle), math.cos(angle))
+
+
+def _is_zero(command: VelocityCommand) -> bool:
+    return command.forward == 0.0 and command.lateral == 0.0 and command.yaw_rate == 0.0
 
 
 @dataclass
@@ -59,7 +80,7 @@ class WalkPlanner:
     def __init__(self, config: MpcConfig, left_foot: Footstep, right_foot: Footstep,
                  start_time: float = 0.0) -> None:
         self.config = config
-        self._builder = WalkingQpBuilder(config)
+        self._build_problems(config)
         self._solver = ProxQpSolver(config.solver)
         self._axis = LipmAxis(config.sample_period, config.com_height, config.gravity)
         midpoint = (left_foot.position + right_foot.position) / 2.0
@@ -69,23 +90,48 @@ class WalkPlanner:
                                    math.cos(left_foot.yaw) + math.cos(right_foot.yaw))
         self._feet = {Side.LEFT: left_foot, Side.RIGHT: right_foot}
         self._time = start_time
+        self._mode = GaitMode.STANDING
         self._samples_into_step = 0
-        self._starting = True
-        # During the start step, "support" is the foot that will swing first and the pinned
-        # "swing" foot is the first support: landing it swaps them like any other step.
-        self._support: Footstep = left_foot
-        self._swing: Footstep = right_foot
-        self._lift_off: Footstep = right_foot
+        self._idle_samples = 0
+        self._support: Footstep = right_foot
+        self._swing: Footstep = left_foot
+        self._lift_off: Footstep = left_foot
         window = config.mean_velocity_samples
         self._history: deque[FloatArray] = deque(
             [midpoint.copy() for _ in range(max(window - 1, 0))], maxlen=max(window - 1, 1))
         self._previous: _Previous | None = None
+
+    def _build_problems(self, config: MpcConfig) -> None:
+        self._walking_qp = WalkingQpBuilder(config)
+        self._standing_qp = StandingQpBuilder(config)
+
+    def reconfigure(self, config: MpcConfig) -> None:
+        """
+        Use new weights, limits or geometry from the next cycle on.
+
+        :param config: the new configuration.
+        :raises ConfigError: when it changes the timing (sample period, horizon, step
+            duration, velocity window), which the planner state depends on.
+        """
+        for name in _STRUCTURAL_FIELDS:
+            if getattr(config, name) != getattr(self.config, name):
+                raise ConfigError(name, getattr(config, name),
+                                  f'unchanged at run time ({getattr(self.config, name)})')
+        self.config = config
+        self._build_problems(config)
+        self._solver = ProxQpSolver(config.solver)
+        self._previous = None
 
     # State, read by the experiments and the ROS node.
     @property
     def time(self) -> float:
         """Return the time of the current sample [s]."""
         return self._time
+
+    @property
+    def mode(self) -> GaitMode:
+        """Return what the robot is doing."""
+        return self._mode
 
     @property
     def com_state(self) -> FloatArray:
@@ -104,7 +150,7 @@ class WalkPlanner:
 
     @property
     def support_foot(self) -> Footstep:
-        """Return the foot supporting the robot now."""
+        """Return the foot supporting the robot now (one of both while standing)."""
         return self._support
 
     @property
@@ -115,31 +161,30 @@ class WalkPlanner:
     @property
     def starting(self) -> bool:
         """Return True during the weight-shifting first step."""
-        return self._starting
+        return self._mode is GaitMode.STARTING
 
     @property
     def support_polygon(self) -> SupportRectangle:
         """Return the rectangle the ZMP must be in now."""
         cfg = self.config
-        if self._starting:
-            return double_support_rectangle(self._swing, self._support, cfg.foot_length,
-                                            cfg.foot_width)
-        return SupportRectangle.of_foot(self._support, cfg.foot_length, cfg.foot_width)
+        if self._mode is GaitMode.WALKING:
+            return SupportRectangle.of_foot(self._support, cfg.foot_length, cfg.foot_width)
+        return double_support_rectangle(self._support, self._swing, cfg.foot_length,
+                                        cfg.foot_width)
 
-    def choose_first_support(self, command: VelocityCommand) -> None:
+    def correct_com(self, position: FloatArray, velocity: FloatArray, gain: float) -> None:
         """
-        Pick the first support foot before the first step, from the command direction.
+        Blend a measured CoM into the predicted state (state feedback).
 
-        Stepping right first with the right foot (and left otherwise) keeps the first step
-        from crossing the feet.
-
-        :param command: the first walking command.
+        :param position: measured CoM ``[x, y]`` [m].
+        :param velocity: measured CoM velocity ``[vx, vy]`` [m/s].
+        :param gain: blend gain in [0, 1]; 0 keeps the prediction, 1 takes the measurement.
         """
-        if not self._starting or self._samples_into_step:
+        if not (np.all(np.isfinite(position)) and np.all(np.isfinite(velocity))
+                and 0.0 <= gain <= 1.0):
             return
-        first = Side.LEFT if command.lateral < 0.0 else Side.RIGHT
-        self._swing = self._lift_off = self._feet[first]
-        self._support = self._feet[first.other]
+        self._com[0] += gain * (np.asarray(position) - self._com[0])
+        self._com[1] += gain * (np.asarray(velocity) - self._com[1])
 
     # The MPC cycle.
     def step(self, command: VelocityCommand) -> WalkPlan:
@@ -149,30 +194,96 @@ class WalkPlanner:
         Never raises on a solver failure: the previous plan, shifted, is used instead and the
         plan's status says so.
 
-        :param command: the velocity reference, robot frame; must be finite.
+        :param command: the velocity reference, robot frame; must be finite (see
+            :class:`~mpc_walking.core.command_filter.CommandFilter`).
         :return: the plan computed at the current sample.
         """
+        if self._mode is GaitMode.STANDING:
+            if _is_zero(command):
+                return self._stand()
+            self._start_walking(command)
+        return self._walk(command)
+
+    def _start_walking(self, command: VelocityCommand) -> None:
+        # Stepping right first with the right foot (left otherwise) never crosses the feet.
+        first_support = Side.LEFT if command.lateral < 0.0 else Side.RIGHT
+        # During the start step, "support" is the foot that will swing first and the pinned
+        # "swing" foot is the first support: landing it swaps them like any other step.
+        self._swing = self._lift_off = self._feet[first_support]
+        self._support = self._feet[first_support.other]
+        self._mode = GaitMode.STARTING
+        self._samples_into_step = 0
+        self._idle_samples = 0
+        self._previous = None
+
+    def _solve(self, qp: WalkingQp, guess: FloatArray | None,
+               dual_guess: FloatArray | None) -> QpSolution:
+        solution = self._solver.solve(qp.problem, guess, dual_guess)
+        if solution.found or guess is None:
+            return solution
+        retry = self._solver.solve(qp.problem)
+        return QpSolution(retry.status, retry.x, retry.z, solution.iterations + retry.iterations,
+                          solution.solve_time + retry.solve_time)
+
+    def _walk(self, command: VelocityCommand) -> WalkPlan:
         setup_start = time.perf_counter()
         schedule = GaitSchedule(self._samples_into_step, self.config.samples_per_step,
                                 self.config.horizon_samples)
         inputs = self._inputs(schedule, command)
-        qp = self._builder.build(inputs)
+        qp = self._walking_qp.build(inputs)
         setup_time = time.perf_counter() - setup_start
         guess, dual_guess = self._shifted_previous(qp)
-        solution = self._solver.solve(qp.problem, guess, dual_guess)
-        if not solution.found and guess is not None:
-            retry = self._solver.solve(qp.problem)
-            solution = QpSolution(retry.status, retry.x, retry.z, solution.iterations
-                                  + retry.iterations, solution.solve_time + retry.solve_time)
+        solution = self._solve(qp, guess, dual_guess)
         if solution.x is not None:
             status = PlanStatus.OPTIMAL
             jerks, footsteps = qp.jerks(solution.x), qp.footsteps(solution.x)
         else:
             status = PlanStatus.PREVIOUS_SHIFTED
-            jerks, footsteps = self._fallback(qp)
+            jerks, footsteps = self._fallback()
         self._previous = _Previous(jerks, footsteps, solution.z)
-        plan = self._plan(schedule, inputs, jerks, footsteps, status, solution, setup_time)
+        side = inputs.first_side
+        planned = []
+        for j, (x, y) in enumerate(footsteps):
+            planned.append(Footstep(float(x), float(y), float(inputs.footstep_yaws[j]), side))
+            side = side.other
+        touchdown = self._time + schedule.touchdown_offsets(self.config.sample_period)
+        plan = self._plan(jerks, tuple(planned), touchdown, inputs.support, status, solution,
+                          setup_time)
+        self._idle_samples = self._idle_samples + 1 if _is_zero(command) else 0
         self._advance(plan, command.yaw_rate)
+        return plan
+
+    def _stand(self) -> WalkPlan:
+        setup_start = time.perf_counter()
+        hull = self.support_polygon
+        at_rest = (np.all(np.abs(self._com[1:]) < REST_TOLERANCE)
+                   and hull.distance_outside(self.zmp) == 0.0)
+        n = self.config.horizon_samples
+        if at_rest:
+            solution = QpSolution(SolveStatus.NOT_RUN, None, None, 0, 0.0)
+            jerks, status = np.zeros((n, 2)), PlanStatus.OPTIMAL
+            setup_time = time.perf_counter() - setup_start
+        else:
+            qp = self._standing_qp.build(self._com, hull)
+            setup_time = time.perf_counter() - setup_start
+            guess = dual = None
+            if self._previous is not None:
+                previous = self._previous.jerks
+                guess = qp.pack(np.vstack([previous[1:], previous[-1:]]), np.zeros((0, 2)))
+                if self._previous.multipliers is not None:
+                    z = self._previous.multipliers
+                    dual = np.concatenate([z[4:], z[-4:]])
+            solution = self._solve(qp, guess, dual)
+            if solution.x is not None:
+                jerks, status = qp.jerks(solution.x), PlanStatus.OPTIMAL
+            elif self._previous is not None:
+                jerks = np.vstack([self._previous.jerks[1:], self._previous.jerks[-1:]])
+                status = PlanStatus.PREVIOUS_SHIFTED
+            else:
+                jerks, status = np.zeros((n, 2)), PlanStatus.PREVIOUS_SHIFTED
+        self._previous = _Previous(jerks, np.zeros((0, 2)), solution.z)
+        plan = self._plan(jerks, (), np.zeros(0), hull, status, solution, setup_time)
+        self._advance_com(plan)
         return plan
 
     def _inputs(self, schedule: GaitSchedule, command: VelocityCommand) -> MpcInputs:
@@ -181,13 +292,12 @@ class WalkPlanner:
         touchdown = schedule.touchdown_offsets(cfg.sample_period)
         yaws = self._heading + command.yaw_rate * touchdown
         support, swing = self._support, self._swing
-        if self._starting:
+        polygon = self.support_polygon
+        if self._mode is GaitMode.STARTING:
             yaws[0] = swing.yaw
-            polygon = self.support_polygon
             separation = None
             reach = np.zeros(4)
         else:
-            polygon = SupportRectangle.of_foot(support, cfg.foot_length, cfg.foot_width)
             separation = (support.x, support.y, support.yaw)
             t_touch = schedule.samples_to_touchdown * cfg.sample_period
             reach = t_touch * np.array([cfg.max_foot_speed_x, cfg.max_foot_speed_x,
@@ -216,11 +326,11 @@ class WalkPlanner:
             footsteps = np.vstack([footsteps[1:], extra])
         multipliers = self._previous.multipliers
         if multipliers is not None:
-            multipliers = self._builder.shift_multipliers(multipliers, step_completed)
+            multipliers = self._walking_qp.shift_multipliers(multipliers, step_completed)
         self._previous = _Previous(jerks, footsteps, multipliers)
         return qp.pack(jerks, footsteps), multipliers
 
-    def _fallback(self, qp: WalkingQp) -> tuple[FloatArray, FloatArray]:
+    def _fallback(self) -> tuple[FloatArray, FloatArray]:
         if self._previous is not None:
             return self._previous.jerks, self._previous.footsteps
         # No plan yet: hold still; footsteps stay where the feet are.
@@ -229,40 +339,37 @@ class WalkPlanner:
         return (np.zeros((self.config.horizon_samples, 2)),
                 np.array([feet[j % 2] for j in range(n_f)]))
 
-    def _plan(self, schedule: GaitSchedule, inputs: MpcInputs, jerks: FloatArray,
-              footsteps: FloatArray, status: PlanStatus, solution: QpSolution,
+    def _plan(self, jerks: FloatArray, footsteps: tuple[Footstep, ...], touchdown: FloatArray,
+              polygon: SupportRectangle, status: PlanStatus, solution: QpSolution,
               setup_time: float) -> WalkPlan:
         cfg = self.config
-        pred = self._builder.prediction
+        pred = self._walking_qp.prediction
         states = self._com
         positions = np.vstack([states[0], pred.p_s @ states + pred.p_u @ jerks])
         velocities = np.vstack([states[1], pred.v_s @ states + pred.v_u @ jerks])
         accelerations = np.vstack([states[2], pred.a_s @ states + pred.a_u @ jerks])
         zmp = positions - cfg.com_height / cfg.gravity * accelerations
-        side = inputs.first_side
-        planned = []
-        for j, (x, y) in enumerate(footsteps):
-            planned.append(Footstep(float(x), float(y), float(inputs.footstep_yaws[j]), side))
-            side = side.other
-        touchdown = self._time + schedule.touchdown_offsets(cfg.sample_period)
         return WalkPlan(
             time=self._time, sample_period=cfg.sample_period, status=status,
             solve_status=solution.status, com_position=positions, com_velocity=velocities,
-            com_acceleration=accelerations, zmp=zmp, jerks=jerks, footsteps=tuple(planned),
+            com_acceleration=accelerations, zmp=zmp, jerks=jerks, footsteps=footsteps,
             touchdown_times=touchdown, support_foot=self._support, swing_foot=self._swing,
-            lift_off_foot=self._lift_off, support_polygon=inputs.support,
-            samples_into_step=self._samples_into_step, starting=self._starting,
+            lift_off_foot=self._lift_off, support_polygon=polygon,
+            samples_into_step=self._samples_into_step, mode=self._mode,
             setup_time=setup_time, solve_time=solution.solve_time,
             iterations=solution.iterations)
 
-    def _advance(self, plan: WalkPlan, yaw_rate: float) -> None:
-        cfg = self.config
-        if cfg.mean_velocity_samples > 1:
+    def _advance_com(self, plan: WalkPlan) -> None:
+        if self.config.mean_velocity_samples > 1:
             self._history.append(self._com[0].copy())
         for axis in (0, 1):
             self._com[:, axis] = self._axis.step(self._com[:, axis], plan.jerks[0, axis])
+        self._time += self.config.sample_period
+
+    def _advance(self, plan: WalkPlan, yaw_rate: float) -> None:
+        cfg = self.config
+        self._advance_com(plan)
         self._heading += yaw_rate * cfg.sample_period
-        self._time += cfg.sample_period
         target = plan.footsteps[0]
         remaining = cfg.samples_per_step - self._samples_into_step
         # The swing foot moves at constant speed towards the planned footstep and lands on it.
@@ -271,14 +378,28 @@ class WalkPlanner:
         self._swing = Footstep(float(self._swing.x + step[0]), float(self._swing.y + step[1]),
                                yaw, self._swing.side)
         self._samples_into_step += 1
-        if self._samples_into_step == cfg.samples_per_step:
-            landed = Footstep(target.x, target.y, target.yaw, target.side)
-            self._feet[landed.side] = landed
-            self._swing = self._lift_off = self._support
-            self._support = landed
-            self._samples_into_step = 0
-            self._starting = False
+        if self._samples_into_step < cfg.samples_per_step:
+            return
+        landed = Footstep(target.x, target.y, target.yaw, target.side)
+        self._feet[landed.side] = landed
+        self._swing = self._lift_off = self._support
+        self._support = landed
+        self._samples_into_step = 0
+        was_starting = self._mode is GaitMode.STARTING
+        self._mode = GaitMode.WALKING
+        if not was_starting and self._can_stop():
+            self._mode = GaitMode.STANDING
+            self._previous = None
 
-
-def _wrap(angle: float) -> float:
-    return math.atan2(math.sin(angle), math.cos(angle))
+    def _can_stop(self) -> bool:
+        """Return True when the robot may stand still now, at a touchdown."""
+        if self._idle_samples < self.config.samples_per_step:
+            return False
+        if abs(_wrap(self._support.yaw - self._swing.yaw)) > STOP_MAX_YAW_DIFFERENCE:
+            return False
+        hull = double_support_rectangle(self._support, self._swing, self.config.foot_length,
+                                        self.config.foot_width)
+        inner = SupportRectangle(hull.x, hull.y, hull.yaw, STOP_HULL_SHARE * hull.half_length,
+                                 STOP_HULL_SHARE * hull.half_width)
+        capture_point = self._com[0] + self._com[1] / self.config.omega
+        return inner.distance_outside(capture_point) == 0.0

@@ -1,7 +1,7 @@
 """The QP's structure, and solver behaviour: warm start equals cold start, no NaN."""
 
 from mpc_walking.analysis import standing_feet
-from mpc_walking.core.config import MpcConfig
+from mpc_walking.core.config import MpcConfig, SolverConfig
 from mpc_walking.core.gait_schedule import GaitSchedule
 from mpc_walking.core.qp_solver import ProxQpSolver
 from mpc_walking.core.walk_plan import PlanStatus, VelocityCommand
@@ -33,7 +33,7 @@ def _planner_after(cycles, command=VelocityCommand(0.2, 0.0, 0.2), **changes):
 def _qp(planner, command):
     schedule = GaitSchedule(planner._samples_into_step, planner.config.samples_per_step,
                             planner.config.horizon_samples)
-    return planner._builder.build(planner._inputs(schedule, command))
+    return planner._walking_qp.build(planner._inputs(schedule, command))
 
 
 @pytest.mark.parametrize('zmp_weight', [1e-6, 1e3])
@@ -45,22 +45,31 @@ def test_problem_size_matches_the_paper(zmp_weight):
     assert np.linalg.eigvalsh(problem.H).min() > 0.0
 
 
+@pytest.mark.parametrize('window', [0.0, 1.0])
 @pytest.mark.parametrize('cycles', [6, 9, 13, 20])
-def test_warm_started_solve_equals_cold_solve(cycles):
-    planner, command = _planner_after(cycles)
+def test_warm_started_solve_equals_cold_solve(cycles, window):
+    # Production tolerance (eps_abs = 1e-8) on a Hessian of condition number ~1e7: solves
+    # agree on the cost and on what is applied (first jerk, first footstep), not on far
+    # jerks. Both are compared with a tight, preconditioned cold solve.
+    planner, command = _planner_after(cycles, mean_velocity_window=window)
     qp = _qp(planner, command)
     guess, dual = planner._shifted_previous(qp)
     solver = ProxQpSolver(planner.config.solver)
     cold = solver.solve(qp.problem)
     warm = solver.solve(qp.problem, guess, dual)
-    assert cold.found and warm.found
-    assert warm.iterations < cold.iterations + 5
-    cold_cost, warm_cost = qp.problem.objective(cold.x), qp.problem.objective(warm.x)
-    assert abs(cold_cost - warm_cost) <= 1e-6 * max(1.0, abs(cold_cost))
-    assert qp.problem.max_violation(warm.x) < 1e-6
-    np.testing.assert_allclose(qp.jerks(warm.x)[0], qp.jerks(cold.x)[0], rtol=0, atol=1e-3)
-    np.testing.assert_allclose(qp.footsteps(warm.x)[0], qp.footsteps(cold.x)[0], rtol=0,
-                               atol=1e-6)
+    exact = ProxQpSolver(SolverConfig(eps_abs=1e-12, max_iter=100_000, preconditioner=True))
+    reference = exact.solve(qp.problem)
+    assert cold.found and warm.found and reference.found
+    assert warm.iterations < cold.iterations
+    best = qp.problem.objective(reference.x)
+    for solution, jerk_tolerance in ((warm, 1e-4), (cold, 5e-3)):
+        cost = qp.problem.objective(solution.x)
+        assert abs(cost - best) <= 1e-6 * max(1.0, abs(best))
+        assert qp.problem.max_violation(solution.x) < 1e-6
+        np.testing.assert_allclose(qp.jerks(solution.x)[0], qp.jerks(reference.x)[0], rtol=0,
+                                   atol=jerk_tolerance)
+        np.testing.assert_allclose(qp.footsteps(solution.x)[0], qp.footsteps(reference.x)[0],
+                                   rtol=0, atol=1e-5)
 
 
 def test_infeasible_problem_falls_back_without_nan():
