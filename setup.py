@@ -26,6 +26,7 @@ setup(
     extras_require={'test': ['pytest']},
     entry_points={
         'console_scripts': [
+            'walk_planner = mpc_walking.ros.walk_planner_node:main',
             'walk_experiments = mpc_walking.experiments:main',
             'walk_bench = mpc_walking.bench:main',
         ],

@@ -72,12 +72,12 @@ def record(config: MpcConfig, experiment_index: int, iterations: int) -> Recorde
 
 
 def reference_solver() -> tuple[str, Solve]:
-    """Return a high-accuracy solve: daqp's exact active set, or proxsuite at 1e-12."""
+    """Return a high-accuracy solve: daqp's exact active set, or proxsuite at 1e-10."""
     exact = daqp_solver()
     if exact is not None:
         return 'daqp (reference)', exact
-    solver = ProxQpSolver(SolverConfig(eps_abs=1e-12, max_iter=100_000, preconditioner=True))
-    return 'proxsuite 1e-12 (ref)', lambda problem: solver.solve(problem).x
+    solver = ProxQpSolver(SolverConfig(eps_abs=1e-10, max_iter=10_000, max_iter_in=1500))
+    return 'proxsuite 1e-10 (ref)', lambda problem: solver.solve(problem).x
 
 
 def daqp_solver() -> Solve | None:
@@ -185,7 +185,7 @@ def main(argv: list[str] | None = None) -> int:
     print('times in ms as median p99 max; proxsuite times are in the closed loop '
           '(warm-started); the others re-solve the same QP sequence cold')
     for index, experiment in enumerate(PAPER_EXPERIMENTS):
-        config = MpcConfig(zmp_weight=experiment.zmp_weight)
+        config = MpcConfig(zmp_weight=experiment.zmp_weight, mean_velocity_window=0.0)
         run = record(config, index, args.iterations)
         problems = [qp.problem for qp in run.qps]
         ref_name, ref_solve = reference_solver()

@@ -1,4 +1,13 @@
-"""Shared test set-up: markers of the ament linters."""
+"""Shared test set-up: ament linter markers and an isolated ROS environment."""
+
+import os
+import tempfile
+
+_ROS_HOME = tempfile.mkdtemp(prefix='mpc_walking_ros_home_')
+os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+os.environ['ROS_HOME'] = _ROS_HOME
+os.environ['ROS_LOG_DIR'] = os.path.join(_ROS_HOME, 'log')
+os.environ.setdefault('RCUTILS_LOGGING_BUFFERED_STREAM', '1')
 
 
 def pytest_configure(config):

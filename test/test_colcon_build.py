@@ -4,8 +4,10 @@ import os
 from pathlib import Path
 import re
 import shutil
+import signal
 import subprocess
 import sys
+import time
 
 import pytest
 
@@ -37,7 +39,7 @@ def install_base(tmp_path_factory):
 def test_installed_layout(install_base):
     prefix = install_base / 'mpc_walking'
     scripts = _console_scripts()
-    assert {'walk_experiments', 'walk_bench'} <= set(scripts)
+    assert {'walk_planner', 'walk_experiments', 'walk_bench'} <= set(scripts)
     for name in scripts:
         assert os.access(prefix / 'lib' / 'mpc_walking' / name, os.X_OK), name
     assert (prefix / 'share/ament_index/resource_index/packages/mpc_walking').is_file()
@@ -56,3 +58,35 @@ def test_ament_index_finds_the_package(install_base):
     found_prefix, share = result.stdout.split()
     assert Path(found_prefix) == prefix
     assert (Path(share) / 'package.xml').is_file()
+
+
+def _installed_env(install_base, tmp_path):
+    prefix = install_base / 'mpc_walking'
+    site = next(prefix.glob('lib/python3*/site-packages'))
+    return dict(os.environ, PYTHONPATH=os.pathsep.join([str(site), os.environ.get(
+        'PYTHONPATH', '')]), AMENT_PREFIX_PATH=os.pathsep.join([str(prefix), sys.prefix]),
+        ROS_DOMAIN_ID=str(90 + os.getpid() % 100), ROS_LOG_DIR=str(tmp_path),
+        PYTHONUNBUFFERED='1')
+
+
+def test_console_script_starts_the_node_and_exits_cleanly_on_sigint(install_base, tmp_path):
+    script = install_base / 'mpc_walking' / 'lib' / 'mpc_walking' / 'walk_planner'
+    params = install_base / 'mpc_walking' / 'share' / 'mpc_walking' / 'config'
+    process = subprocess.Popen(
+        [str(script), '--ros-args', '--params-file', str(params / 'walk_planner.yaml')],
+        env=_installed_env(install_base, tmp_path), stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT, text=True)
+    try:
+        deadline = time.monotonic() + 20.0
+        lines = []
+        while time.monotonic() < deadline:
+            line = process.stdout.readline()
+            lines.append(line)
+            if 'standing until cmd_vel' in line or process.poll() is not None:
+                break
+        assert 'standing until cmd_vel' in ''.join(lines), ''.join(lines)
+        process.send_signal(signal.SIGINT)
+        assert process.wait(timeout=10) == 0
+    finally:
+        if process.poll() is None:
+            process.kill()

@@ -85,6 +85,11 @@ class CommandFilter:
         """The last finite command as received, before clamping [m/s, rad/s]."""
 
     @property
+    def achievable(self) -> VelocityCommand:
+        """Return the current target: the last command clamped, or zero when stale."""
+        return self._target
+
+    @property
     def output(self) -> VelocityCommand:
         """Return the reference produced by the last :meth:`update`."""
         return self._output

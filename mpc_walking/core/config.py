@@ -28,7 +28,9 @@ class SolverConfig:
 
     :param eps_abs: absolute primal and dual residual tolerance.
     :param eps_rel: relative residual tolerance (0 keeps the absolute one alone).
-    :param max_iter: maximum number of solver iterations per QP.
+    :param max_iter: maximum number of proxsuite outer iterations per QP.
+    :param max_iter_in: maximum number of inner iterations per outer one (about 25-50 us
+        each here); with max_iter it bounds the solve time of a hard QP.
     :param eps_primal_inf: primal infeasibility detection threshold; proxsuite's default
         wrongly flags some walking QPs as infeasible.
     :param warm_start_mu_in: proxsuite's initial inequality penalty on warm starts.
@@ -39,7 +41,8 @@ class SolverConfig:
 
     eps_abs: float = 1e-8
     eps_rel: float = 0.0
-    max_iter: int = 1000
+    max_iter: int = 60
+    max_iter_in: int = 10
     eps_primal_inf: float = 1e-12
     warm_start_mu_in: float = 1e-3
     warm_start_rho: float = 1e-8
@@ -51,8 +54,10 @@ class SolverConfig:
         require_positive('eps_primal_inf', self.eps_primal_inf)
         require_positive('warm_start_mu_in', self.warm_start_mu_in)
         require_positive('warm_start_rho', self.warm_start_rho)
-        if not isinstance(self.max_iter, int) or self.max_iter < 1:
-            raise ConfigError('max_iter', self.max_iter, 'an integer >= 1')
+        for name in ('max_iter', 'max_iter_in'):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ConfigError(name, value, 'an integer >= 1')
 
 
 @dataclass(frozen=True)

@@ -259,6 +259,33 @@ class WalkingQpBuilder:
         problem = QpProblem(phase.H, g, c, upper)
         return WalkingQp(problem, layout, origin)
 
+    def soften(self, qp: WalkingQp, slack_weight: float = 1e4) -> WalkingQp:
+        """
+        Return the QP with the footstep rows (reach, separation) made soft.
+
+        Each of those rows gets a slack variable s >= 0 with cost ``slack_weight / 2 s^2``;
+        the ZMP rows stay hard. The ZMP rows alone are always feasible (the ZMP can be put
+        on the foot centres), so this QP always has a solution: it is the fallback when the
+        footstep constraints cannot all hold, e.g. feet too close for y_sep to be reachable.
+
+        :param qp: a walking QP from :meth:`build`.
+        :param slack_weight: penalty on the squared slacks [1/m^2].
+        :return: the softened QP; its solution's first n entries are the original variables.
+        """
+        problem = qp.problem
+        n, m = problem.n, problem.m
+        soft = 4 + self.config.footstep_count
+        hessian = np.zeros((n + soft, n + soft))
+        hessian[:n, :n] = problem.H
+        hessian[n:, n:] = slack_weight * np.eye(soft)
+        c = np.zeros((m + soft, n + soft))
+        c[:m, :n] = problem.C
+        c[m - soft:m, n:] = -np.eye(soft)
+        c[m:, n:] = -np.eye(soft)
+        upper = np.concatenate([problem.upper, np.zeros(soft)])
+        softened = QpProblem(hessian, np.concatenate([problem.g, np.zeros(soft)]), c, upper)
+        return WalkingQp(softened, qp.layout, qp.origin)
+
     def shift_multipliers(self, z: FloatArray, step_completed: bool) -> FloatArray:
         """
         Return a previous cycle's inequality multipliers moved one sample on.

@@ -91,7 +91,10 @@ class ProxQpSolver:
             qp = proxqp.dense.QP(n, 0, m)
             qp.settings.eps_abs = self.settings.eps_abs
             qp.settings.eps_rel = self.settings.eps_rel
+            # proxsuite's max_iter counts outer iterations only, each allowed max_iter_in
+            # inner ones (1500 by default): an infeasible QP ran 2.8 million (60 s).
             qp.settings.max_iter = self.settings.max_iter
+            qp.settings.max_iter_in = self.settings.max_iter_in
             qp.settings.eps_primal_inf = self.settings.eps_primal_inf
             qp.settings.verbose = False
             self._workspaces[key] = qp

@@ -34,6 +34,8 @@ class PlanStatus(enum.Enum):
 
     OPTIMAL = 'optimal'
     """The QP was solved."""
+    SOFTENED = 'softened'
+    """The QP was infeasible; solved with the reach and separation constraints made soft."""
     PREVIOUS_SHIFTED = 'previous_shifted'
     """The QP failed; the previous plan, advanced one sample, is reused."""
 

@@ -191,8 +191,9 @@ class WalkPlanner:
         """
         Plan at the current state, then advance the state by one sample.
 
-        Never raises on a solver failure: the previous plan, shifted, is used instead and the
-        plan's status says so.
+        Never raises on a solver failure: an infeasible QP is re-solved with its footstep
+        constraints softened, and when even that fails the previous plan, shifted, is used;
+        the plan's status says which.
 
         :param command: the velocity reference, robot frame; must be finite (see
             :class:`~mpc_walking.core.command_filter.CommandFilter`).
@@ -234,8 +235,15 @@ class WalkPlanner:
         setup_time = time.perf_counter() - setup_start
         guess, dual_guess = self._shifted_previous(qp)
         solution = self._solve(qp, guess, dual_guess)
+        status = PlanStatus.OPTIMAL
+        if solution.x is None:
+            softened = self._solver.solve(self._walking_qp.soften(qp).problem)
+            if softened.x is not None:
+                status = PlanStatus.SOFTENED
+                solution = QpSolution(solution.status, softened.x[:qp.layout.size], None,
+                                      solution.iterations + softened.iterations,
+                                      solution.solve_time + softened.solve_time)
         if solution.x is not None:
-            status = PlanStatus.OPTIMAL
             jerks, footsteps = qp.jerks(solution.x), qp.footsteps(solution.x)
         else:
             status = PlanStatus.PREVIOUS_SHIFTED

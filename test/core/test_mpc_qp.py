@@ -57,7 +57,8 @@ def test_warm_started_solve_equals_cold_solve(cycles, window):
     solver = ProxQpSolver(planner.config.solver)
     cold = solver.solve(qp.problem)
     warm = solver.solve(qp.problem, guess, dual)
-    exact = ProxQpSolver(SolverConfig(eps_abs=1e-12, max_iter=100_000, preconditioner=True))
+    exact = ProxQpSolver(SolverConfig(eps_abs=1e-12, max_iter=10_000, max_iter_in=1500,
+                                      preconditioner=True))
     reference = exact.solve(qp.problem)
     assert cold.found and warm.found and reference.found
     assert warm.iterations < cold.iterations
@@ -72,14 +73,19 @@ def test_warm_started_solve_equals_cold_solve(cycles, window):
                                    rtol=0, atol=1e-5)
 
 
-def test_infeasible_problem_falls_back_without_nan():
+def test_infeasible_problem_is_softened_without_nan():
     # Feet must end up 1 m apart but may move only 1 mm/s: no footstep satisfies both.
     planner, command = _planner_after(6)
     config = planner.config.with_changes(foot_separation=1.0, max_foot_speed_x=1e-3,
                                          max_foot_speed_y=1e-3)
     stuck = WalkPlanner(config, *standing_feet(planner.config))
-    plans = [stuck.step(command) for _ in range(12)]
-    assert any(plan.status is PlanStatus.PREVIOUS_SHIFTED for plan in plans)
+    plans = []
+    for _ in range(30):
+        plans.append(stuck.step(command))
+        # The ZMP constraints stay hard in the softened QP.
+        assert stuck.support_polygon.distance_outside(stuck.zmp) <= 1e-6
+    assert sum(plan.status is PlanStatus.SOFTENED for plan in plans) >= 3
+    assert max(plan.solve_time for plan in plans) < 0.1
     for plan in plans:
         for array in (plan.com_position, plan.zmp, plan.jerks, plan.com_velocity):
             assert np.all(np.isfinite(array))

@@ -1,0 +1,40 @@
+# walk_planner parameters; equal to the defaults declared by the node (a test checks it).
+# Units and ranges: README.md, "walk_planner parameters", or `ros2 param describe`.
+walk_planner:
+  ros__parameters:
+    # MPC (read-only at run time, except the three cost weights)
+    sample_period: 0.1
+    horizon_samples: 30
+    com_height: 0.24
+    gravity: 9.81
+    step_duration: 0.5
+    double_support_ratio: 0.2
+    foot_length: 0.06
+    foot_width: 0.03
+    foot_separation: 0.1
+    max_foot_speed_x: 1.0
+    max_foot_speed_y: 1.0
+    jerk_weight: 1.0e-06
+    velocity_weight: 1.0
+    zmp_weight: 1.0e-06
+    mean_velocity_window: 1.0
+    solver_eps_abs: 1.0e-08
+    solver_max_iter: 60
+    # command limits (changeable at run time)
+    max_forward: 0.3
+    max_lateral: 0.2
+    max_yaw_rate: 0.6
+    max_linear_acceleration: 0.5
+    max_yaw_acceleration: 1.0
+    dead_band_linear: 0.005
+    dead_band_yaw: 0.01
+    cmd_vel_timeout: 0.5
+    # node
+    world_frame: 'odom'
+    stance_width: 0.1
+    cmd_vel_stamped: false
+    state_feedback: false
+    feedback_gain: 0.3
+    measurement_timeout: 0.2
+    robot_description_file: ''
+    publish_markers: true

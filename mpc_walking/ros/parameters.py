@@ -1,0 +1,174 @@
+"""
+ROS parameters: declared from one table with descriptors, ranges and units.
+
+Defaults come from the core dataclasses, so the node, the YAML file (a test checks it) and
+the core cannot disagree. Ranges are enforced by rclpy (inclusive, step 0); relations between
+values (a dead band below its limit, a window that is a multiple of the sample period) are
+checked by building the core configuration, which raises a ConfigError with a reason.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Iterable
+
+from mpc_walking.core.command_filter import CommandLimits
+from mpc_walking.core.config import MpcConfig, SolverConfig
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.node import Node
+
+ParameterValue = bool | int | float | str
+
+_MPC, _LIMITS, _SOLVER = MpcConfig(), CommandLimits(), SolverConfig()
+
+
+@dataclass(frozen=True)
+class ParameterSpec:
+    """
+    One declared parameter.
+
+    :param name: parameter name.
+    :param default: default value; its type is the parameter's type.
+    :param description: meaning and unit.
+    :param minimum: inclusive lower bound, or None.
+    :param maximum: inclusive upper bound, or None.
+    :param read_only: True when it cannot change after start-up.
+    """
+
+    name: str
+    default: ParameterValue
+    description: str
+    minimum: float | None = None
+    maximum: float | None = None
+    read_only: bool = True
+
+    def descriptor(self) -> ParameterDescriptor:
+        """Return the rclpy descriptor with the range."""
+        descriptor = ParameterDescriptor(name=self.name, description=self.description,
+                                         read_only=self.read_only)
+        if self.minimum is not None and self.maximum is not None:
+            if isinstance(self.default, bool) or isinstance(self.default, str):
+                pass
+            elif isinstance(self.default, int):
+                descriptor.integer_range = [IntegerRange(
+                    from_value=int(self.minimum), to_value=int(self.maximum), step=1)]
+            else:
+                descriptor.floating_point_range = [FloatingPointRange(
+                    from_value=float(self.minimum), to_value=float(self.maximum), step=0.0)]
+        return descriptor
+
+
+def _spec(name: str, default: ParameterValue, description: str, low: float | None = None,
+          high: float | None = None, read_only: bool = True) -> ParameterSpec:
+    return ParameterSpec(name, default, description, low, high, read_only)
+
+
+MPC_PARAMETERS = (
+    _spec('sample_period', _MPC.sample_period, 'MPC sample time T and timer period [s]',
+          0.01, 1.0),
+    _spec('horizon_samples', _MPC.horizon_samples, 'predicted samples N [-]', 1, 200),
+    _spec('com_height', _MPC.com_height, 'constant CoM height h [m]', 0.05, 2.0),
+    _spec('gravity', _MPC.gravity, 'gravitational acceleration g [m/s^2]', 1.0, 20.0),
+    _spec('step_duration', _MPC.step_duration, 'duration of one step [s]', 0.05, 5.0),
+    _spec('double_support_ratio', _MPC.double_support_ratio,
+          'share of a step in double support [-]', 0.0, 0.95),
+    _spec('foot_length', _MPC.foot_length, 'ZMP support rectangle length l [m]', 1e-4, 0.5),
+    _spec('foot_width', _MPC.foot_width, 'ZMP support rectangle width w [m]', 1e-4, 0.5),
+    _spec('foot_separation', _MPC.foot_separation,
+          'minimum lateral distance y_sep between footsteps [m]', 0.0, 1.0),
+    _spec('max_foot_speed_x', _MPC.max_foot_speed_x,
+          'swing foot speed limit along the support foot [m/s]', 1e-3, 10.0),
+    _spec('max_foot_speed_y', _MPC.max_foot_speed_y,
+          'swing foot speed limit across the support foot [m/s]', 1e-3, 10.0),
+    _spec('jerk_weight', _MPC.jerk_weight, 'alpha, CoM jerk cost weight [s^6/m^2]',
+          1e-12, 1e6, read_only=False),
+    _spec('velocity_weight', _MPC.velocity_weight, 'beta, CoM velocity error weight [s^2/m^2]',
+          0.0, 1e6, read_only=False),
+    _spec('zmp_weight', _MPC.zmp_weight, 'gamma, ZMP to foot centre weight [1/m^2]',
+          1e-12, 1e6, read_only=False),
+    _spec('mean_velocity_window', _MPC.mean_velocity_window,
+          'track the CoM velocity averaged over this window, 0 for instantaneous [s]',
+          0.0, 20.0),
+    _spec('solver_eps_abs', _SOLVER.eps_abs, 'QP absolute tolerance [-]', 1e-14, 1e-2),
+    _spec('solver_max_iter', _SOLVER.max_iter, 'QP iteration limit [-]', 1, 100_000),
+)
+
+LIMIT_PARAMETERS = (
+    _spec('max_forward', _LIMITS.max_forward, 'forward and backward speed limit [m/s]',
+          0.01, 2.0, read_only=False),
+    _spec('max_lateral', _LIMITS.max_lateral, 'sideways speed limit [m/s]', 0.01, 2.0,
+          read_only=False),
+    _spec('max_yaw_rate', _LIMITS.max_yaw_rate, 'turn rate limit [rad/s]', 0.01, 5.0,
+          read_only=False),
+    _spec('max_linear_acceleration', _LIMITS.max_linear_acceleration,
+          'rate limit of the linear velocity reference [m/s^2]', 0.01, 10.0, read_only=False),
+    _spec('max_yaw_acceleration', _LIMITS.max_yaw_acceleration,
+          'rate limit of the yaw rate reference [rad/s^2]', 0.01, 20.0, read_only=False),
+    _spec('dead_band_linear', _LIMITS.dead_band_linear,
+          'linear commands below this are zero [m/s]', 0.0, 0.5, read_only=False),
+    _spec('dead_band_yaw', _LIMITS.dead_band_yaw, 'yaw rates below this are zero [rad/s]',
+          0.0, 1.0, read_only=False),
+    _spec('cmd_vel_timeout', _LIMITS.timeout,
+          'a cmd_vel older than this counts as zero [s]', 0.01, 60.0, read_only=False),
+)
+
+NODE_PARAMETERS = (
+    _spec('world_frame', 'odom', 'frame of the published plans'),
+    _spec('stance_width', _MPC.foot_separation,
+          'lateral distance between the feet when standing at start-up [m]', 0.0, 1.0),
+    _spec('cmd_vel_stamped', False, 'subscribe to geometry_msgs/TwistStamped on cmd_vel'),
+    _spec('state_feedback', False,
+          'correct the CoM from joint states and IMU (forward kinematics) instead of '
+          'running on the prediction alone'),
+    _spec('feedback_gain', 0.3, 'blend gain of the measured CoM into the state [-]', 0.0, 1.0,
+          read_only=False),
+    _spec('measurement_timeout', 0.2,
+          'joint states or IMU older than this are stale; the prediction is used [s]',
+          0.01, 10.0),
+    _spec('robot_description_file', '',
+          'URDF of the robot for state feedback (empty: the package default)'),
+    _spec('publish_markers', True, 'publish walk/markers for RViz and Foxglove'),
+)
+
+WALK_PLANNER_PARAMETERS = MPC_PARAMETERS + LIMIT_PARAMETERS + NODE_PARAMETERS
+
+
+def declare(node: Node, specs: Iterable[ParameterSpec]) -> dict[str, Any]:
+    """
+    Declare parameters and return their values (overrides applied).
+
+    :param node: the node.
+    :param specs: the parameter table.
+    :return: name -> value.
+    """
+    values = {}
+    for spec in specs:
+        values[spec.name] = node.declare_parameter(spec.name, spec.default,
+                                                   spec.descriptor()).value
+    return values
+
+
+def mpc_config(values: dict[str, Any]) -> MpcConfig:
+    """
+    Build the MPC configuration from parameter values.
+
+    :param values: name -> value.
+    :return: the validated configuration.
+    :raises ConfigError: when a value or a relation between values is invalid.
+    """
+    solver = SolverConfig(eps_abs=values['solver_eps_abs'], max_iter=values['solver_max_iter'])
+    names = [spec.name for spec in MPC_PARAMETERS if not spec.name.startswith('solver_')]
+    return MpcConfig(**{name: values[name] for name in names}, solver=solver)
+
+
+def command_limits(values: dict[str, Any]) -> CommandLimits:
+    """
+    Build the command limits from parameter values.
+
+    :param values: name -> value.
+    :return: the validated limits.
+    :raises ConfigError: when a value or a relation between values is invalid.
+    """
+    names = [spec.name for spec in LIMIT_PARAMETERS if spec.name != 'cmd_vel_timeout']
+    return CommandLimits(**{name: values[name] for name in names},
+                         timeout=values['cmd_vel_timeout'])

@@ -1,0 +1,187 @@
+"""
+The ``walk_planner`` node: cmd_vel in, the MPC at 1/T Hz, plans and diagnostics out.
+
+Callbacks only convert and store; the timer (on the node's clock, so sim time works) runs
+the command filter, the MPC and the publishers. Bad commands are rejected or clamped with a
+throttled warning and counted in /diagnostics; a failed QP still yields a finite plan.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import Twist, TwistStamped
+from mpc_walking.core.command_filter import CommandFilter, CommandStatus
+from mpc_walking.core.errors import ConfigError
+from mpc_walking.core.footsteps import Footstep, Side
+from mpc_walking.core.walk_plan import PlanStatus, WalkPlan
+from mpc_walking.core.walk_planner import WalkPlanner
+from mpc_walking.ros import parameters, qos
+from mpc_walking.ros.conversions import com_trajectory_msg, footsteps_msg, twist_to_command
+from mpc_walking.ros.diagnostics import diagnostics_msg, PlannerCounters
+from mpc_walking.ros.markers import markers_msg
+import numpy as np
+from rcl_interfaces.msg import SetParametersResult
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import Imu, JointState
+from trajectory_msgs.msg import MultiDOFJointTrajectory
+from visualization_msgs.msg import MarkerArray
+
+_THROTTLE = 2.0  # seconds between repeated warnings
+
+
+class WalkPlannerNode(Node):
+    """
+    Run the walking MPC on velocity commands and publish its plans.
+
+    :param kwargs: passed to :class:`rclpy.node.Node` (context, parameter overrides...).
+    """
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__('walk_planner', **kwargs)
+        self._values = parameters.declare(self, parameters.WALK_PLANNER_PARAMETERS)
+        # Invalid start-up parameters raise ConfigError here, before anything runs.
+        config = parameters.mpc_config(self._values)
+        self._filter = CommandFilter(parameters.command_limits(self._values))
+        half = float(self._values['stance_width']) / 2.0
+        self._planner = WalkPlanner(config, Footstep(0.0, half, 0.0, Side.LEFT),
+                                    Footstep(0.0, -half, 0.0, Side.RIGHT))
+        self._frame = str(self._values['world_frame'])
+        self._pending: dict[str, Any] = {}
+        self._counters = PlannerCounters()
+        self._last_cycle: float | None = None
+        self._joint_state: tuple[float, JointState] | None = None
+        self._imu: tuple[float, Imu] | None = None
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+
+        command_type = TwistStamped if self._values['cmd_vel_stamped'] else Twist
+        self.create_subscription(command_type, 'cmd_vel', self._on_cmd_vel, qos.COMMAND)
+        self.create_subscription(JointState, 'joint_states', self._on_joint_state, qos.SENSOR)
+        self.create_subscription(Imu, 'imu/data', self._on_imu, qos.SENSOR)
+        self._com_pub = self.create_publisher(MultiDOFJointTrajectory, 'walk/com_trajectory',
+                                              qos.PLAN)
+        self._footsteps_pub = self.create_publisher(MultiDOFJointTrajectory, 'walk/footsteps',
+                                                    qos.PLAN)
+        self._markers_pub = self.create_publisher(MarkerArray, 'walk/markers', qos.PLAN)
+        self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics',
+                                                      qos.DIAGNOSTICS)
+        self._timer = self.create_timer(config.sample_period, self._on_timer)
+        self.get_logger().info(
+            f'walk_planner: MPC every {config.sample_period} s over {config.horizon_samples} '
+            f'samples, {config.footstep_count} footsteps; standing until cmd_vel')
+
+    # Callbacks: convert and store.
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _on_cmd_vel(self, msg: Twist | TwistStamped) -> None:
+        status = self._filter.receive(twist_to_command(msg), self._now())
+        if status is CommandStatus.REJECTED_NOT_FINITE:
+            self._counters.rejected_commands += 1
+            self.get_logger().warning('cmd_vel with NaN or infinite values rejected; keeping '
+                                      'the last valid command', throttle_duration_sec=_THROTTLE)
+        elif status is CommandStatus.CLAMPED:
+            self._counters.clamped_commands += 1
+            self.get_logger().warning('cmd_vel beyond the velocity limits clamped',
+                                      throttle_duration_sec=_THROTTLE)
+
+    def _on_joint_state(self, msg: JointState) -> None:
+        self._joint_state = (self._now(), msg)
+
+    def _on_imu(self, msg: Imu) -> None:
+        self._imu = (self._now(), msg)
+
+    def _on_set_parameters(self, changes: list[Parameter]) -> SetParametersResult:
+        candidate = {**self._values, **self._pending, **{p.name: p.value for p in changes}}
+        try:
+            parameters.mpc_config(candidate)
+            parameters.command_limits(candidate)
+        except ConfigError as error:
+            self._counters.rejected_parameters += 1
+            return SetParametersResult(successful=False, reason=str(error))
+        self._pending.update({p.name: p.value for p in changes})
+        return SetParametersResult(successful=True)
+
+    # The MPC cycle.
+    def _apply_pending_parameters(self) -> None:
+        if not self._pending:
+            return
+        self._values.update(self._pending)
+        self._pending.clear()
+        self._planner.reconfigure(parameters.mpc_config(self._values))
+        self._filter.limits = parameters.command_limits(self._values)
+
+    def _on_timer(self) -> None:
+        start = time.perf_counter()
+        now = self._now()
+        period = self._planner.config.sample_period
+        if self._last_cycle is not None and now - self._last_cycle > 1.5 * period:
+            self._counters.deadline_misses += 1
+        dt = period if self._last_cycle is None else min(now - self._last_cycle, 2 * period)
+        self._last_cycle = now
+        self._apply_pending_parameters()
+        reference = self._filter.update(now, dt)
+        plan = self._planner.step(reference)
+        if plan.status is not PlanStatus.OPTIMAL:
+            self._counters.fallback_plans += 1
+            self.get_logger().warning(f'QP {plan.solve_status.value}: reusing the previous '
+                                      'plan', throttle_duration_sec=_THROTTLE)
+        self._publish(plan, now)
+        elapsed = time.perf_counter() - start
+        if elapsed > period:
+            self._counters.deadline_misses += 1
+        self._counters.record_cycle(elapsed)
+
+    def _publish(self, plan: WalkPlan, now: float) -> None:
+        if not _is_finite(plan):
+            # Never reached by construction; guards the motors if it ever is.
+            self.get_logger().error('non-finite plan not published', throttle_duration_sec=1.0)
+            return
+        stamp = self.get_clock().now().to_msg()
+        config = self._planner.config
+        self._com_pub.publish(com_trajectory_msg(plan, stamp, self._frame, config.com_height))
+        self._footsteps_pub.publish(footsteps_msg(plan, stamp, self._frame))
+        if self._values['publish_markers']:
+            self._markers_pub.publish(markers_msg(plan, stamp, self._frame, config.foot_length,
+                                                  config.foot_width, config.com_height))
+        target = self._filter.achievable
+        self._diagnostics_pub.publish(diagnostics_msg(
+            stamp, plan, self._counters, self._filter.requested, target, self._filter.output,
+            self._filter.is_stale(now), 'off'))
+
+
+def _is_finite(plan: WalkPlan) -> bool:
+    arrays = (plan.com_position, plan.com_velocity, plan.com_acceleration, plan.zmp)
+    feet = [(f.x, f.y, f.yaw) for f in (*plan.footsteps, plan.support_foot, plan.swing_foot)]
+    return all(np.all(np.isfinite(a)) for a in arrays) and bool(np.all(np.isfinite(feet)))
+
+
+def main(args: list[str] | None = None) -> None:
+    """
+    Run the node until shutdown (``ros2 run mpc_walking walk_planner``).
+
+    :param args: command-line arguments (ROS arguments included).
+    """
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = WalkPlannerNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ConfigError as error:
+        rclpy.logging.get_logger('walk_planner').fatal(f'invalid parameters: {error}')
+        raise SystemExit(2) from error
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,162 @@
+"""
+An in-process ROS graph for node tests: a private context and domain, a simulated clock.
+
+The node under test runs with ``use_sim_time``; :meth:`RosHarness.tick` advances /clock by
+one MPC sample and spins until the node has published, so tests run faster than real time
+and deterministically.
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+import time
+from typing import Any, Callable
+
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import Twist
+from mpc_walking.ros import qos
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rosgraph_msgs.msg import Clock
+from trajectory_msgs.msg import MultiDOFJointTrajectory
+from visualization_msgs.msg import MarkerArray
+
+_DOMAINS = itertools.count(1 + os.getpid() % 50)
+
+
+def sim_time_override(**values: Any) -> list[Parameter]:
+    """
+    Return parameter overrides with sim time on.
+
+    :param values: more parameters, name -> value.
+    :return: the overrides.
+    """
+    return [Parameter('use_sim_time', value=True)] + [Parameter(k, value=v)
+                                                      for k, v in values.items()]
+
+
+class RosHarness:
+    """
+    Own a context, the node under test, a helper node and a single-threaded executor.
+
+    :param make_node: builds the node under test from a context and parameter overrides.
+    :param command_type: message type published on cmd_vel.
+    :param parameters: parameter overrides for the node (sim time is always on).
+    """
+
+    def __init__(self, make_node: Callable[..., Node], command_type: type = Twist,
+                 **parameters: Any) -> None:
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=next(_DOMAINS) % 200 + 20)
+        self.node = make_node(context=self.context,
+                              parameter_overrides=sim_time_override(**parameters))
+        self.helper = rclpy.create_node('test_helper', context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.executor.add_node(self.helper)
+        self.clock_pub = self.helper.create_publisher(Clock, '/clock', 10)
+        self.cmd_pub = self.helper.create_publisher(command_type, 'cmd_vel', qos.COMMAND)
+        self.received: dict[str, list[Any]] = {}
+        self.sim_time = 1.0
+        self.publish_clock()
+
+    def listen(self, topic: str, msg_type: type, qos_profile: Any = qos.PLAN) -> list[Any]:
+        """
+        Record every message on a topic.
+
+        :param topic: topic name.
+        :param msg_type: message class.
+        :param qos_profile: subscription QoS.
+        :return: the list the messages are appended to.
+        """
+        messages: list[Any] = self.received.setdefault(topic, [])
+        self.helper.create_subscription(msg_type, topic, messages.append, qos_profile)
+        return messages
+
+    def listen_to_plans(self) -> None:
+        """Record the walk planner's outputs."""
+        self.listen('walk/com_trajectory', MultiDOFJointTrajectory)
+        self.listen('walk/footsteps', MultiDOFJointTrajectory)
+        self.listen('walk/markers', MarkerArray)
+        self.listen('/diagnostics', DiagnosticArray, qos.DIAGNOSTICS)
+        self.wait_for_subscribers('walk/com_trajectory')
+
+    def wait_for_subscribers(self, topic: str, timeout: float = 5.0) -> None:
+        """
+        Spin until the node under test's publisher on ``topic`` is matched.
+
+        :param topic: topic name.
+        :param timeout: wall-time limit [s].
+        """
+        deadline = time.monotonic() + timeout
+        while self.helper.count_publishers(topic) == 0 and time.monotonic() < deadline:
+            self.executor.spin_once(timeout_sec=0.01)
+        self.spin_for(0.2)
+
+    def publish_clock(self) -> None:
+        """Publish the current simulated time on /clock."""
+        nanoseconds = round(self.sim_time * 1e9)
+        self.clock_pub.publish(Clock(clock=Time(sec=nanoseconds // 10**9,
+                                                nanosec=nanoseconds % 10**9)))
+
+    def spin_for(self, seconds: float) -> None:
+        """
+        Spin the executor for a wall-time duration.
+
+        :param seconds: how long [s].
+        """
+        deadline = time.monotonic() + seconds
+        while time.monotonic() < deadline:
+            self.executor.spin_once(timeout_sec=0.005)
+
+    def spin_until(self, condition: Callable[[], bool], timeout: float = 5.0) -> bool:
+        """
+        Spin until a condition holds.
+
+        :param condition: checked after every spin.
+        :param timeout: wall-time limit [s].
+        :return: whether the condition held.
+        """
+        deadline = time.monotonic() + timeout
+        while not condition():
+            if time.monotonic() > deadline:
+                return False
+            self.executor.spin_once(timeout_sec=0.005)
+        return True
+
+    def tick(self, count: int = 1, period: float = 0.1,
+             topic: str = 'walk/com_trajectory') -> None:
+        """
+        Advance the simulated clock one period at a time, each time until ``topic`` grows.
+
+        :param count: number of periods.
+        :param period: clock step [s].
+        :param topic: a recorded topic the node publishes once per period.
+        """
+        messages = self.received[topic]
+        for _ in range(count):
+            before = len(messages)
+            self.sim_time += period
+            self.publish_clock()
+            if not self.spin_until(lambda: len(messages) > before):
+                raise TimeoutError(f'no message on {topic} at sim time {self.sim_time:.2f} s')
+
+    def send(self, msg: Any) -> None:
+        """
+        Publish a command and let it reach the node.
+
+        :param msg: a Twist (or any message for ``cmd_pub``).
+        """
+        self.cmd_pub.publish(msg)
+        self.spin_for(0.03)
+
+    def close(self) -> None:
+        """Tear everything down."""
+        self.executor.shutdown()
+        self.node.destroy_node()
+        self.helper.destroy_node()
+        rclpy.try_shutdown(context=self.context)

@@ -1,0 +1,166 @@
+"""The walk_planner node in-process: commands in, plans out, and bad input handled."""
+
+import math
+
+from geometry_msgs.msg import Twist, Vector3
+from mpc_walking.ros.conversions import com_trajectory_from_msg, footsteps_from_msg
+from mpc_walking.ros.walk_planner_node import WalkPlannerNode
+import numpy as np
+import pytest
+from rclpy.parameter import Parameter
+
+from .harness import RosHarness
+from .plan_checks import diagnostic_values, lipm_residual, min_separation_margin, zmp_violation
+
+
+def twist(x=0.0, y=0.0, yaw=0.0):
+    return Twist(linear=Vector3(x=float(x), y=float(y)), angular=Vector3(z=float(yaw)))
+
+
+@pytest.fixture
+def ros():
+    harness = RosHarness(WalkPlannerNode)
+    harness.listen_to_plans()
+    yield harness
+    harness.close()
+
+
+def _mode(ros, index=-1):
+    return diagnostic_values(ros.received['/diagnostics'][index])['mode']
+
+
+def test_stands_still_without_command(ros):
+    ros.tick(5)
+    assert _mode(ros) == 'standing'
+    steps = footsteps_from_msg(ros.received['walk/footsteps'][-1])
+    assert len(steps.times) == 1
+    com = com_trajectory_from_msg(ros.received['walk/com_trajectory'][-1])
+    np.testing.assert_allclose(com.velocity, 0.0, atol=1e-9)
+
+
+def test_twist_yields_a_walking_plan_within_two_cycles(ros):
+    ros.tick(2)
+    ros.send(twist(0.2))
+    ros.tick(2)
+    assert _mode(ros) in ('starting', 'walking')
+    steps = footsteps_from_msg(ros.received['walk/footsteps'][-1])
+    assert len(steps.times) >= 5
+    com = com_trajectory_from_msg(ros.received['walk/com_trajectory'][-1])
+    assert len(com.times) == 31
+    np.testing.assert_allclose(np.diff(com.times), 0.1, atol=1e-9)
+    assert np.all(com.position[:, 2] == pytest.approx(0.24))
+
+
+def test_omnidirectional_sequence_keeps_every_published_invariant(ros):
+    sequence = [twist(0.2), twist(0.0, 0.15), twist(0.0, 0.0, 0.5), twist(-0.1), twist()]
+    pairs = []
+    for command in sequence:
+        for _ in range(25):
+            ros.send(command)
+            ros.tick()
+    ros.tick(40)
+    coms, feet = ros.received['walk/com_trajectory'], ros.received['walk/footsteps']
+    diagnostics = ros.received['/diagnostics']
+    pairs = list(zip(coms, feet, diagnostics))
+    assert len(pairs) >= 160
+    modes = set()
+    for com_msg, foot_msg, diag in pairs:
+        assert com_msg.header.stamp == foot_msg.header.stamp == diag.header.stamp
+        mode = diagnostic_values(diag)['mode']
+        modes.add(mode)
+        assert zmp_violation(com_msg, foot_msg, mode, 0.06, 0.03, 0.5) <= 1e-6
+        assert min_separation_margin(foot_msg, 0.1) >= -1e-6
+        assert lipm_residual(com_msg, 0.24, 9.81) <= 1e-9
+    assert modes == {'standing', 'starting', 'walking'}
+    assert _mode(ros) == 'standing'
+    last = com_trajectory_from_msg(coms[-1])
+    np.testing.assert_allclose(last.velocity, 0.0, atol=1e-6)
+    first = com_trajectory_from_msg(coms[0]).position[0]
+    assert np.linalg.norm(last.position[0, :2] - first[:2]) > 0.3
+
+
+def test_stale_cmd_vel_brings_the_robot_to_rest(ros):
+    ros.send(twist(0.2))
+    ros.tick(10)
+    assert _mode(ros) == 'walking'
+    ros.tick(60)
+    values = diagnostic_values(ros.received['/diagnostics'][-1])
+    assert values['command_stale'] == 'true'
+    assert values['mode'] == 'standing'
+    com = com_trajectory_from_msg(ros.received['walk/com_trajectory'][-1])
+    np.testing.assert_allclose(com.velocity, 0.0, atol=1e-6)
+
+
+def test_non_finite_commands_change_nothing(ros):
+    ros.send(twist(0.1))
+    ros.tick(3)
+    for bad in (twist(math.nan), twist(0.0, math.inf), twist(0.0, 0.0, -math.inf)):
+        ros.send(bad)
+        ros.tick()
+    ros.tick()
+    values = diagnostic_values(ros.received['/diagnostics'][-1])
+    assert values['rejected_commands'] == '3'
+    assert values['commanded_velocity'].split()[0] == '0.100'
+    for msg in ros.received['walk/com_trajectory'] + ros.received['walk/footsteps']:
+        for point in msg.points:
+            for transform in point.transforms:
+                t, q = transform.translation, transform.rotation
+                assert np.all(np.isfinite([t.x, t.y, t.z, q.x, q.y, q.z, q.w]))
+
+
+def test_excessive_command_is_clamped_to_the_limits(ros):
+    ros.send(twist(50.0, -50.0, 50.0))
+    ros.tick(3)
+    values = diagnostic_values(ros.received['/diagnostics'][-1])
+    assert values['clamped_commands'] == '1'
+    assert values['achievable_velocity'] == '0.300 -0.200 0.600'
+
+
+def test_parameters_are_validated_and_applied_at_the_next_cycle(ros):
+    node = ros.node
+    rejected = node.set_parameters([
+        Parameter('zmp_weight', value=-1.0),          # below the declared range
+        Parameter('horizon_samples', value=20),       # read-only
+        Parameter('dead_band_linear', value=0.4),     # in range, but above max_forward
+    ])
+    assert [r.successful for r in rejected] == [False, False, False]
+    assert 'max_forward' in rejected[2].reason
+    accepted = node.set_parameters([Parameter('zmp_weight', value=1e3)])
+    assert accepted[0].successful
+    assert node._planner.config.zmp_weight == 1e-6
+    ros.tick()
+    assert node._planner.config.zmp_weight == 1e3
+
+
+def test_infeasible_problem_still_publishes_a_valid_plan():
+    # Feet start 0.1 m apart, must be 1 m apart and may move 1 mm/s: infeasible.
+    ros = RosHarness(WalkPlannerNode, foot_separation=1.0, max_foot_speed_x=1e-3,
+                     max_foot_speed_y=1e-3, stance_width=0.1)
+    try:
+        ros.listen_to_plans()
+        ros.send(twist(0.2))
+        ros.tick(15)
+        values = diagnostic_values(ros.received['/diagnostics'][-1])
+        assert int(values['fallback_plans']) > 0
+        statuses = {diagnostic_values(d)['plan_status'] for d in ros.received['/diagnostics']}
+        assert 'softened' in statuses
+        statuses = [s.level for d in ros.received['/diagnostics'] for s in d.status]
+        assert max(statuses) == b'\x01'
+        for msg in ros.received['walk/com_trajectory']:
+            com = com_trajectory_from_msg(msg)
+            assert np.all(np.isfinite(com.position)) and np.all(np.isfinite(com.zmp))
+    finally:
+        ros.close()
+
+
+def test_stamped_commands():
+    from geometry_msgs.msg import TwistStamped
+
+    ros = RosHarness(WalkPlannerNode, command_type=TwistStamped, cmd_vel_stamped=True)
+    try:
+        ros.listen_to_plans()
+        ros.send(TwistStamped(twist=twist(0.2)))
+        ros.tick(3)
+        assert _mode(ros) in ('starting', 'walking')
+    finally:
+        ros.close()
