@@ -193,6 +193,9 @@ def double_support_rectangle(a: Footstep, b: Footstep, length: float,
     if high <= low:
         # The feet do not overlap along their axis: no safe common rectangle, keep foot a.
         return frame
+    if abs(across_b) < width:
+        # The feet overlap side to side too (crossed or touching): keep foot a.
+        return frame
     side_low = min(-width / 2.0, across_b - width / 2.0)
     side_high = max(width / 2.0, across_b + width / 2.0)
     centre_local = np.array([(low + high) / 2.0, (side_low + side_high) / 2.0])

@@ -103,6 +103,10 @@ class WalkPlanner:
 
     def _build_problems(self, config: MpcConfig) -> None:
         self._walking_qp = WalkingQpBuilder(config)
+        # A mean velocity of zero does not stop a robot that rocks back and forth (the
+        # feet stay a stride apart): a zero command tracks the instantaneous velocity.
+        self._idle_qp = (WalkingQpBuilder(config.with_changes(mean_velocity_window=0.0))
+                         if config.mean_velocity_samples else self._walking_qp)
         self._standing_qp = StandingQpBuilder(config)
 
     def reconfigure(self, config: MpcConfig) -> None:
@@ -201,7 +205,12 @@ class WalkPlanner:
         """
         if self._mode is GaitMode.STANDING:
             if _is_zero(command):
-                return self._stand()
+                plan = self._stand()
+                if plan.status is PlanStatus.OPTIMAL:
+                    return plan
+                # The CoM cannot be stopped over both feet: step to catch it.
+                self._resume_walking()
+                return self._walk(command)
             self._start_walking(command)
         return self._walk(command)
 
@@ -215,6 +224,13 @@ class WalkPlanner:
         self._mode = GaitMode.STARTING
         self._samples_into_step = 0
         self._idle_samples = 0
+        self._previous = None
+
+    def _resume_walking(self) -> None:
+        # The state was advanced by the failed standing plan's first jerk; the last landed
+        # foot supports, the other one swings next.
+        self._mode = GaitMode.WALKING
+        self._samples_into_step = 0
         self._previous = None
 
     def _solve(self, qp: WalkingQp, guess: FloatArray | None,
@@ -231,13 +247,14 @@ class WalkPlanner:
         schedule = GaitSchedule(self._samples_into_step, self.config.samples_per_step,
                                 self.config.horizon_samples)
         inputs = self._inputs(schedule, command)
-        qp = self._walking_qp.build(inputs)
+        builder = self._idle_qp if _is_zero(command) else self._walking_qp
+        qp = builder.build(inputs)
         setup_time = time.perf_counter() - setup_start
         guess, dual_guess = self._shifted_previous(qp)
         solution = self._solve(qp, guess, dual_guess)
         status = PlanStatus.OPTIMAL
         if solution.x is None:
-            softened = self._solver.solve(self._walking_qp.soften(qp).problem)
+            softened = self._solver.solve(builder.soften(qp).problem)
             if softened.x is not None:
                 status = PlanStatus.SOFTENED
                 solution = QpSolution(solution.status, softened.x[:qp.layout.size], None,
@@ -268,6 +285,8 @@ class WalkPlanner:
                    and hull.distance_outside(self.zmp) == 0.0)
         n = self.config.horizon_samples
         if at_rest:
+            # Snap the residue of the solver's tolerance (< 1 um/s) to an exact rest.
+            self._com[1:] = 0.0
             solution = QpSolution(SolveStatus.NOT_RUN, None, None, 0, 0.0)
             jerks, status = np.zeros((n, 2)), PlanStatus.OPTIMAL
             setup_time = time.perf_counter() - setup_start
@@ -282,13 +301,11 @@ class WalkPlanner:
                     z = self._previous.multipliers
                     dual = np.concatenate([z[4:], z[-4:]])
             solution = self._solve(qp, guess, dual)
-            if solution.x is not None:
-                jerks, status = qp.jerks(solution.x), PlanStatus.OPTIMAL
-            elif self._previous is not None:
-                jerks = np.vstack([self._previous.jerks[1:], self._previous.jerks[-1:]])
-                status = PlanStatus.PREVIOUS_SHIFTED
-            else:
-                jerks, status = np.zeros((n, 2)), PlanStatus.PREVIOUS_SHIFTED
+            if solution.x is None:
+                # Nothing is applied: the caller steps instead.
+                return self._plan(np.zeros((n, 2)), (), np.zeros(0), hull,
+                                  PlanStatus.PREVIOUS_SHIFTED, solution, setup_time)
+            jerks, status = qp.jerks(solution.x), PlanStatus.OPTIMAL
         self._previous = _Previous(jerks, np.zeros((0, 2)), solution.z)
         plan = self._plan(jerks, (), np.zeros(0), hull, status, solution, setup_time)
         self._advance_com(plan)
@@ -407,6 +424,8 @@ class WalkPlanner:
             return False
         hull = double_support_rectangle(self._support, self._swing, self.config.foot_length,
                                         self.config.foot_width)
+        if hull.half_width <= self.config.foot_width / 2.0:
+            return False  # not side by side: no double-support polygon to stand on
         inner = SupportRectangle(hull.x, hull.y, hull.yaw, STOP_HULL_SHARE * hull.half_length,
                                  STOP_HULL_SHARE * hull.half_width)
         capture_point = self._com[0] + self._com[1] / self.config.omega

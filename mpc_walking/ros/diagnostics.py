@@ -24,16 +24,18 @@ class PlannerCounters:
     rejected_parameters: int = 0
     stale_measurements: int = 0
     cycle_times: list[float] = field(default_factory=list)
+    all_cycle_times: list[float] = field(default_factory=list)
     window: int = 100
 
     def record_cycle(self, seconds: float) -> None:
         """
-        Record one cycle's duration, keeping a sliding window.
+        Record one cycle's duration, keeping a sliding window for diagnostics.
 
         :param seconds: wall time of the cycle [s].
         """
         self.cycles += 1
         self.cycle_times.append(seconds)
+        self.all_cycle_times.append(seconds)
         del self.cycle_times[:-self.window]
 
 

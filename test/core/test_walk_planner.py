@@ -80,3 +80,20 @@ def test_state_correction_ignores_bad_measurements():
     np.testing.assert_array_equal(planner.com_state, before)
     planner.correct_com(np.array([0.02, 0.0]), np.zeros(2), 0.5)
     assert planner.com_state[0, 0] == pytest.approx(0.01)
+
+
+def test_intermittent_commands_never_need_a_fallback():
+    # Commands that time out every second: the robot starts, slows, steps to catch its CoM
+    # when it cannot stop over both feet, and starts again, always with an optimal plan.
+    config = MpcConfig()
+    planner = WalkPlanner(config, *standing_feet(config))
+    command_filter = CommandFilter(CommandLimits())
+    commands = ((0.2, 0.0, 0.0), (0.0, 0.15, 0.0), (0.1, 0.0, 0.4), (-0.1, 0.0, 0.0),
+                (0.15, -0.1, -0.3), (0.0, 0.0, 0.0))
+    for k in range(300):
+        t = 0.1 * k
+        if k % 10 == 0:
+            command_filter.receive(VelocityCommand(*commands[(k // 50) % 6]), t)
+        plan = planner.step(command_filter.update(t, 0.1))
+        assert plan.status is PlanStatus.OPTIMAL, (k, plan.mode, plan.solve_status)
+        assert planner.support_polygon.distance_outside(planner.zmp) <= 1e-6

@@ -1,9 +1,9 @@
 """
-An in-process ROS graph for node tests: a private context and domain, a simulated clock.
+An in-process ROS graph: a private context and domain, and a simulated clock.
 
-The node under test runs with ``use_sim_time``; :meth:`RosHarness.tick` advances /clock by
-one MPC sample and spins until the node has published, so tests run faster than real time
-and deterministically.
+Used by the tests, the node benchmark and the demo. The nodes run with ``use_sim_time``;
+:meth:`RosHarness.tick` advances /clock by one period and spins until a node has published,
+so runs are faster than real time and deterministic.
 """
 
 from __future__ import annotations
