@@ -15,11 +15,10 @@ import enum
 from functools import cached_property
 import math
 
+from mpc_walking.core.errors import MpcWalkingError
 import numpy as np
 from numpy.typing import NDArray
 import pinocchio as pin
-
-from mpc_walking.core.errors import MpcWalkingError
 
 FloatArray = NDArray[np.float64]
 
@@ -244,7 +243,7 @@ class RobotModel:
         cp, sp = math.cos(ankle_pitch + knee), math.sin(ankle_pitch + knee)
         # M = R Rx(-roll): columns m0 = R e0, m1 = R (0, cr, -sr), m2 = R (0, sr, cr).
         m01, m11, m21 = r01 * cr - r02 * sr, r11 * cr - r12 * sr, r21 * cr - r22 * sr
-        m02, m22 = r01 * sr + r02 * cr, r21 * sr + r22 * cr
+        m22 = r21 * sr + r22 * cr
         # H = M Ry(-q): column 0 = cp m0 + sp m2, column 1 = m1, column 2 = -sp m0 + cp m2.
         h01, h11, h21 = m01, m11, m21
         h20 = cp * r20 + sp * m22
@@ -330,4 +329,4 @@ class RobotModel:
         :param q: the configuration.
         :return: ``[x, y, z]``.
         """
-        return pin.centerOfMass(self.model, self.data, q).copy()
+        return np.array(pin.centerOfMass(self.model, self.data, q), dtype=np.float64)

@@ -14,11 +14,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 import math
 
-import numpy as np
-from numpy.typing import NDArray
-
 from mpc_walking.core.footsteps import Footstep, Side
 from mpc_walking.core.validation import require_non_negative, require_positive
+import numpy as np
+from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
 

@@ -13,11 +13,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 import math
 
-import numpy as np
-from numpy.typing import NDArray
-
 from mpc_walking.core.leg_kinematics import IkStatus, RobotModel
 from mpc_walking.core.plan_sampling import BodyTargets, FootTarget
+import numpy as np
+from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
 SIDES = ('left', 'right')
