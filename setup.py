@@ -27,6 +27,7 @@ setup(
     entry_points={
         'console_scripts': [
             'walk_planner = mpc_walking.ros.walk_planner_node:main',
+            'leg_ik = mpc_walking.ros.leg_ik_node:main',
             'walk_experiments = mpc_walking.experiments:main',
             'walk_bench = mpc_walking.bench:main',
         ],

@@ -149,6 +149,8 @@ class RobotModel:
 
     def _leg_geometry(self, spec: LegSpec) -> LegGeometry:
         model, data = self.model, self.model.createData()
+        if len(spec.joints) != 6:
+            raise ModelError(f'a leg needs 6 joints, got {list(spec.joints)}')
         for name in spec.joints:
             if not model.existJointName(name):
                 raise ModelError(f'no joint {name!r}')

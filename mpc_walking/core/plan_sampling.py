@@ -248,6 +248,10 @@ class PlanSampler:
             return None
         return None
 
+    def current_touchdown(self) -> float | None:
+        """Return when the current swing foot lands, or None in double support [s]."""
+        return None if self._swing is None else self._swing.touchdown
+
     def _com(self, t: float) -> tuple[FloatArray, FloatArray]:
         assert self.com_plan is not None
         p, v, _ = self.com_plan.evaluate(t)

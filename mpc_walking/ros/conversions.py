@@ -13,13 +13,13 @@ Plans are published as standard trajectory_msgs/MultiDOFJointTrajectory messages
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 import math
 
 from builtin_interfaces.msg import Duration, Time
 from geometry_msgs.msg import Quaternion, Transform, Twist, TwistStamped, Vector3
 from mpc_walking.core.errors import MpcWalkingError
 from mpc_walking.core.footsteps import Footstep, Side
+from mpc_walking.core.plan_sampling import ComPlan, FootstepPlan
 from mpc_walking.core.walk_plan import VelocityCommand, WalkPlan
 import numpy as np
 from numpy.typing import NDArray
@@ -160,42 +160,6 @@ def footsteps_msg(plan: WalkPlan, stamp: Time, frame: str) -> MultiDOFJointTraje
     return msg
 
 
-@dataclass(frozen=True)
-class ComTrajectory:
-    """
-    A received CoM plan, sampled.
-
-    :param start: stamp of sample 0 [s].
-    :param times: time of each sample from the stamp, (M,) [s].
-    :param position: CoM ``[x, y, z]``, (M, 3) [m].
-    :param velocity: (M, 3) [m/s].
-    :param acceleration: (M, 3) [m/s^2].
-    :param zmp: planned ZMP ``[x, y]``, (M, 2) [m].
-    """
-
-    start: float
-    times: FloatArray
-    position: FloatArray
-    velocity: FloatArray
-    acceleration: FloatArray
-    zmp: FloatArray
-
-
-@dataclass(frozen=True)
-class FootstepSequence:
-    """
-    A received footstep plan.
-
-    :param start: stamp of point 0 [s].
-    :param times: time of each point from the stamp, (M,) [s]; point 0 is now.
-    :param feet: per point, the left and right foot poses.
-    """
-
-    start: float
-    times: FloatArray
-    feet: tuple[tuple[Footstep, Footstep], ...]
-
-
 def _finite(values: list[float], topic: str) -> None:
     if not np.all(np.isfinite(values)):
         raise PlanMessageError(topic, 'contains NaN or infinite values')
@@ -206,7 +170,7 @@ def _check_times(times: FloatArray, topic: str) -> None:
         raise PlanMessageError(topic, 'times must start at 0 and increase')
 
 
-def com_trajectory_from_msg(msg: MultiDOFJointTrajectory) -> ComTrajectory:
+def com_trajectory_from_msg(msg: MultiDOFJointTrajectory) -> ComPlan:
     """
     Read and validate a ``walk/com_trajectory`` message.
 
@@ -232,11 +196,11 @@ def com_trajectory_from_msg(msg: MultiDOFJointTrajectory) -> ComTrajectory:
     data = np.array(rows)
     _finite(data.ravel().tolist(), topic)
     _check_times(data[:, 0], topic)
-    return ComTrajectory(seconds_of(msg.header.stamp), data[:, 0], data[:, 1:4], data[:, 4:7],
-                         data[:, 7:10], data[:, 10:12])
+    return ComPlan(seconds_of(msg.header.stamp), data[:, 0], data[:, 1:4], data[:, 4:7],
+                   data[:, 7:10], data[:, 10:12])
 
 
-def footsteps_from_msg(msg: MultiDOFJointTrajectory) -> FootstepSequence:
+def footsteps_from_msg(msg: MultiDOFJointTrajectory) -> FootstepPlan:
     """
     Read and validate a ``walk/footsteps`` message.
 
@@ -262,4 +226,4 @@ def footsteps_from_msg(msg: MultiDOFJointTrajectory) -> FootstepSequence:
         feet.append((pair[0], pair[1]))
     time_array = np.array(times)
     _check_times(time_array, topic)
-    return FootstepSequence(seconds_of(msg.header.stamp), time_array, tuple(feet))
+    return FootstepPlan(seconds_of(msg.header.stamp), time_array, tuple(feet))

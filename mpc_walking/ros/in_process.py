@@ -44,11 +44,11 @@ class RosHarness:
     Own a context, the node under test, a helper node and a single-threaded executor.
 
     :param make_node: builds the node under test from a context and parameter overrides.
-    :param command_type: message type published on cmd_vel.
+    :param cmd_vel_type: message type published on cmd_vel.
     :param parameters: parameter overrides for the node (sim time is always on).
     """
 
-    def __init__(self, make_node: Callable[..., Node], command_type: type = Twist,
+    def __init__(self, make_node: Callable[..., Node], cmd_vel_type: type = Twist,
                  **parameters: Any) -> None:
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=next(_DOMAINS) % 200 + 20)
@@ -59,7 +59,7 @@ class RosHarness:
         self.executor.add_node(self.node)
         self.executor.add_node(self.helper)
         self.clock_pub = self.helper.create_publisher(Clock, '/clock', 10)
-        self.cmd_pub = self.helper.create_publisher(command_type, 'cmd_vel', qos.COMMAND)
+        self.cmd_pub = self.helper.create_publisher(cmd_vel_type, 'cmd_vel', qos.COMMAND)
         self.received: dict[str, list[Any]] = {}
         self.sim_time = 1.0
         self.publish_clock()

@@ -14,10 +14,11 @@ from typing import Any, Iterable
 
 from mpc_walking.core.command_filter import CommandLimits
 from mpc_walking.core.config import MpcConfig, SolverConfig
+from mpc_walking.core.plan_sampling import SamplerConfig
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.node import Node
 
-ParameterValue = bool | int | float | str
+ParameterValue = bool | int | float | str | list[str]
 
 _MPC, _LIMITS, _SOLVER = MpcConfig(), CommandLimits(), SolverConfig()
 
@@ -47,7 +48,7 @@ class ParameterSpec:
         descriptor = ParameterDescriptor(name=self.name, description=self.description,
                                          read_only=self.read_only)
         if self.minimum is not None and self.maximum is not None:
-            if isinstance(self.default, bool) or isinstance(self.default, str):
+            if isinstance(self.default, (bool, str, list)):
                 pass
             elif isinstance(self.default, int):
                 descriptor.integer_range = [IntegerRange(
@@ -131,6 +132,45 @@ NODE_PARAMETERS = (
 )
 
 WALK_PLANNER_PARAMETERS = MPC_PARAMETERS + LIMIT_PARAMETERS + NODE_PARAMETERS
+
+_SAMPLER = SamplerConfig()
+LEFT_LEG = ('l_hip_yaw', 'l_hip_roll', 'l_hip_pitch', 'l_knee', 'l_ank_pitch', 'l_ank_roll')
+RIGHT_LEG = ('r_hip_yaw', 'r_hip_roll', 'r_hip_pitch', 'r_knee', 'r_ank_pitch', 'r_ank_roll')
+
+LEG_IK_PARAMETERS = (
+    _spec('servo_rate_hz', 200.0, 'joint command rate [Hz]', 1.0, 1000.0),
+    _spec('command_type', 'joint_trajectory',
+          'joint_trajectory (trajectory_msgs/JointTrajectory on joint_trajectory) or '
+          'forward_position (std_msgs/Float64MultiArray on '
+          'forward_position_controller/commands)'),
+    _spec('joint_order', list(LEFT_LEG + RIGHT_LEG),
+          'order of the joints in the published commands'),
+    _spec('left_leg_joints', list(LEFT_LEG),
+          'left hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle roll joints'),
+    _spec('right_leg_joints', list(RIGHT_LEG),
+          'right hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle roll joints'),
+    _spec('left_sole_frame', 'l_sole', 'URDF frame at the centre of the left sole'),
+    _spec('right_sole_frame', 'r_sole', 'URDF frame at the centre of the right sole'),
+    _spec('robot_description_file', '', 'URDF of the robot (empty: the package default)'),
+    _spec('com_height', _MPC.com_height, 'CoM height of the standing pose and plans [m]',
+          0.05, 2.0),
+    _spec('stance_width', _MPC.foot_separation, 'distance between the soles standing [m]',
+          0.0, 1.0),
+    _spec('step_duration', _SAMPLER.step_duration, "the planner's step duration [s]",
+          0.05, 5.0),
+    _spec('double_support_ratio', _SAMPLER.double_support_ratio,
+          "the planner's double support share of a step [-]", 0.0, 0.95),
+    _spec('step_height', _SAMPLER.step_height, 'swing foot apex height [m]', 0.0, 0.2),
+    _spec('blend_time', _SAMPLER.blend_time, 'CoM blend time when a new plan arrives [s]',
+          0.0, 1.0),
+    _spec('com_iterations', 1, 'pelvis-from-CoM fixed-point iterations per command [-]', 1, 10),
+    _spec('plan_timeout', 0.5, 'a plan older than this is stale: finish the step, stand [s]',
+          0.05, 10.0),
+    _spec('startup_ramp_time', 2.0,
+          'ramp from the measured joint state to the standing pose at start-up [s]', 0.0, 30.0),
+    _spec('startup_wait', 0.5, 'how long to wait for joint_states before starting [s]',
+          0.0, 10.0),
+)
 
 
 def declare(node: Node, specs: Iterable[ParameterSpec]) -> dict[str, Any]:

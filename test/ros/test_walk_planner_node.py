@@ -156,7 +156,7 @@ def test_infeasible_problem_still_publishes_a_valid_plan():
 def test_stamped_commands():
     from geometry_msgs.msg import TwistStamped
 
-    ros = RosHarness(WalkPlannerNode, command_type=TwistStamped, cmd_vel_stamped=True)
+    ros = RosHarness(WalkPlannerNode, cmd_vel_type=TwistStamped, cmd_vel_stamped=True)
     try:
         ros.listen_to_plans()
         ros.send(TwistStamped(twist=twist(0.2)))

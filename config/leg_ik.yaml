@@ -1,0 +1,23 @@
+# leg_ik parameters; equal to the defaults declared by the node (a test checks it).
+# The robot-specific part (joints, sole frames, URDF) is all here: another robot with
+# the same leg structure works by changing it.
+leg_ik:
+  ros__parameters:
+    servo_rate_hz: 200.0
+    command_type: 'joint_trajectory'
+    joint_order: ['l_hip_yaw', 'l_hip_roll', 'l_hip_pitch', 'l_knee', 'l_ank_pitch', 'l_ank_roll', 'r_hip_yaw', 'r_hip_roll', 'r_hip_pitch', 'r_knee', 'r_ank_pitch', 'r_ank_roll']
+    left_leg_joints: ['l_hip_yaw', 'l_hip_roll', 'l_hip_pitch', 'l_knee', 'l_ank_pitch', 'l_ank_roll']
+    right_leg_joints: ['r_hip_yaw', 'r_hip_roll', 'r_hip_pitch', 'r_knee', 'r_ank_pitch', 'r_ank_roll']
+    left_sole_frame: 'l_sole'
+    right_sole_frame: 'r_sole'
+    robot_description_file: ''
+    com_height: 0.24
+    stance_width: 0.1
+    step_duration: 0.5
+    double_support_ratio: 0.2
+    step_height: 0.03
+    blend_time: 0.1
+    com_iterations: 1
+    plan_timeout: 0.5
+    startup_ramp_time: 2.0
+    startup_wait: 0.5

@@ -1,0 +1,95 @@
+"""The leg_ik node in-process, fed by the walk_planner node: commands at rate, in limits."""
+
+from pathlib import Path
+
+from geometry_msgs.msg import Twist, Vector3
+from mpc_walking.ros.in_process import RosHarness, sim_time_override
+from mpc_walking.ros.leg_ik_node import LegIkNode
+from mpc_walking.ros.walk_planner_node import WalkPlannerNode
+import numpy as np
+import pytest
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+from trajectory_msgs.msg import JointTrajectory, MultiDOFJointTrajectory
+import yaml
+
+from .test_parameters import CONFIG
+
+
+def _limits(node):
+    return node._limiter.lower, node._limiter.upper, node._limiter.velocity
+
+
+@pytest.fixture
+def walking():
+    ros = RosHarness(WalkPlannerNode)
+    leg_ik = LegIkNode(context=ros.context, parameter_overrides=sim_time_override(
+        startup_ramp_time=0.2, startup_wait=0.0))
+    ros.executor.add_node(leg_ik)
+    ros.listen_to_plans()
+    commands = ros.listen('joint_trajectory', JointTrajectory)
+    yield ros, leg_ik, commands
+    ros.executor.remove_node(leg_ik)
+    leg_ik.destroy_node()
+    ros.close()
+
+
+def test_commands_follow_the_plan_at_rate_within_limits(walking):
+    ros, leg_ik, commands = walking
+    lower, upper, velocity = _limits(leg_ik)
+    ros.tick(count=60, period=0.005, topic='joint_trajectory')  # ramp into standing
+    ros.cmd_pub.publish(Twist(linear=Vector3(x=0.15), angular=Vector3(z=0.3)))
+    ros.tick(count=400, period=0.005, topic='joint_trajectory')
+    assert len(commands) >= 460
+    previous = None
+    for msg in commands:
+        (point,) = msg.points
+        q = np.array(point.positions)
+        assert np.all(np.isfinite(q)) and np.all(np.isfinite(point.velocities))
+        assert np.all(q >= lower - 1e-12) and np.all(q <= upper + 1e-12)
+        if previous is not None:
+            assert np.all(np.abs(q - previous) <= velocity * 0.005 + 1e-9)
+        previous = q
+    # It walked: the knees and hips moved well beyond the standing pose's noise.
+    positions = np.array([m.points[0].positions for m in commands[100:]])
+    assert np.ptp(positions, axis=0).max() > 0.1
+    assert leg_ik.rejected_plans == 0
+
+
+def test_malformed_plans_are_rejected(walking):
+    ros, leg_ik, commands = walking
+    bad = ros.helper.create_publisher(MultiDOFJointTrajectory, 'walk/footsteps', 10)
+    ros.spin_for(0.2)
+    bad.publish(MultiDOFJointTrajectory(joint_names=['nose', 'tail']))
+    bad.publish(MultiDOFJointTrajectory(joint_names=['left_foot', 'right_foot']))
+    ros.tick(count=5, period=0.005, topic='joint_trajectory')
+    assert leg_ik.rejected_plans >= 2
+    assert all(np.all(np.isfinite(m.points[0].positions)) for m in commands)
+
+
+def test_startup_ramps_from_the_measured_joint_state_without_a_jump():
+    ros = RosHarness(LegIkNode, startup_ramp_time=0.5, startup_wait=1.0,
+                     command_type='forward_position')
+    try:
+        commands = ros.listen('forward_position_controller/commands', Float64MultiArray)
+        joints = ros.node._joints
+        states = ros.helper.create_publisher(JointState, 'joint_states', 10)
+        ros.spin_for(0.3)
+        measured = np.full(len(joints), 0.05)
+        states.publish(JointState(name=list(joints), position=measured.tolist()))
+        ros.spin_for(0.1)
+        ros.tick(count=150, period=0.005, topic='forward_position_controller/commands')
+        first = np.array(commands[0].data)
+        assert np.abs(first - measured).max() <= 5.0 * 0.005 + 1e-9
+        last = np.array(commands[-1].data)
+        np.testing.assert_allclose(last, ros.node._standing, atol=1e-9)
+    finally:
+        ros.close()
+
+
+def test_leg_ik_yaml_equals_the_declared_defaults():
+    from mpc_walking.ros import parameters
+
+    shipped = yaml.safe_load((CONFIG / 'leg_ik.yaml').read_text())['leg_ik']['ros__parameters']
+    assert shipped == {spec.name: spec.default for spec in parameters.LEG_IK_PARAMETERS}
+    assert Path(CONFIG).is_dir()
