@@ -140,6 +140,8 @@ class RobotModel:
         self._q_index = {name: self.model.joints[self.model.getJointId(name)].idx_q
                          for name in self.joint_names}
         self.geometry = {side: self._leg_geometry(spec) for side, spec in self.legs.items()}
+        self._leg_q_index = {side: np.array([self._q_index[n] for n in spec.joints])
+                             for side, spec in self.legs.items()}
         self.neutral = pin.neutral(self.model)
 
     @property
@@ -203,12 +205,13 @@ class RobotModel:
             limits) and the status.
         """
         geometry = self.geometry[side]
-        if not (np.all(np.isfinite(p_base_sole)) and np.all(np.isfinite(R_base_sole))):
-            return np.clip(np.zeros(6), geometry.lower, geometry.upper), IkStatus.INVALID_INPUT
-        a, b = geometry.thigh, geometry.shank
         # Plain floats: these 3x3 products cost more in numpy than the rest of the solve.
         (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R_base_sole.tolist()
         px, py, pz = p_base_sole.tolist()
+        if not math.isfinite(px + py + pz + r00 + r01 + r02 + r10 + r11 + r12 + r20 + r21
+                             + r22):
+            return np.clip(np.zeros(6), geometry.lower, geometry.upper), IkStatus.INVALID_INPUT
+        a, b = geometry.thigh, geometry.shank
         ox, oy, oz = geometry.sole_from_ankle_list
         hx, hy, hz = geometry.hip_list
         # Hip centre seen from the ankle frame: R^T (hip - (p_sole - R offset)).
@@ -278,10 +281,14 @@ class RobotModel:
         """
         config = (self.neutral if q is None else q).copy()
         config[:3] = p_world_base
-        config[3:7] = pin.Quaternion(R_world_base).coeffs()
+        if R_world_base[2, 2] == 1.0:
+            # Yaw only (the upright torso): the quaternion directly, 4x cheaper.
+            yaw = math.atan2(R_world_base[1, 0], R_world_base[0, 0])
+            config[3:7] = (0.0, 0.0, math.sin(yaw / 2.0), math.cos(yaw / 2.0))
+        else:
+            config[3:7] = pin.Quaternion(R_world_base).coeffs()
         for side, values in legs.items():
-            for name, value in zip(self.legs[side].joints, values):
-                config[self._q_index[name]] = value
+            config[self._leg_q_index[side]] = values
         return config
 
     def joint_positions(self, q: FloatArray, names: tuple[str, ...]) -> FloatArray:

@@ -53,12 +53,18 @@ class ComPlan:
         last = len(self.times) - 1
         k = int(np.searchsorted(self.times, rel, side='right')) - 1
         k = min(max(k, 0), last - 1)
-        period = self.times[k + 1] - self.times[k]
-        tau = min(max(rel - self.times[k], 0.0), period)
-        p, v, a = self.position[k], self.velocity[k], self.acceleration[k]
-        jerk = (self.acceleration[k + 1] - a) / period
-        return (p + v * tau + a * tau * tau / 2.0 + jerk * tau ** 3 / 6.0,
-                v + a * tau + jerk * tau * tau / 2.0, a + jerk * tau)
+        period = float(self.times[k + 1] - self.times[k])
+        tau = min(max(rel - float(self.times[k]), 0.0), period)
+        # One row of plain floats: cheaper than a dozen numpy operations on 3-vectors.
+        p, v, a, a_next = (self.position[k].tolist(), self.velocity[k].tolist(),
+                           self.acceleration[k].tolist(), self.acceleration[k + 1].tolist())
+        position, velocity, acceleration = [], [], []
+        for i in range(3):
+            jerk = (a_next[i] - a[i]) / period
+            position.append(p[i] + tau * (v[i] + tau * (a[i] / 2.0 + tau * jerk / 6.0)))
+            velocity.append(v[i] + tau * (a[i] + tau * jerk / 2.0))
+            acceleration.append(a[i] + tau * jerk)
+        return np.array(position), np.array(velocity), np.array(acceleration)
 
     @property
     def end(self) -> float:

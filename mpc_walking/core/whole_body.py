@@ -71,9 +71,11 @@ class WholeBodyIk:
         :param targets: CoM, soles and torso yaw in the world frame.
         :return: the solution (finite, within the joint limits).
         """
-        rotation = yaw_rotation(targets.torso_yaw)
+        torso = targets.torso_yaw
+        rotation = yaw_rotation(torso)
         feet = {'left': targets.left, 'right': targets.right}
-        soles = {side: (np.array([f.x, f.y, f.z]), yaw_rotation(f.yaw))
+        # The torso is yaw-only, so each sole's orientation in the base frame is a yaw too.
+        soles = {side: (np.array([f.x, f.y, f.z]), yaw_rotation(f.yaw - torso))
                  for side, f in feet.items()}
         p_base = targets.com - rotation @ self._com_from_base
         legs: dict[str, FloatArray] = {}
@@ -81,9 +83,9 @@ class WholeBodyIk:
         error = math.inf
         for _ in range(self.com_iterations):
             for side in SIDES:
-                p_sole, r_sole = soles[side]
+                p_sole, r_base_sole = soles[side]
                 legs[side], status[side] = self.model.leg_ik(
-                    side, rotation.T @ (p_sole - p_base), rotation.T @ r_sole)
+                    side, rotation.T @ (p_sole - p_base), r_base_sole)
             self._q = self.model.configuration(p_base, rotation, legs, self._q)
             com = self.model.com(self._q)
             delta = targets.com - com

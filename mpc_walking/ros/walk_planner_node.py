@@ -13,6 +13,7 @@ from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist, TwistStamped
+from mpc_walking.core.com_estimator import ComEstimator
 from mpc_walking.core.command_filter import CommandFilter, CommandStatus
 from mpc_walking.core.errors import ConfigError
 from mpc_walking.core.footsteps import Footstep, Side
@@ -22,6 +23,7 @@ from mpc_walking.ros import parameters, qos
 from mpc_walking.ros.conversions import com_trajectory_msg, footsteps_msg, twist_to_command
 from mpc_walking.ros.diagnostics import diagnostics_msg, PlannerCounters
 from mpc_walking.ros.markers import markers_msg
+from mpc_walking.ros.robot_description import robot_model
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 import rclpy
@@ -57,6 +59,8 @@ class WalkPlannerNode(Node):
         self._last_cycle: float | None = None
         self._joint_state: tuple[float, JointState] | None = None
         self._imu: tuple[float, Imu] | None = None
+        self._estimator = self._make_estimator() if self._values['state_feedback'] else None
+        self._feedback = 'off'
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
         command_type = TwistStamped if self._values['cmd_vel_stamped'] else Twist
@@ -74,6 +78,44 @@ class WalkPlannerNode(Node):
         self.get_logger().info(
             f'walk_planner: MPC every {config.sample_period} s over {config.horizon_samples} '
             f'samples, {config.footstep_count} footsteps; standing until cmd_vel')
+
+    def _make_estimator(self) -> ComEstimator:
+        model = robot_model({**dict(zip(('left_leg_joints', 'right_leg_joints',
+                                         'left_sole_frame', 'right_sole_frame'),
+                                        (list(parameters.LEFT_LEG), list(parameters.RIGHT_LEG),
+                                         'l_sole', 'r_sole'))),
+                             'robot_description_file': self._values['robot_description_file']})
+        return ComEstimator(model)
+
+    def _correct_state(self, now: float) -> None:
+        """Blend the measured CoM into the planner's state, or say why it cannot."""
+        if self._estimator is None:
+            return
+        timeout = float(self._values['measurement_timeout'])
+        if self._joint_state is None or self._imu is None:
+            self._feedback = 'no measurements: prediction only'
+        elif now - min(self._joint_state[0], self._imu[0]) > timeout:
+            self._feedback = 'stale measurements: prediction only'
+        else:
+            joints = self._joint_state[1]
+            orientation = self._imu[1].orientation
+            estimate = None
+            if len(joints.name) == len(joints.position):
+                estimate = self._estimator.estimate(
+                    now, dict(zip(joints.name, joints.position)),
+                    np.array([orientation.x, orientation.y, orientation.z, orientation.w]),
+                    self._planner.support_foot)
+            if estimate is None:
+                self._feedback = 'invalid measurements: prediction only'
+            else:
+                self._planner.correct_com(estimate[0], estimate[1],
+                                          float(self._values['feedback_gain']))
+                self._feedback = 'ok'
+                return
+        self._counters.stale_measurements += 1
+        self._estimator.reset()
+        self.get_logger().warning(f'state feedback: {self._feedback}',
+                                  throttle_duration_sec=_THROTTLE)
 
     # Callbacks: convert and store.
     def _now(self) -> float:
@@ -126,6 +168,7 @@ class WalkPlannerNode(Node):
         self._last_cycle = now
         self._apply_pending_parameters()
         reference = self._filter.update(now, dt)
+        self._correct_state(now)
         plan = self._planner.step(reference)
         if plan.status is not PlanStatus.OPTIMAL:
             self._counters.fallback_plans += 1
@@ -152,7 +195,7 @@ class WalkPlannerNode(Node):
         target = self._filter.achievable
         self._diagnostics_pub.publish(diagnostics_msg(
             stamp, plan, self._counters, self._filter.requested, target, self._filter.output,
-            self._filter.is_stale(now), 'off'))
+            self._filter.is_stale(now), self._feedback))
 
 
 def _is_finite(plan: WalkPlan) -> bool:

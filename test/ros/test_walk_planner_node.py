@@ -164,3 +164,55 @@ def test_stamped_commands():
         assert _mode(ros) in ('starting', 'walking')
     finally:
         ros.close()
+
+
+def test_state_feedback_without_measurements_falls_back_with_a_warning():
+    ros = RosHarness(WalkPlannerNode, state_feedback=True)
+    try:
+        ros.listen_to_plans()
+        ros.send(twist(0.1))
+        ros.tick(5)
+        values = diagnostic_values(ros.received['/diagnostics'][-1])
+        assert values['state_feedback'] == 'no measurements: prediction only'
+        assert int(values['stale_measurements']) >= 5
+        level = ros.received['/diagnostics'][-1].status[0].level
+        assert level == b'\x01'
+    finally:
+        ros.close()
+
+
+def test_state_feedback_with_measurements_corrects_the_state():
+    from mpc_walking.ros.in_process import sim_time_override
+    from mpc_walking.ros.leg_ik_node import LegIkNode
+    from sensor_msgs.msg import Imu, JointState
+    from trajectory_msgs.msg import JointTrajectory
+
+    ros = RosHarness(WalkPlannerNode, state_feedback=True, feedback_gain=0.5)
+    leg_ik = LegIkNode(context=ros.context, parameter_overrides=sim_time_override(
+        startup_ramp_time=0.0, startup_wait=0.0))
+    ros.executor.add_node(leg_ik)
+    try:
+        ros.listen_to_plans()
+        commands = ros.listen('joint_trajectory', JointTrajectory)
+        states = ros.helper.create_publisher(JointState, 'joint_states', 10)
+        imu = ros.helper.create_publisher(Imu, 'imu/data', 10)
+        ros.spin_for(0.3)
+        for _ in range(10):
+            ros.tick(count=20, period=0.005, topic='joint_trajectory')
+            last = commands[-1]
+            # A kinematic robot: the joints are where they were commanded, torso upright.
+            states.publish(JointState(name=last.joint_names,
+                                      position=list(last.points[0].positions)))
+            msg = Imu()
+            msg.orientation.w = 1.0
+            imu.publish(msg)
+            ros.spin_for(0.02)
+        values = diagnostic_values(ros.received['/diagnostics'][-1])
+        assert values['state_feedback'] == 'ok'
+        com = com_trajectory_from_msg(ros.received['walk/com_trajectory'][-1])
+        # Standing over the middle of the feet, measured and predicted agree.
+        assert abs(com.position[0, 1]) < 0.01
+    finally:
+        ros.executor.remove_node(leg_ik)
+        leg_ik.destroy_node()
+        ros.close()
