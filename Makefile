@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test bench lint clean
+.PHONY: demo experiments test bench lint clean
 
 $(STAMP): requirements.txt constraints.txt
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -12,7 +12,10 @@ $(STAMP): requirements.txt constraints.txt
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(PY) -m mpc_walking.experiments --out out
+	$(PY) -m mpc_walking.ros.demo --out out
+
+experiments: $(STAMP)
+	$(PY) -m mpc_walking.experiments --out out/experiments
 
 test: $(STAMP)
 	$(PY) -m pytest test
@@ -20,6 +23,8 @@ test: $(STAMP)
 bench: $(STAMP)
 	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements-bench.txt
 	OPENBLAS_NUM_THREADS=1 $(PY) -m mpc_walking.bench
+	OPENBLAS_NUM_THREADS=1 $(PY) -m mpc_walking.ros.node_bench
+	OPENBLAS_NUM_THREADS=1 $(PY) -m mpc_walking.ros.leg_ik_bench
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check mpc_walking test setup.py

@@ -176,19 +176,22 @@ class WalkPlanner:
         return double_support_rectangle(self._support, self._swing, cfg.foot_length,
                                         cfg.foot_width)
 
-    def correct_com(self, position: FloatArray, velocity: FloatArray, gain: float) -> None:
+    def correct_com(self, position: FloatArray, velocity: FloatArray | None,
+                    gain: float) -> None:
         """
         Blend a measured CoM into the predicted state (state feedback).
 
         :param position: measured CoM ``[x, y]`` [m].
-        :param velocity: measured CoM velocity ``[vx, vy]`` [m/s].
+        :param velocity: measured CoM velocity ``[vx, vy]`` [m/s], or None to correct the
+            position only.
         :param gain: blend gain in [0, 1]; 0 keeps the prediction, 1 takes the measurement.
         """
-        if not (np.all(np.isfinite(position)) and np.all(np.isfinite(velocity))
-                and 0.0 <= gain <= 1.0):
+        values = [position] if velocity is None else [position, velocity]
+        if not (all(np.all(np.isfinite(v)) for v in values) and 0.0 <= gain <= 1.0):
             return
         self._com[0] += gain * (np.asarray(position) - self._com[0])
-        self._com[1] += gain * (np.asarray(velocity) - self._com[1])
+        if velocity is not None:
+            self._com[1] += gain * (np.asarray(velocity) - self._com[1])
 
     # The MPC cycle.
     def step(self, command: VelocityCommand) -> WalkPlan:

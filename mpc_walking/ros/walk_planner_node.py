@@ -108,7 +108,9 @@ class WalkPlannerNode(Node):
             if estimate is None:
                 self._feedback = 'invalid measurements: prediction only'
             else:
-                self._planner.correct_com(estimate[0], estimate[1],
+                # Position only: a finite-difference velocity over one MPC period lags the
+                # lateral sway by half a period, and blending it made the loop diverge.
+                self._planner.correct_com(estimate[0], None,
                                           float(self._values['feedback_gain']))
                 self._feedback = 'ok'
                 return
