@@ -245,7 +245,10 @@ def bag_topics(path: Path | str) -> dict[str, str]:
     :return: topic -> type name.
     :raises BagError: for a missing or unreadable file.
     """
-    summary = _reader(path).get_summary()
+    try:
+        summary = _reader(path).get_summary()
+    except (McapError, ValueError, EOFError) as error:
+        raise BagError(path, f'truncated or corrupt: {type(error).__name__} {error}') from error
     if summary is None:
         raise BagError(path, 'no summary: the file is truncated or not finished')
     return {c.topic: summary.schemas[c.schema_id].name for c in summary.channels.values()}

@@ -5,12 +5,16 @@ import math
 from geometry_msgs.msg import Twist, Vector3
 from mpc_walking.ros.conversions import com_trajectory_from_msg, footsteps_from_msg
 from mpc_walking.ros.in_process import RosHarness
+from mpc_walking.ros.plan_checks import (
+    diagnostic_values,
+    lipm_residual,
+    min_separation_margin,
+    zmp_violation,
+)
 from mpc_walking.ros.walk_planner_node import WalkPlannerNode
 import numpy as np
 import pytest
 from rclpy.parameter import Parameter
-
-from .plan_checks import diagnostic_values, lipm_residual, min_separation_margin, zmp_violation
 
 
 def twist(x=0.0, y=0.0, yaw=0.0):

@@ -1,4 +1,4 @@
-"""Invariants of published plans, computed from the messages alone."""
+"""Invariants of published plans, computed from the messages alone (tests, bag checks)."""
 
 from __future__ import annotations
 

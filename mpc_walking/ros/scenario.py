@@ -1,0 +1,112 @@
+"""
+Replay a recorded bag's inputs through the walk_planner node, deterministically.
+
+The node runs on simulated time; before each MPC cycle every input message recorded up to
+that time is published, so the same bag always produces the same plans. Used by the
+bag-driven tests and to write each bag's golden summary.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import math
+from pathlib import Path
+from typing import Any
+
+from geometry_msgs.msg import Twist
+from mpc_walking.ros import qos
+from mpc_walking.ros.bag import read_bag
+from mpc_walking.ros.conversions import footsteps_from_msg
+from mpc_walking.ros.in_process import RosHarness
+from mpc_walking.ros.plan_checks import (
+    diagnostic_values,
+    lipm_residual,
+    min_separation_margin,
+    zmp_violation,
+)
+from mpc_walking.ros.walk_planner_node import WalkPlannerNode
+from sensor_msgs.msg import Imu, JointState
+
+INPUTS = {'cmd_vel': (Twist, qos.COMMAND), 'joint_states': (JointState, qos.SENSOR),
+          'imu/data': (Imu, qos.SENSOR)}
+OUTPUTS = ('walk/com_trajectory', 'walk/footsteps', '/diagnostics')
+
+
+@dataclass
+class Replay:
+    """The walk planner's outputs for a bag, per topic, in publishing order."""
+
+    outputs: dict[str, list[Any]] = field(default_factory=dict)
+
+
+def replay_through_planner(bag: Path, duration: float | None = None,
+                           **parameters: Any) -> Replay:
+    """
+    Feed a bag's cmd_vel, joint_states and imu/data to a walk_planner node.
+
+    :param bag: the bag.
+    :param duration: how long to run [s] (default: the bag's length plus 3 s).
+    :param parameters: walk_planner parameter overrides.
+    :return: everything the node published.
+    """
+    inputs = [m for m in read_bag(bag) if m.topic in INPUTS]
+    start = inputs[0].log_time_ns
+    span = (inputs[-1].log_time_ns - start) * 1e-9
+    ros = RosHarness(WalkPlannerNode, **parameters)
+    publishers = {topic: ros.helper.create_publisher(t, topic, profile)
+                  for topic, (t, profile) in INPUTS.items()}
+    try:
+        ros.listen_to_plans()
+        ros.spin_for(0.2)
+        cycles = math.ceil(((span + 3.0) if duration is None else duration) / 0.1)
+        index = 0
+        for k in range(cycles):
+            now = (k + 1) * 0.1
+            while index < len(inputs) and (inputs[index].log_time_ns - start) * 1e-9 <= now:
+                publishers[inputs[index].topic].publish(inputs[index].message)
+                index += 1
+            ros.spin_for(0.02)
+            ros.tick()
+        return Replay({topic: list(ros.received[topic]) for topic in OUTPUTS})
+    finally:
+        ros.close()
+
+
+def summary(replay: Replay) -> dict[str, Any]:
+    """
+    Return a few numbers that guard a bag's behaviour (its golden summary).
+
+    :param replay: the outputs of :func:`replay_through_planner`.
+    :return: JSON-serialisable figures.
+    """
+    coms, feet = replay.outputs['walk/com_trajectory'], replay.outputs['walk/footsteps']
+    diagnostics = [diagnostic_values(d) for d in replay.outputs['/diagnostics']]
+    violations, margins, residuals = [], [], []
+    placed, last_feet = 0, None
+    for com, steps, values in zip(coms, feet, diagnostics):
+        violations.append(zmp_violation(com, steps, values['mode'], 0.06, 0.03, 0.5))
+        margins.append(min_separation_margin(steps, 0.1))
+        residuals.append(lipm_residual(com, 0.24, 9.81))
+        now = footsteps_from_msg(steps).feet[0]
+        if last_feet is not None and now != last_feet:
+            placed += 1
+        last_feet = now
+    assert last_feet is not None
+    final = diagnostics[-1]
+    return {
+        'plans': len(coms),
+        'footsteps_placed': placed,
+        'final_left_foot': [round(last_feet[0].x, 6), round(last_feet[0].y, 6),
+                            round(last_feet[0].yaw, 6)],
+        'final_right_foot': [round(last_feet[1].x, 6), round(last_feet[1].y, 6),
+                             round(last_feet[1].yaw, 6)],
+        'max_zmp_violation_m': max(violations),
+        'min_separation_margin_m': min(m for m in margins if math.isfinite(m))
+        if any(math.isfinite(m) for m in margins) else None,
+        'max_lipm_residual_m': max(residuals),
+        'final_mode': final['mode'],
+        'fallback_plans': int(final['fallback_plans']),
+        'rejected_commands': int(final['rejected_commands']),
+        'clamped_commands': int(final['clamped_commands']),
+        'stale_measurements': int(final['stale_measurements']),
+    }

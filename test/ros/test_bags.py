@@ -1,0 +1,143 @@
+"""Bag-driven tests: the shipped scenarios replayed through the nodes, and the bag tools."""
+
+import json
+from pathlib import Path
+
+from mpc_walking.ros.bag import bag_topics, BagError, BagWriter, read_bag
+from mpc_walking.ros.bag_tools import replay_main
+from mpc_walking.ros.conversions import com_trajectory_from_msg
+from mpc_walking.ros.plan_checks import diagnostic_values
+from mpc_walking.ros.scenario import replay_through_planner, summary
+import numpy as np
+import pytest
+
+BAGS = Path(__file__).resolve().parents[2] / 'bags'
+SCENARIOS = ('omnidirectional', 'bad_input')
+TIMING_KEYS = {'setup_time_ms', 'solve_time_ms', 'cycle_time_ms', 'cycle_time_p99_ms',
+               'deadline_misses'}
+
+
+def _bag(name):
+    return BAGS / name / f'{name}.mcap'
+
+
+@pytest.fixture(scope='module')
+def replays():
+    return {name: replay_through_planner(_bag(name)) for name in SCENARIOS}
+
+
+@pytest.mark.parametrize('name', SCENARIOS)
+def test_shipped_bags_are_small_and_documented(name):
+    assert _bag(name).stat().st_size < 2 * 1024 * 1024
+    readme = (BAGS / name / 'README.md').read_text()
+    for topic in bag_topics(_bag(name)):
+        assert topic in readme
+    assert 'make_bags.py' in readme
+
+
+@pytest.mark.parametrize('name', SCENARIOS)
+def test_independent_rosbags_reader_sees_the_same_values(name):
+    from rosbags.highlevel import AnyReader
+
+    ours = list(read_bag(_bag(name)))
+    with AnyReader([_bag(name)]) as reader:
+        theirs = [(c.topic, t, reader.deserialize(raw, c.msgtype))
+                  for c, t, raw in reader.messages()]
+    assert len(theirs) == len(ours)
+    theirs.sort(key=lambda item: item[1])
+    for mine, (topic, stamp, message) in zip(sorted(ours, key=lambda m: m.log_time_ns), theirs):
+        assert (mine.topic.lstrip('/'), mine.log_time_ns) == (topic.lstrip('/'), stamp)
+        if topic == 'cmd_vel':
+            np.testing.assert_array_equal(
+                [mine.message.linear.x, mine.message.linear.y, mine.message.angular.z],
+                [message.linear.x, message.linear.y, message.angular.z])
+        elif topic == 'joint_states':
+            assert list(mine.message.name) == list(message.name)
+            np.testing.assert_array_equal(mine.message.position, message.position)
+
+
+@pytest.mark.parametrize('name', SCENARIOS)
+def test_replay_matches_the_golden_summary(replays, name):
+    golden = json.loads((BAGS / name / 'golden.json').read_text())
+    measured = summary(replays[name])
+    for key, expected in golden.items():
+        if isinstance(expected, float):
+            assert measured[key] == pytest.approx(expected, abs=1e-6), key
+        elif isinstance(expected, list):
+            assert measured[key] == pytest.approx(expected, abs=1e-6), key
+        else:
+            assert measured[key] == expected, key
+
+
+@pytest.mark.parametrize('name', SCENARIOS)
+def test_replayed_plans_keep_every_invariant(replays, name):
+    result = summary(replays[name])
+    assert result['max_zmp_violation_m'] <= 1e-6
+    assert result['min_separation_margin_m'] >= -1e-6
+    assert result['max_lipm_residual_m'] <= 1e-9
+    assert result['fallback_plans'] == 0
+    for msg in replays[name].outputs['walk/com_trajectory']:
+        com = com_trajectory_from_msg(msg)
+        assert np.all(np.isfinite(com.position)) and np.all(np.isfinite(com.zmp))
+
+
+def test_bad_input_faults_are_counted(replays):
+    result = summary(replays['bad_input'])
+    assert result['rejected_commands'] >= 10
+    assert result['clamped_commands'] >= 3
+    stale = [diagnostic_values(d)['command_stale'] for d in
+             replays['bad_input'].outputs['/diagnostics']]
+    assert 'true' in stale and 'false' in stale
+
+
+def test_bad_joint_states_are_counted_with_state_feedback():
+    replay = replay_through_planner(_bag('bad_input'), duration=6.0, state_feedback=True)
+    values = diagnostic_values(replay.outputs['/diagnostics'][-1])
+    assert int(values['stale_measurements']) > 0
+    for msg in replay.outputs['walk/com_trajectory']:
+        assert np.all(np.isfinite(com_trajectory_from_msg(msg).position))
+
+
+def test_replaying_twice_gives_identical_outputs(replays):
+    again = replay_through_planner(_bag('omnidirectional'))
+    first = replays['omnidirectional'].outputs
+    for topic in ('walk/com_trajectory', 'walk/footsteps'):
+        assert len(again.outputs[topic]) == len(first[topic])
+        for a, b in zip(first[topic], again.outputs[topic]):
+            assert a == b  # every field, floats compared exactly
+    for a, b in zip(first['/diagnostics'], again.outputs['/diagnostics']):
+        va, vb = diagnostic_values(a), diagnostic_values(b)
+        assert {k: v for k, v in va.items() if k not in TIMING_KEYS} == \
+            {k: v for k, v in vb.items() if k not in TIMING_KEYS}
+
+
+def test_bag_tools_give_clear_errors(tmp_path, capsys):
+    assert replay_main([str(tmp_path / 'missing.mcap')]) == 2
+    assert 'no such file' in capsys.readouterr().err
+    truncated = tmp_path / 'truncated.mcap'
+    data = _bag('bad_input').read_bytes()
+    truncated.write_bytes(data[:len(data) // 2])
+    assert replay_main([str(truncated)]) == 2
+    assert 'truncated' in capsys.readouterr().err
+    assert replay_main([str(_bag('bad_input')), '--topics', 'not_a_topic']) == 2
+    assert 'not in the bag' in capsys.readouterr().err
+    with pytest.raises(BagError, match='unknown message type'):
+        from mpc_walking.ros.bag import message_class
+        message_class('no_such_msgs/msg/Thing')
+
+
+def test_written_bag_round_trips_with_qos_metadata(tmp_path):
+    from geometry_msgs.msg import Twist
+    from mcap.reader import make_reader
+
+    path = tmp_path / 'round.mcap'
+    with BagWriter(path) as writer:
+        for k in range(3):
+            msg = Twist()
+            msg.linear.x = 0.1 * k
+            writer.write('cmd_vel', msg, 1000 + k)
+    assert [m.message.linear.x for m in read_bag(path)] == [0.0, 0.1, 0.2]
+    summary_record = make_reader(path.open('rb')).get_summary()
+    (channel,) = summary_record.channels.values()
+    assert 'reliability: 1' in channel.metadata['offered_qos_profiles']
+    assert summary_record.schemas[channel.schema_id].encoding == 'ros2msg'
