@@ -90,3 +90,15 @@ def test_console_script_starts_the_node_and_exits_cleanly_on_sigint(install_base
     finally:
         if process.poll() is None:
             process.kill()
+
+
+def test_invalid_parameters_stop_the_node_with_a_clear_error(install_base, tmp_path):
+    script = install_base / 'mpc_walking' / 'lib' / 'mpc_walking' / 'walk_planner'
+    for override, words in (('zmp_weight:=-1.0', 'zmp_weight'),
+                            ('mean_velocity_window:=0.25', 'mean_velocity_window')):
+        result = subprocess.run([str(script), '--ros-args', '-p', override],
+                                env=_installed_env(install_base, tmp_path), capture_output=True,
+                                text=True, timeout=30)
+        assert result.returncode == 2, result.stdout + result.stderr
+        assert 'cannot start' in result.stderr + result.stdout
+        assert words in result.stderr + result.stdout

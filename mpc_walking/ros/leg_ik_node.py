@@ -24,9 +24,8 @@ from mpc_walking.ros.conversions import (
     PlanMessageError,
 )
 from mpc_walking.ros.robot_description import robot_model
+from mpc_walking.ros.run import run_node
 import numpy as np
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
@@ -231,20 +230,7 @@ def main(args: list[str] | None = None) -> None:
 
     :param args: command-line arguments (ROS arguments included).
     """
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = LegIkNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except MpcWalkingError as error:
-        rclpy.logging.get_logger('leg_ik').fatal(f'cannot start: {error}')
-        raise SystemExit(2) from error
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(LegIkNode, 'leg_ik', args)
 
 
 if __name__ == '__main__':

@@ -24,10 +24,9 @@ from mpc_walking.ros.conversions import com_trajectory_msg, footsteps_msg, twist
 from mpc_walking.ros.diagnostics import diagnostics_msg, PlannerCounters
 from mpc_walking.ros.markers import markers_msg
 from mpc_walking.ros.robot_description import robot_model
+from mpc_walking.ros.run import run_node
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import Imu, JointState
@@ -212,20 +211,7 @@ def main(args: list[str] | None = None) -> None:
 
     :param args: command-line arguments (ROS arguments included).
     """
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = WalkPlannerNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ConfigError as error:
-        rclpy.logging.get_logger('walk_planner').fatal(f'invalid parameters: {error}')
-        raise SystemExit(2) from error
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(WalkPlannerNode, 'walk_planner', args)
 
 
 if __name__ == '__main__':

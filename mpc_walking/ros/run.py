@@ -1,0 +1,42 @@
+"""The Jazzy ``main()`` of every node: init, spin, clean shutdown on SIGINT or external."""
+
+from __future__ import annotations
+
+from typing import Callable
+
+from mpc_walking.core.errors import MpcWalkingError
+import rclpy
+from rclpy.exceptions import ParameterException
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+
+
+def run_node(make_node: Callable[[], Node], name: str, args: list[str] | None = None) -> None:
+    """
+    Create a node, spin it until shutdown and tear it down.
+
+    A second SIGINT (a terminal's Ctrl-C reaches ``ros2 launch`` and its children, which
+    launch then forwards) must not interrupt the teardown, so it is swallowed there.
+
+    :param make_node: builds the node (after ``rclpy.init``).
+    :param name: logger name for start-up errors.
+    :param args: command-line arguments (ROS arguments included).
+    :raises SystemExit: with code 2 when the node cannot start (invalid parameters or model).
+    """
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = make_node()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (MpcWalkingError, ParameterException) as error:
+        rclpy.logging.get_logger(name).fatal(f'cannot start: {error}')
+        raise SystemExit(2) from error
+    finally:
+        try:
+            if node is not None:
+                node.destroy_node()
+            rclpy.try_shutdown()
+        except KeyboardInterrupt:
+            pass
