@@ -21,8 +21,8 @@ import numpy as np
 
 # Joint limits [rad] chosen for walking (README, "Robot model"); right side mirrored.
 LIMITS = {
-    'hip_yaw': (-0.8, 0.8), 'hip_roll': (-0.5, 0.5), 'hip_pitch': (-1.6, 0.6),
-    'knee': (-0.05, 2.3), 'ank_pitch': (-1.2, 1.2), 'ank_roll': (-0.6, 0.6),
+    'hip_yaw': (-0.8, 0.8), 'hip_roll': (-0.9, 0.9), 'hip_pitch': (-1.6, 0.6),
+    'knee': (-0.05, 2.3), 'ank_pitch': (-1.2, 1.2), 'ank_roll': (-0.9, 0.9),
     'sho_pitch': (-3.1, 3.1), 'sho_roll': (-1.6, 1.6), 'el': (-1.6, 1.6),
     'head_pan': (-1.6, 1.6), 'head_tilt': (-1.0, 1.0),
 }

@@ -183,7 +183,7 @@
     <child link="l_hip_roll_link"/>
     <origin xyz="-0.024 0 -0.0285" rpy="0 0 0"/>
     <axis xyz="-1 0 0"/>
-    <limit lower="-0.5" upper="0.5" velocity="5.0" effort="5.0"/>
+    <limit lower="-0.9" upper="0.9" velocity="5.0" effort="5.0"/>
     <dynamics damping="1.084" friction="0.03"/>
   </joint>
   <link name="l_hip_pitch_link">
@@ -259,7 +259,7 @@
     <child link="l_ank_roll_link"/>
     <origin xyz="-0.024 -0.019 0" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.6" upper="0.6" velocity="5.0" effort="5.0"/>
+    <limit lower="-0.9" upper="0.9" velocity="5.0" effort="5.0"/>
     <dynamics damping="1.084" friction="0.03"/>
   </joint>
   <link name="r_hip_yaw_link">
@@ -293,7 +293,7 @@
     <child link="r_hip_roll_link"/>
     <origin xyz="-0.024 0 -0.0285" rpy="0 0 0"/>
     <axis xyz="-1 0 0"/>
-    <limit lower="-0.5" upper="0.5" velocity="5.0" effort="5.0"/>
+    <limit lower="-0.9" upper="0.9" velocity="5.0" effort="5.0"/>
     <dynamics damping="1.084" friction="0.03"/>
   </joint>
   <link name="r_hip_pitch_link">
@@ -369,7 +369,7 @@
     <child link="r_ank_roll_link"/>
     <origin xyz="-0.024 0.019 0" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.6" upper="0.6" velocity="5.0" effort="5.0"/>
+    <limit lower="-0.9" upper="0.9" velocity="5.0" effort="5.0"/>
     <dynamics damping="1.084" friction="0.03"/>
   </joint>
   <link name="l_sole"/>

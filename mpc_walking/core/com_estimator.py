@@ -14,9 +14,15 @@ from mpc_walking.core.footsteps import Footstep, Side
 from mpc_walking.core.leg_kinematics import RobotModel
 import numpy as np
 from numpy.typing import NDArray
-import pinocchio as pin
 
 FloatArray = NDArray[np.float64]
+
+
+def _rotation(xyzw: FloatArray) -> FloatArray:
+    x, y, z, w = (float(v) for v in xyzw)
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
 
 
 class ComEstimator:
@@ -51,7 +57,7 @@ class ComEstimator:
         norm = float(np.linalg.norm(quaternion)) if np.all(np.isfinite(quaternion)) else 0.0
         if norm < 1e-6:
             return None
-        rotation = pin.Quaternion(*(quaternion / norm)[[3, 0, 1, 2]]).toRotationMatrix()
+        rotation = _rotation(quaternion / norm)
         q = self.model.set_joint_positions(self.model.neutral, names,
                                            np.array([joints[n] for n in names]))
         q = self.model.configuration(np.zeros(3), rotation, {}, q)

@@ -113,16 +113,16 @@ class ProxQpSolver:
         """
         start = time.perf_counter()
         qp = self._workspace(problem.n, problem.m)
-        qp.settings.initial_guess = (proxqp.WARM_START if x0 is not None
-                                     else proxqp.NO_INITIAL_GUESS)
+        # A cold start is a warm start from zeros: with NO_INITIAL_GUESS proxsuite started
+        # from whatever its workspace held, and identical QPs gave results differing by
+        # 1e-10 depending on what the process had solved before.
+        qp.settings.initial_guess = proxqp.WARM_START
         warm = {} if x0 is None else {'mu_in': self.settings.warm_start_mu_in,
                                       'rho': self.settings.warm_start_rho}
         qp.init(H=problem.H, g=problem.g, C=problem.C, l=self._lower[problem.m],
                 u=problem.upper, compute_preconditioner=self.settings.preconditioner, **warm)
-        if x0 is not None:
-            qp.solve(x0, None, z0)
-        else:
-            qp.solve()
+        qp.solve(np.zeros(problem.n) if x0 is None else x0, None,
+                 np.zeros(problem.m) if z0 is None else z0)
         elapsed = time.perf_counter() - start
         results = qp.results
         status = _PROXQP_STATUS.get(results.info.status, SolveStatus.NOT_RUN)

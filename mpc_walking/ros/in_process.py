@@ -61,8 +61,10 @@ class RosHarness:
         self.clock_pub = self.helper.create_publisher(Clock, '/clock', 10)
         self.cmd_pub = self.helper.create_publisher(cmd_vel_type, 'cmd_vel', qos.COMMAND)
         self.received: dict[str, list[Any]] = {}
+        # The first /clock goes out once the graph is connected (see sync_clock): one
+        # published before discovery may or may not arrive, and runs would then differ.
         self.sim_time = 1.0
-        self.publish_clock()
+        self._synced = False
 
     def listen(self, topic: str, msg_type: type, qos_profile: Any = qos.PLAN) -> list[Any]:
         """
@@ -96,6 +98,23 @@ class RosHarness:
         while self.helper.count_publishers(topic) == 0 and time.monotonic() < deadline:
             self.executor.spin_once(timeout_sec=0.01)
         self.spin_for(0.2)
+        if not self._synced:
+            self.sync_clock()
+
+    def sync_clock(self, timeout: float = 5.0) -> None:
+        """
+        Publish the start time and spin until the node under test's clock shows it.
+
+        :param timeout: wall-time limit [s].
+        """
+        target = round(self.sim_time * 1e9)
+        deadline = time.monotonic() + timeout
+        while (self.node.get_clock().now().nanoseconds != target
+               and time.monotonic() < deadline):
+            self.publish_clock()
+            self.spin_for(0.02)
+        self.spin_for(0.1)  # whatever the first time jump triggers runs now
+        self._synced = True
 
     def publish_clock(self) -> None:
         """Publish the current simulated time on /clock."""
@@ -137,6 +156,8 @@ class RosHarness:
         :param period: clock step [s].
         :param topic: a recorded topic the node publishes once per period.
         """
+        if not self._synced:
+            self.sync_clock()
         messages = self.received[topic]
         for _ in range(count):
             before = len(messages)
@@ -151,6 +172,8 @@ class RosHarness:
 
         :param msg: a Twist (or any message for ``cmd_pub``).
         """
+        if not self._synced:
+            self.sync_clock()
         self.cmd_pub.publish(msg)
         self.spin_for(0.03)
 

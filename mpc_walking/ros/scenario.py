@@ -25,6 +25,7 @@ from mpc_walking.ros.plan_checks import (
     zmp_violation,
 )
 from mpc_walking.ros.walk_planner_node import WalkPlannerNode
+from rclpy.duration import Duration
 from sensor_msgs.msg import Imu, JointState
 
 INPUTS = {'cmd_vel': (Twist, qos.COMMAND), 'joint_states': (JointState, qos.SENSOR),
@@ -62,11 +63,18 @@ def replay_through_planner(bag: Path, duration: float | None = None,
         index = 0
         for k in range(cycles):
             now = (k + 1) * 0.1
+            sent = set()
             while index < len(inputs) and (inputs[index].log_time_ns - start) * 1e-9 <= now:
                 publishers[inputs[index].topic].publish(inputs[index].message)
+                sent.add(inputs[index].topic)
                 index += 1
+            if 'cmd_vel' in sent:
+                # Reliable: wait until the node's reader holds the command, so that it is
+                # processed before this cycle's timer whatever the machine's load.
+                publishers['cmd_vel'].wait_for_all_acked(Duration(seconds=2.0))
             ros.spin_for(0.02)
             ros.tick()
+        ros.spin_for(0.2)  # the last cycle's footsteps and diagnostics
         return Replay({topic: list(ros.received[topic]) for topic in OUTPUTS})
     finally:
         ros.close()
