@@ -1,5 +1,5 @@
 # walk_planner parameters; equal to the defaults declared by the node (a test checks it).
-# Units and ranges: README.md, "walk_planner parameters", or `ros2 param describe`.
+# Units and ranges: README.md, "Parameters", or `ros2 param describe`.
 walk_planner:
   ros__parameters:
     # MPC (read-only at run time, except the three cost weights)
@@ -36,5 +36,10 @@ walk_planner:
     state_feedback: false
     feedback_gain: 0.3
     measurement_timeout: 0.2
-    robot_description_file: ''
     publish_markers: true
+    # robot (for state feedback)
+    left_leg_joints: ['l_hip_yaw', 'l_hip_roll', 'l_hip_pitch', 'l_knee', 'l_ank_pitch', 'l_ank_roll']
+    right_leg_joints: ['r_hip_yaw', 'r_hip_roll', 'r_hip_pitch', 'r_knee', 'r_ank_pitch', 'r_ank_roll']
+    left_sole_frame: 'l_sole'
+    right_sole_frame: 'r_sole'
+    robot_description_file: ''

@@ -199,7 +199,10 @@ class LegIkNode(Node):
             q0 = self._standing if measured is None else measured
             self._limiter.reset(q0)
             self._ramp = (now, self._limiter.last.copy())
-        dt = self._period if self._last_tick is None else max(now - self._last_tick, 0.0)
+        # Never more than one period's worth of motion per command: after a stall (or the
+        # first jump of a simulated clock) the joints must not leap towards the target.
+        elapsed = self._period if self._last_tick is None else now - self._last_tick
+        dt = min(max(elapsed, 0.0), self._period)
         self._last_tick = now
         try:
             target = self._target(now)

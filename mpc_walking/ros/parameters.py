@@ -113,6 +113,18 @@ LIMIT_PARAMETERS = (
           'a cmd_vel older than this counts as zero [s]', 0.01, 60.0, read_only=False),
 )
 
+LEFT_LEG = ('l_hip_yaw', 'l_hip_roll', 'l_hip_pitch', 'l_knee', 'l_ank_pitch', 'l_ank_roll')
+RIGHT_LEG = ('r_hip_yaw', 'r_hip_roll', 'r_hip_pitch', 'r_knee', 'r_ank_pitch', 'r_ank_roll')
+ROBOT_PARAMETERS = (
+    _spec('left_leg_joints', list(LEFT_LEG),
+          'left hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle roll joints'),
+    _spec('right_leg_joints', list(RIGHT_LEG),
+          'right hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle roll joints'),
+    _spec('left_sole_frame', 'l_sole', 'URDF frame at the centre of the left sole'),
+    _spec('right_sole_frame', 'r_sole', 'URDF frame at the centre of the right sole'),
+    _spec('robot_description_file', '', 'URDF of the robot (empty: the package default)'),
+)
+
 NODE_PARAMETERS = (
     _spec('world_frame', 'odom', 'frame of the published plans'),
     _spec('stance_width', _MPC.foot_separation,
@@ -126,16 +138,12 @@ NODE_PARAMETERS = (
     _spec('measurement_timeout', 0.2,
           'joint states or IMU older than this are stale; the prediction is used [s]',
           0.01, 10.0),
-    _spec('robot_description_file', '',
-          'URDF of the robot for state feedback (empty: the package default)'),
     _spec('publish_markers', True, 'publish walk/markers for RViz and Foxglove'),
 )
 
-WALK_PLANNER_PARAMETERS = MPC_PARAMETERS + LIMIT_PARAMETERS + NODE_PARAMETERS
+WALK_PLANNER_PARAMETERS = MPC_PARAMETERS + LIMIT_PARAMETERS + NODE_PARAMETERS + ROBOT_PARAMETERS
 
 _SAMPLER = SamplerConfig()
-LEFT_LEG = ('l_hip_yaw', 'l_hip_roll', 'l_hip_pitch', 'l_knee', 'l_ank_pitch', 'l_ank_roll')
-RIGHT_LEG = ('r_hip_yaw', 'r_hip_roll', 'r_hip_pitch', 'r_knee', 'r_ank_pitch', 'r_ank_roll')
 
 LEG_IK_PARAMETERS = (
     _spec('servo_rate_hz', 200.0, 'joint command rate [Hz]', 1.0, 1000.0),
@@ -145,13 +153,7 @@ LEG_IK_PARAMETERS = (
           'forward_position_controller/commands)'),
     _spec('joint_order', list(LEFT_LEG + RIGHT_LEG),
           'order of the joints in the published commands'),
-    _spec('left_leg_joints', list(LEFT_LEG),
-          'left hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle roll joints'),
-    _spec('right_leg_joints', list(RIGHT_LEG),
-          'right hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle roll joints'),
-    _spec('left_sole_frame', 'l_sole', 'URDF frame at the centre of the left sole'),
-    _spec('right_sole_frame', 'r_sole', 'URDF frame at the centre of the right sole'),
-    _spec('robot_description_file', '', 'URDF of the robot (empty: the package default)'),
+    *ROBOT_PARAMETERS,
     _spec('com_height', _MPC.com_height, 'CoM height of the standing pose and plans [m]',
           0.05, 2.0),
     _spec('stance_width', _MPC.foot_separation, 'distance between the soles standing [m]',

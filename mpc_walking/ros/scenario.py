@@ -8,14 +8,16 @@ bag-driven tests and to write each bag's golden summary.
 
 from __future__ import annotations
 
+import argparse
 from dataclasses import dataclass, field
 import math
 from pathlib import Path
+import sys
 from typing import Any
 
 from geometry_msgs.msg import Twist
 from mpc_walking.ros import qos
-from mpc_walking.ros.bag import read_bag
+from mpc_walking.ros.bag import BagWriter, read_bag
 from mpc_walking.ros.conversions import footsteps_from_msg
 from mpc_walking.ros.in_process import RosHarness
 from mpc_walking.ros.plan_checks import (
@@ -118,3 +120,38 @@ def summary(replay: Replay) -> dict[str, Any]:
         'clamped_commands': int(final['clamped_commands']),
         'stale_measurements': int(final['stale_measurements']),
     }
+
+
+def record_replay(bag: Path, out: Path, **parameters: Any) -> None:
+    """
+    Replay a bag through the walk planner and record its outputs to another bag.
+
+    :param bag: the input bag.
+    :param out: the MCAP file written.
+    :param parameters: walk_planner parameter overrides.
+    """
+    replay = replay_through_planner(bag, **parameters)
+    with BagWriter(out) as writer:
+        for topic, messages in replay.outputs.items():
+            for msg in messages:
+                stamp = msg.header.stamp
+                writer.write(topic, msg, stamp.sec * 10**9 + stamp.nanosec)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """
+    ``python -m mpc_walking.ros.scenario BAG OUT``: record a replay's outputs.
+
+    :param argv: arguments (default: sys.argv).
+    :return: exit code.
+    """
+    parser = argparse.ArgumentParser(description='Replay a bag through walk_planner.')
+    parser.add_argument('bag', type=Path)
+    parser.add_argument('out', type=Path)
+    args = parser.parse_args(argv)
+    record_replay(args.bag, args.out)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

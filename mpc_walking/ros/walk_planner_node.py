@@ -79,12 +79,7 @@ class WalkPlannerNode(Node):
             f'samples, {config.footstep_count} footsteps; standing until cmd_vel')
 
     def _make_estimator(self) -> ComEstimator:
-        model = robot_model({**dict(zip(('left_leg_joints', 'right_leg_joints',
-                                         'left_sole_frame', 'right_sole_frame'),
-                                        (list(parameters.LEFT_LEG), list(parameters.RIGHT_LEG),
-                                         'l_sole', 'r_sole'))),
-                             'robot_description_file': self._values['robot_description_file']})
-        return ComEstimator(model)
+        return ComEstimator(robot_model(self._values))
 
     def _correct_state(self, now: float) -> None:
         """Blend the measured CoM into the planner's state, or say why it cannot."""

@@ -2,10 +2,12 @@
 
 import json
 from pathlib import Path
+import subprocess
+import sys
 
 from mpc_walking.ros.bag import bag_topics, BagError, BagWriter, read_bag
 from mpc_walking.ros.bag_tools import replay_main
-from mpc_walking.ros.conversions import com_trajectory_from_msg
+from mpc_walking.ros.conversions import com_trajectory_from_msg, footsteps_from_msg
 from mpc_walking.ros.plan_checks import diagnostic_values
 from mpc_walking.ros.scenario import replay_through_planner, summary
 import numpy as np
@@ -98,17 +100,41 @@ def test_bad_joint_states_are_counted_with_state_feedback():
         assert np.all(np.isfinite(com_trajectory_from_msg(msg).position))
 
 
-def test_replaying_twice_gives_identical_outputs(replays):
-    again = replay_through_planner(_bag('omnidirectional'))
-    first = replays['omnidirectional'].outputs
-    for topic in ('walk/com_trajectory', 'walk/footsteps'):
-        assert len(again.outputs[topic]) == len(first[topic])
-        for a, b in zip(first[topic], again.outputs[topic]):
-            assert a == b  # every field, floats compared exactly
-    for a, b in zip(first['/diagnostics'], again.outputs['/diagnostics']):
-        va, vb = diagnostic_values(a), diagnostic_values(b)
-        assert {k: v for k, v in va.items() if k not in TIMING_KEYS} == \
-            {k: v for k, v in vb.items() if k not in TIMING_KEYS}
+def test_replaying_twice_gives_identical_outputs(tmp_path):
+    # Each replay in a fresh process. Everything discrete (stamps, modes, counts, joint
+    # names, the number of messages) must match exactly; the plans' numbers match to 1e-9:
+    # proxsuite 0.8.0's cold solves differ by ~1e-13 between processes (not within one
+    # with OMP_NUM_THREADS=1), so bitwise equality cannot be had from it (see README).
+    outputs = []
+    for k in range(2):
+        out = tmp_path / f'replay_{k}.mcap'
+        subprocess.run([sys.executable, '-m', 'mpc_walking.ros.scenario',
+                        str(_bag('omnidirectional')), str(out)], check=True, timeout=300,
+                       capture_output=True, cwd=BAGS.parent)
+        outputs.append(list(read_bag(out)))
+    first, second = outputs
+    assert len(first) == len(second) > 600
+    for a, b in zip(first, second):
+        assert (a.topic, a.log_time_ns) == (b.topic, b.log_time_ns)
+        if a.topic == '/diagnostics':
+            va, vb = diagnostic_values(a.message), diagnostic_values(b.message)
+            assert {k: v for k, v in va.items() if k not in TIMING_KEYS} == \
+                {k: v for k, v in vb.items() if k not in TIMING_KEYS}
+        elif a.topic == 'walk/com_trajectory':
+            ca, cb = com_trajectory_from_msg(a.message), com_trajectory_from_msg(b.message)
+            assert ca.start == cb.start and np.array_equal(ca.times, cb.times)
+            for x, y in ((ca.position, cb.position), (ca.velocity, cb.velocity),
+                         (ca.acceleration, cb.acceleration), (ca.zmp, cb.zmp)):
+                np.testing.assert_allclose(x, y, rtol=0, atol=1e-9)
+        else:
+            fa, fb = footsteps_from_msg(a.message), footsteps_from_msg(b.message)
+            assert np.array_equal(fa.times, fb.times) and len(fa.feet) == len(fb.feet)
+            for pa, pb in zip(fa.feet, fb.feet):
+                for foot_a, foot_b in zip(pa, pb):
+                    assert foot_a.side is foot_b.side
+                    np.testing.assert_allclose([foot_a.x, foot_a.y, foot_a.yaw],
+                                               [foot_b.x, foot_b.y, foot_b.yaw], rtol=0,
+                                               atol=1e-9)
 
 
 def test_bag_tools_give_clear_errors(tmp_path, capsys):
