@@ -25,7 +25,8 @@ from rosgraph_msgs.msg import Clock
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 from visualization_msgs.msg import MarkerArray
 
-_DOMAINS = itertools.count(1 + os.getpid() % 50)
+# Domain IDs 1..101 (higher ones can collide with ephemeral ports), spread by process.
+_DOMAINS = itertools.count(os.getpid() % 101)
 
 
 def sim_time_override(**values: Any) -> list[Parameter]:
@@ -51,7 +52,7 @@ class RosHarness:
     def __init__(self, make_node: Callable[..., Node], cmd_vel_type: type = Twist,
                  **parameters: Any) -> None:
         self.context = rclpy.Context()
-        rclpy.init(context=self.context, domain_id=next(_DOMAINS) % 200 + 20)
+        rclpy.init(context=self.context, domain_id=next(_DOMAINS) % 101 + 1)
         self.node = make_node(context=self.context,
                               parameter_overrides=sim_time_override(**parameters))
         self.helper = rclpy.create_node('test_helper', context=self.context)

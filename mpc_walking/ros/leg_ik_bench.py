@@ -87,7 +87,7 @@ def period_errors(rate: float, seconds: float) -> list[float]:
     :return: |period - 1/rate| per command [s].
     """
     context = rclpy.Context()
-    rclpy.init(context=context, domain_id=random.randint(100, 200))
+    rclpy.init(context=context, domain_id=random.randint(1, 101))
     node = LegIkNode(context=context, parameter_overrides=[
         Parameter('servo_rate_hz', value=rate), Parameter('startup_wait', value=0.0)])
     helper = rclpy.create_node('bench_helper', context=context)

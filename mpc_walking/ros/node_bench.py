@@ -47,7 +47,7 @@ def latency(trials: int) -> list[float]:
     results = []
     for _ in range(trials):
         context = rclpy.Context()
-        rclpy.init(context=context, domain_id=random.randint(100, 200))
+        rclpy.init(context=context, domain_id=random.randint(1, 101))
         node = WalkPlannerNode(context=context)
         helper = rclpy.create_node('bench_helper', context=context)
         executor = SingleThreadedExecutor(context=context)

@@ -14,35 +14,52 @@ def diagnostic_values(msg) -> dict[str, str]:
     return {kv.key: kv.value for kv in status.values}
 
 
+def _moved(before, after) -> int | None:
+    """Return which foot (0 left, 1 right) moved between two points, None if neither."""
+    for k in (0, 1):
+        if (before[k].x, before[k].y, before[k].yaw) != (after[k].x, after[k].y, after[k].yaw):
+            return k
+    return None
+
+
 def zmp_violation(com_msg, footsteps_msg, mode: str, length: float, width: float,
                   step_duration: float) -> float:
     """
     Return the largest distance of the planned ZMP outside the published support polygons.
 
     The support at time t is the foot that moved at the last touchdown before t, else the
-    foot that does not move at the first one. While standing, and during the weight-shift
+    foot that does not move at the first one; a step that lands exactly where it lifted off
+    moves no foot, and then the other foot than at the previous touchdown is taken (both
+    feet are tried where that cannot be told). While standing, and during the weight-shift
     start before the first support foot takes the weight, it is both feet's hull.
     """
     com = com_trajectory_from_msg(com_msg)
     steps = footsteps_from_msg(footsteps_msg)
     left, right = steps.feet[0]
     hull = double_support_rectangle(left, right, length, width)
+    # Which foot lands at each touchdown, by pose change, else by alternation.
+    landing: list[int | None] = [None]
+    for i in range(1, len(steps.feet)):
+        moved = _moved(steps.feet[i - 1], steps.feet[i])
+        if moved is None and landing[-1] is not None:
+            moved = 1 - landing[-1]
+        landing.append(moved)
     worst = 0.0
     for t, zmp in zip(com.times, com.zmp):
         touched = [i for i in range(1, len(steps.times)) if steps.times[i] <= t + 1e-9]
         if mode == 'standing' or (mode == 'starting' and len(steps.times) > 1
                                   and t < steps.times[1] - step_duration - 1e-9):
-            polygon = hull
+            candidates = [hull]
         elif touched:
-            i = touched[-1]
-            before, after = steps.feet[i - 1], steps.feet[i]
-            moved = 0 if (before[0].x, before[0].y) != (after[0].x, after[0].y) else 1
-            polygon = SupportRectangle.of_foot(after[moved], length, width)
+            feet, k = steps.feet[touched[-1]], landing[touched[-1]]
+            candidates = [SupportRectangle.of_foot(feet[j], length, width)
+                          for j in ((k,) if k is not None else (0, 1))]
         else:
-            first = steps.feet[1] if len(steps.feet) > 1 else steps.feet[0]
-            moving = 0 if (first[0].x, first[0].y) != (left.x, left.y) else 1
-            polygon = SupportRectangle.of_foot(steps.feet[0][1 - moving], length, width)
-        worst = max(worst, polygon.distance_outside(zmp))
+            k = landing[1] if len(landing) > 1 else None
+            support = (1 - k,) if k is not None else (0, 1)
+            candidates = [SupportRectangle.of_foot(steps.feet[0][j], length, width)
+                          for j in support]
+        worst = max(worst, min(c.distance_outside(zmp) for c in candidates))
     return worst
 
 

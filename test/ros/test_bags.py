@@ -102,9 +102,9 @@ def test_bad_joint_states_are_counted_with_state_feedback():
 
 def test_replaying_twice_gives_identical_outputs(tmp_path):
     # Each replay in a fresh process. Everything discrete (stamps, modes, counts, joint
-    # names, the number of messages) must match exactly; the plans' numbers match to 1e-9:
-    # proxsuite 0.8.0's cold solves differ by ~1e-13 between processes (not within one
-    # with OMP_NUM_THREADS=1), so bitwise equality cannot be had from it (see README).
+    # names, the number of messages) must match exactly; the plans' numbers to 1e-6 (m,
+    # m/s, m/s^2): proxsuite 0.8.0's cold solves differ by ~1e-13 between processes, and
+    # the receding horizon carries that up to the solver's 1e-8 tolerance (see README).
     outputs = []
     for k in range(2):
         out = tmp_path / f'replay_{k}.mcap'
@@ -125,7 +125,7 @@ def test_replaying_twice_gives_identical_outputs(tmp_path):
             assert ca.start == cb.start and np.array_equal(ca.times, cb.times)
             for x, y in ((ca.position, cb.position), (ca.velocity, cb.velocity),
                          (ca.acceleration, cb.acceleration), (ca.zmp, cb.zmp)):
-                np.testing.assert_allclose(x, y, rtol=0, atol=1e-9)
+                np.testing.assert_allclose(x, y, rtol=0, atol=1e-6)
         else:
             fa, fb = footsteps_from_msg(a.message), footsteps_from_msg(b.message)
             assert np.array_equal(fa.times, fb.times) and len(fa.feet) == len(fb.feet)
@@ -134,7 +134,7 @@ def test_replaying_twice_gives_identical_outputs(tmp_path):
                     assert foot_a.side is foot_b.side
                     np.testing.assert_allclose([foot_a.x, foot_a.y, foot_a.yaw],
                                                [foot_b.x, foot_b.y, foot_b.yaw], rtol=0,
-                                               atol=1e-9)
+                                               atol=1e-6)
 
 
 def test_bag_tools_give_clear_errors(tmp_path, capsys):
