@@ -19,7 +19,8 @@ from geometry_msgs.msg import Twist
 from mpc_walking.ros import qos
 from mpc_walking.ros.bag import BagWriter, read_bag
 from mpc_walking.ros.conversions import footsteps_from_msg
-from mpc_walking.ros.in_process import RosHarness
+from mpc_walking.ros.in_process import RosHarness, sim_time_override
+from mpc_walking.ros.leg_ik_node import LegIkNode
 from mpc_walking.ros.plan_checks import (
     diagnostic_values,
     lipm_residual,
@@ -29,6 +30,7 @@ from mpc_walking.ros.plan_checks import (
 from mpc_walking.ros.walk_planner_node import WalkPlannerNode
 from rclpy.duration import Duration
 from sensor_msgs.msg import Imu, JointState
+from trajectory_msgs.msg import JointTrajectory
 
 INPUTS = {'cmd_vel': (Twist, qos.COMMAND), 'joint_states': (JointState, qos.SENSOR),
           'imu/data': (Imu, qos.SENSOR)}
@@ -43,14 +45,16 @@ class Replay:
 
 
 def replay_through_planner(bag: Path, duration: float | None = None,
-                           **parameters: Any) -> Replay:
+                           with_leg_ik: bool = False, **parameters: Any) -> Replay:
     """
     Feed a bag's cmd_vel, joint_states and imu/data to a walk_planner node.
 
     :param bag: the bag.
     :param duration: how long to run [s] (default: the bag's length plus 3 s).
+    :param with_leg_ik: also run leg_ik on the plans (200 Hz) and record its commands on
+        ``joint_trajectory``.
     :param parameters: walk_planner parameter overrides.
-    :return: everything the node published.
+    :return: everything the nodes published.
     """
     inputs = [m for m in read_bag(bag) if m.topic in INPUTS]
     start = inputs[0].log_time_ns
@@ -58,6 +62,12 @@ def replay_through_planner(bag: Path, duration: float | None = None,
     ros = RosHarness(WalkPlannerNode, **parameters)
     publishers = {topic: ros.helper.create_publisher(t, topic, profile)
                   for topic, (t, profile) in INPUTS.items()}
+    leg_ik = None
+    if with_leg_ik:
+        leg_ik = LegIkNode(context=ros.context, parameter_overrides=sim_time_override(
+            startup_ramp_time=0.5, startup_wait=0.0))
+        ros.executor.add_node(leg_ik)
+        ros.listen('joint_trajectory', JointTrajectory, qos.JOINT_COMMAND)
     try:
         ros.listen_to_plans()
         ros.spin_for(0.2)
@@ -75,10 +85,17 @@ def replay_through_planner(bag: Path, duration: float | None = None,
                 # processed before this cycle's timer whatever the machine's load.
                 publishers['cmd_vel'].wait_for_all_acked(Duration(seconds=2.0))
             ros.spin_for(0.02)
-            ros.tick()
+            if leg_ik is None:
+                ros.tick()
+            else:
+                ros.tick(count=20, period=0.005, topic='joint_trajectory')
         ros.spin_for(0.2)  # the last cycle's footsteps and diagnostics
-        return Replay({topic: list(ros.received[topic]) for topic in OUTPUTS})
+        topics = OUTPUTS + (('joint_trajectory',) if leg_ik is not None else ())
+        return Replay({topic: list(ros.received[topic]) for topic in topics})
     finally:
+        if leg_ik is not None:
+            ros.executor.remove_node(leg_ik)
+            leg_ik.destroy_node()
         ros.close()
 
 

@@ -83,6 +83,31 @@ def test_replayed_plans_keep_every_invariant(replays, name):
         assert np.all(np.isfinite(com.position)) and np.all(np.isfinite(com.zmp))
 
 
+@pytest.mark.parametrize('name', SCENARIOS)
+def test_replayed_joint_commands_are_at_rate_within_limits_and_finite(name):
+    from mpc_walking.ros.parameters import LEFT_LEG, RIGHT_LEG
+    from mpc_walking.ros.robot_description import robot_model
+
+    replay = replay_through_planner(_bag(name), duration=8.0, with_leg_ik=True)
+    commands = replay.outputs['joint_trajectory']
+    assert len(commands) >= 8.0 * 200 * 0.95
+    model = robot_model({'left_leg_joints': list(LEFT_LEG), 'right_leg_joints':
+                         list(RIGHT_LEG), 'left_sole_frame': 'l_sole',
+                         'right_sole_frame': 'r_sole'}).model
+    names = list(commands[0].joint_names)
+    ids = [model.joints[model.getJointId(n)] for n in names]
+    lower = np.array([model.lowerPositionLimit[j.idx_q] for j in ids])
+    upper = np.array([model.upperPositionLimit[j.idx_q] for j in ids])
+    speed = np.array([model.velocityLimit[j.idx_v] for j in ids])
+    stamps = np.array([m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in commands])
+    np.testing.assert_allclose(np.diff(stamps), 0.005, atol=1e-6)
+    q = np.array([m.points[0].positions for m in commands])
+    assert np.all(np.isfinite(q))
+    assert np.all(q >= lower) and np.all(q <= upper)
+    assert np.all(np.abs(np.diff(q, axis=0)) <= speed * 0.005 + 1e-9)
+    assert np.ptp(q, axis=0).max() > 0.1  # it walked
+
+
 def test_bad_input_faults_are_counted(replays):
     result = summary(replays['bad_input'])
     assert result['rejected_commands'] >= 10
