@@ -142,13 +142,3 @@ class CommandFilter:
             _toward(out.lateral, lateral, lim.max_linear_acceleration * step),
             _toward(out.yaw_rate, yaw_rate, lim.max_yaw_acceleration * step))
         return self._output
-
-    @staticmethod
-    def is_zero(command: VelocityCommand) -> bool:
-        """
-        Return True for an all-zero command.
-
-        :param command: a command.
-        :return: True when every component is exactly 0.
-        """
-        return command.forward == 0.0 and command.lateral == 0.0 and command.yaw_rate == 0.0

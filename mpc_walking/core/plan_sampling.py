@@ -14,6 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 import math
 
+from mpc_walking.core.errors import ConfigError
 from mpc_walking.core.footsteps import Footstep, Side
 from mpc_walking.core.validation import require_non_negative, require_positive
 import numpy as np
@@ -147,7 +148,6 @@ class SamplerConfig:
         require_non_negative('blend_time', self.blend_time)
         require_non_negative('double_support_ratio', self.double_support_ratio)
         if self.double_support_ratio >= 1.0:
-            from mpc_walking.core.errors import ConfigError
             raise ConfigError('double_support_ratio', self.double_support_ratio, '< 1')
 
     @property

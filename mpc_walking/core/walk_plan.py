@@ -55,6 +55,11 @@ class VelocityCommand:
     yaw_rate: float = 0.0
 
     @property
+    def is_zero(self) -> bool:
+        """Return True when every component is exactly 0 (a stop request)."""
+        return self.forward == 0.0 and self.lateral == 0.0 and self.yaw_rate == 0.0
+
+    @property
     def is_finite(self) -> bool:
         """Return True when every component is a finite number."""
         return all(math.isfinite(v) for v in (self.forward, self.lateral, self.yaw_rate))

@@ -54,10 +54,6 @@ def _wrap(angle: float) -> float:
     return math.atan2(math.sin(angle), math.cos(angle))
 
 
-def _is_zero(command: VelocityCommand) -> bool:
-    return command.forward == 0.0 and command.lateral == 0.0 and command.yaw_rate == 0.0
-
-
 @dataclass
 class _Previous:
     """The last plan's decision variables in the world frame, for warm start and fallback."""
@@ -207,7 +203,7 @@ class WalkPlanner:
         :return: the plan computed at the current sample.
         """
         if self._mode is GaitMode.STANDING:
-            if _is_zero(command):
+            if command.is_zero:
                 plan = self._stand()
                 if plan.status is PlanStatus.OPTIMAL:
                     return plan
@@ -250,7 +246,7 @@ class WalkPlanner:
         schedule = GaitSchedule(self._samples_into_step, self.config.samples_per_step,
                                 self.config.horizon_samples)
         inputs = self._inputs(schedule, command)
-        builder = self._idle_qp if _is_zero(command) else self._walking_qp
+        builder = self._idle_qp if command.is_zero else self._walking_qp
         qp = builder.build(inputs)
         setup_time = time.perf_counter() - setup_start
         guess, dual_guess = self._shifted_previous(qp)
@@ -277,7 +273,7 @@ class WalkPlanner:
         touchdown = self._time + schedule.touchdown_offsets(self.config.sample_period)
         plan = self._plan(jerks, tuple(planned), touchdown, inputs.support, status, solution,
                           setup_time)
-        self._idle_samples = self._idle_samples + 1 if _is_zero(command) else 0
+        self._idle_samples = self._idle_samples + 1 if command.is_zero else 0
         self._advance(plan, command.yaw_rate)
         return plan
 

@@ -17,6 +17,8 @@ class PlannerCounters:
     """Counts and timings the node accumulates between diagnostics."""
 
     cycles: int = 0
+    commands_received: int = 0
+    measurements_received: int = 0
     deadline_misses: int = 0
     fallback_plans: int = 0
     rejected_commands: int = 0
@@ -85,6 +87,7 @@ def diagnostics_msg(stamp: Time, plan: WalkPlan, counters: PlannerCounters,
         'achievable_velocity': _command(achievable),
         'reference_velocity': _command(reference),
         'command_stale': str(command_stale).lower(),
+        'commands_received': str(counters.commands_received),
         'rejected_commands': str(counters.rejected_commands),
         'clamped_commands': str(counters.clamped_commands),
         'rejected_parameters': str(counters.rejected_parameters),

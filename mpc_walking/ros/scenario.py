@@ -28,7 +28,6 @@ from mpc_walking.ros.plan_checks import (
     zmp_violation,
 )
 from mpc_walking.ros.walk_planner_node import WalkPlannerNode
-from rclpy.duration import Duration
 from sensor_msgs.msg import Imu, JointState
 from trajectory_msgs.msg import JointTrajectory
 
@@ -73,18 +72,21 @@ def replay_through_planner(bag: Path, duration: float | None = None,
         ros.spin_for(0.2)
         cycles = math.ceil(((span + 3.0) if duration is None else duration) / 0.1)
         index = 0
+        sent = {True: 0, False: 0}   # cmd_vel messages, sensor messages
         for k in range(cycles):
             now = (k + 1) * 0.1
-            sent = set()
             while index < len(inputs) and (inputs[index].log_time_ns - start) * 1e-9 <= now:
-                publishers[inputs[index].topic].publish(inputs[index].message)
-                sent.add(inputs[index].topic)
+                topic = inputs[index].topic
+                publishers[topic].publish(inputs[index].message)
+                sent[topic == 'cmd_vel'] += 1
                 index += 1
-            if 'cmd_vel' in sent:
-                # Reliable: wait until the node's reader holds the command, so that it is
-                # processed before this cycle's timer whatever the machine's load.
-                publishers['cmd_vel'].wait_for_all_acked(Duration(seconds=2.0))
-            ros.spin_for(0.02)
+            # Every input must reach the node before this cycle's timer, whatever the
+            # machine's load: the node counts what it received. (Best-effort sensor data
+            # is not waited for beyond a short spin: it may be dropped, as on a robot.)
+            counters = ros.node._counters
+            ros.spin_until(lambda: counters.commands_received >= sent[True], timeout=2.0)
+            ros.spin_until(lambda: counters.measurements_received >= sent[False],
+                           timeout=0.05)
             if leg_ik is None:
                 ros.tick()
             else:

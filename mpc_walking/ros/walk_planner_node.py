@@ -118,6 +118,7 @@ class WalkPlannerNode(Node):
         return self.get_clock().now().nanoseconds * 1e-9
 
     def _on_cmd_vel(self, msg: Twist | TwistStamped) -> None:
+        self._counters.commands_received += 1
         status = self._filter.receive(twist_to_command(msg), self._now())
         if status is CommandStatus.REJECTED_NOT_FINITE:
             self._counters.rejected_commands += 1
@@ -129,9 +130,11 @@ class WalkPlannerNode(Node):
                                       throttle_duration_sec=_THROTTLE)
 
     def _on_joint_state(self, msg: JointState) -> None:
+        self._counters.measurements_received += 1
         self._joint_state = (self._now(), msg)
 
     def _on_imu(self, msg: Imu) -> None:
+        self._counters.measurements_received += 1
         self._imu = (self._now(), msg)
 
     def _on_set_parameters(self, changes: list[Parameter]) -> SetParametersResult:
