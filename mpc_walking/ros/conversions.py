@@ -170,6 +170,14 @@ def _check_times(times: FloatArray, topic: str) -> None:
         raise PlanMessageError(topic, 'times must start at 0 and increase')
 
 
+def _check_shape(msg: MultiDOFJointTrajectory, topic: str, joints: tuple[str, str],
+                 min_points: int) -> None:
+    if tuple(msg.joint_names) != joints:
+        raise PlanMessageError(topic, f'joint_names {list(msg.joint_names)} != {joints}')
+    if len(msg.points) < min_points:
+        raise PlanMessageError(topic, f'needs at least {min_points} point(s)')
+
+
 def com_trajectory_from_msg(msg: MultiDOFJointTrajectory) -> ComPlan:
     """
     Read and validate a ``walk/com_trajectory`` message.
@@ -179,10 +187,7 @@ def com_trajectory_from_msg(msg: MultiDOFJointTrajectory) -> ComPlan:
     :raises PlanMessageError: on wrong joint names, missing fields, NaN or bad times.
     """
     topic = 'walk/com_trajectory'
-    if tuple(msg.joint_names) != COM_JOINTS:
-        raise PlanMessageError(topic, f'joint_names {list(msg.joint_names)} != {COM_JOINTS}')
-    if len(msg.points) < 2:
-        raise PlanMessageError(topic, 'needs at least two points')
+    _check_shape(msg, topic, COM_JOINTS, 2)
     rows = []
     for point in msg.points:
         if (len(point.transforms) != 2 or len(point.velocities) < 1
@@ -209,10 +214,7 @@ def footsteps_from_msg(msg: MultiDOFJointTrajectory) -> FootstepPlan:
     :raises PlanMessageError: on wrong joint names, missing transforms, NaN or bad times.
     """
     topic = 'walk/footsteps'
-    if tuple(msg.joint_names) != FOOT_JOINTS:
-        raise PlanMessageError(topic, f'joint_names {list(msg.joint_names)} != {FOOT_JOINTS}')
-    if not msg.points:
-        raise PlanMessageError(topic, 'has no points')
+    _check_shape(msg, topic, FOOT_JOINTS, 1)
     times, feet = [], []
     for point in msg.points:
         if len(point.transforms) != 2:
