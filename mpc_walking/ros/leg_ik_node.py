@@ -10,7 +10,6 @@ step and returns to standing.
 
 from __future__ import annotations
 
-import time
 from typing import Any
 
 from mpc_walking.core.errors import ConfigError, MpcWalkingError
@@ -82,7 +81,6 @@ class LegIkNode(Node):
         self._stale_from: tuple[float, np.ndarray] | None = None
         self._last_tick: float | None = None
         self.rejected_plans = 0
-        self.tick_times: list[float] = []
 
         self.create_subscription(MultiDOFJointTrajectory, 'walk/com_trajectory',
                                  self._on_com, qos.PLAN)
@@ -188,7 +186,6 @@ class LegIkNode(Node):
         return q0 + _smoothstep((now - start) / _STAND_BLEND) * (self._standing - q0)
 
     def _on_timer(self) -> None:
-        started = time.perf_counter()
         now = self._now()
         if self._started_at is None:
             self._started_at = now
@@ -212,8 +209,6 @@ class LegIkNode(Node):
             target = self._limiter.last
         positions, velocities, _ = self._limiter.limit(target, dt)
         self._publish(positions, velocities)
-        self.tick_times.append(time.perf_counter() - started)
-        del self.tick_times[:-10000]
 
     def _publish(self, positions: np.ndarray, velocities: np.ndarray) -> None:
         if self._values['command_type'] == 'forward_position':

@@ -96,20 +96,18 @@ class WalkPlannerNode(Node):
             estimate = None
             if len(joints.name) == len(joints.position):
                 estimate = self._estimator.estimate(
-                    now, dict(zip(joints.name, joints.position)),
+                    dict(zip(joints.name, joints.position)),
                     np.array([orientation.x, orientation.y, orientation.z, orientation.w]),
                     self._planner.support_foot)
             if estimate is None:
                 self._feedback = 'invalid measurements: prediction only'
             else:
-                # Position only: a finite-difference velocity over one MPC period lags the
-                # lateral sway by half a period, and blending it made the loop diverge.
-                self._planner.correct_com(estimate[0], None,
+                # Position only (see ComEstimator).
+                self._planner.correct_com(estimate, None,
                                           float(self._values['feedback_gain']))
                 self._feedback = 'ok'
                 return
         self._counters.stale_measurements += 1
-        self._estimator.reset()
         self.get_logger().warning(f'state feedback: {self._feedback}',
                                   throttle_duration_sec=_THROTTLE)
 

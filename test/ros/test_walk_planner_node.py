@@ -57,7 +57,6 @@ def test_twist_yields_a_walking_plan_within_two_cycles(ros):
 
 def test_omnidirectional_sequence_keeps_every_published_invariant(ros):
     sequence = [twist(0.2), twist(0.0, 0.15), twist(0.0, 0.0, 0.5), twist(-0.1), twist()]
-    pairs = []
     for command in sequence:
         for _ in range(25):
             ros.send(command)
