@@ -12,19 +12,19 @@ $(STAMP): requirements.txt constraints.txt
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(PY) -m mpc_walking.ros.demo --out out
+	$(PY) -m mpc_walking.tools.demo --out out
 
 experiments: $(STAMP)
-	$(PY) -m mpc_walking.experiments --out out/experiments
+	$(PY) -m mpc_walking.tools.experiments --out out/experiments
 
 test: $(STAMP)
 	$(PY) -m pytest test
 
 bench: $(STAMP)
 	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements-bench.txt
-	OPENBLAS_NUM_THREADS=1 $(PY) -m mpc_walking.bench
-	OPENBLAS_NUM_THREADS=1 $(PY) -m mpc_walking.ros.node_bench
-	OPENBLAS_NUM_THREADS=1 $(PY) -m mpc_walking.ros.leg_ik_bench
+	OPENBLAS_NUM_THREADS=1 $(PY) -m mpc_walking.tools.mpc_bench
+	OPENBLAS_NUM_THREADS=1 $(PY) -m mpc_walking.tools.planner_node_bench
+	OPENBLAS_NUM_THREADS=1 $(PY) -m mpc_walking.tools.leg_ik_bench
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check mpc_walking test setup.py

@@ -28,11 +28,8 @@ setup(
         'console_scripts': [
             'walk_planner = mpc_walking.ros.walk_planner_node:main',
             'leg_ik = mpc_walking.ros.leg_ik_node:main',
-            'bag_record = mpc_walking.ros.bag_tools:record_main',
-            'bag_replay = mpc_walking.ros.bag_tools:replay_main',
-            'walk_demo = mpc_walking.ros.demo:main',
-            'walk_experiments = mpc_walking.experiments:main',
-            'walk_bench = mpc_walking.bench:main',
+            'bag_record = mpc_walking.bag.cli:record_main',
+            'bag_replay = mpc_walking.bag.cli:replay_main',
         ],
     },
 )

@@ -20,11 +20,11 @@ from pathlib import Path
 import sys
 
 from geometry_msgs.msg import Twist, Vector3
+from mpc_walking.bag.mcap_bag import BagWriter, read_bag
+from mpc_walking.harness.closed_loop import run_closed_loop
+from mpc_walking.harness.replay import INPUTS, replay_through_planner, summary
 from mpc_walking.ros import qos
-from mpc_walking.ros.bag import BagWriter, read_bag
-from mpc_walking.ros.closed_loop import run_closed_loop
 from mpc_walking.ros.parameters import LEFT_LEG, RIGHT_LEG
-from mpc_walking.ros.scenario import INPUTS, replay_through_planner, summary
 from sensor_msgs.msg import Imu, JointState
 
 HERE = Path(__file__).resolve().parent

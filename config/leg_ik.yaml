@@ -13,8 +13,6 @@ leg_ik:
     robot_description_file: ''
     com_height: 0.24
     stance_width: 0.1
-    step_duration: 0.5
-    double_support_ratio: 0.2
     step_height: 0.03
     blend_time: 0.1
     com_iterations: 1

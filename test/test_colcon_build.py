@@ -39,7 +39,8 @@ def install_base(tmp_path_factory):
 def test_installed_layout(install_base):
     prefix = install_base / 'mpc_walking'
     scripts = _console_scripts()
-    assert {'walk_planner', 'walk_experiments', 'walk_bench'} <= set(scripts)
+    # The nodes and the bag tools; demo, experiments and benches are tools, not executables.
+    assert set(scripts) == {'walk_planner', 'leg_ik', 'bag_record', 'bag_replay'}
     for name in scripts:
         assert os.access(prefix / 'lib' / 'mpc_walking' / name, os.X_OK), name
     assert (prefix / 'share/ament_index/resource_index/packages/mpc_walking').is_file()

@@ -1,26 +1,32 @@
 """
 Conversions between ROS messages and core types (both directions).
 
-Plans are published as standard trajectory_msgs/MultiDOFJointTrajectory messages:
+A :class:`~mpc_walking.core.trajectory.WalkTrajectory` is published as two standard
+trajectory_msgs/MultiDOFJointTrajectory messages with the same header stamp (the plan's
+time); ``time_from_start`` is relative to it:
 
 - ``walk/com_trajectory``: joint names ``[com, zmp]``, N+1 points at ``i T``; the CoM
   transform (z = h), its velocity and acceleration, and the planned ZMP (z = 0). With the
   jerk constant over each sample this is enough to evaluate the CoM exactly in between.
-- ``walk/footsteps``: joint names ``[left_foot, right_foot]``; point 0 at time 0 holds the
-  support foot and the swing foot where it lifted off, then one point per real touchdown (the
-  pinned weight-shift "step" is omitted) holding both feet after it.
+- ``walk/footsteps``: the contact schedule. Joint names ``[left_foot, right_foot]`` or
+  ``[right_foot, left_foot]``: the first named foot supports the first step, the other one
+  swings, and the sides alternate from there. Standing: one point at time 0 with both feet.
+  Walking: two points per step, at its lift-off (both feet on the ground just before; the
+  first one may lie in the past, a negative time, when the foot is already in the air) and
+  at its touchdown (both feet just after). Starting to walk, the first lift-off comes one
+  double-support phase after the weight shift ends.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 import math
 
 from builtin_interfaces.msg import Duration, Time
 from geometry_msgs.msg import Quaternion, Transform, Twist, TwistStamped, Vector3
 from mpc_walking.core.errors import MpcWalkingError
-from mpc_walking.core.footsteps import Footstep, Side
-from mpc_walking.core.plan_sampling import ComPlan, FootstepPlan
-from mpc_walking.core.walk_plan import VelocityCommand, WalkPlan
+from mpc_walking.core.trajectory import Step, WalkTrajectory
+from mpc_walking.core.walk_types import Footstep, Side, VelocityCommand
 import numpy as np
 from numpy.typing import NDArray
 from std_msgs.msg import Header
@@ -29,7 +35,7 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectory
 FloatArray = NDArray[np.float64]
 
 COM_JOINTS = ('com', 'zmp')
-FOOT_JOINTS = ('left_foot', 'right_foot')
+FOOT_JOINTS = {Side.LEFT: 'left_foot', Side.RIGHT: 'right_foot'}
 
 
 class PlanMessageError(MpcWalkingError, ValueError):
@@ -61,10 +67,10 @@ def duration(seconds: float) -> Duration:
     """
     Return a Duration message.
 
-    :param seconds: a non-negative duration [s].
-    :return: the message.
+    :param seconds: a duration, negative for the past [s].
+    :return: the message (``sec`` is negative before 0, ``nanosec`` always in [0, 1e9)).
     """
-    nanoseconds = max(0, round(seconds * 1e9))
+    nanoseconds = round(seconds * 1e9)
     return Duration(sec=nanoseconds // 1_000_000_000, nanosec=nanoseconds % 1_000_000_000)
 
 
@@ -102,28 +108,29 @@ def _vector(x: float, y: float, z: float = 0.0) -> Vector3:
     return Vector3(x=float(x), y=float(y), z=float(z))
 
 
-def com_trajectory_msg(plan: WalkPlan, stamp: Time, frame: str,
-                       com_height: float) -> MultiDOFJointTrajectory:
+def com_trajectory_msg(trajectory: WalkTrajectory, stamp: Time,
+                       frame: str) -> MultiDOFJointTrajectory:
     """
-    Return the CoM and ZMP trajectory of a plan.
+    Return the CoM and ZMP samples of a trajectory.
 
-    :param plan: the plan.
-    :param stamp: the cycle's time.
+    :param trajectory: the trajectory.
+    :param stamp: its start time as a message (the cycle's time).
     :param frame: the world frame id.
-    :param com_height: h, the CoM's z [m].
     :return: the message.
     """
     msg = MultiDOFJointTrajectory(header=Header(stamp=stamp, frame_id=frame),
                                   joint_names=list(COM_JOINTS))
     still = Twist()
-    for i in range(plan.com_position.shape[0]):
-        com, zmp = plan.com_position[i], plan.zmp[i]
+    rows = zip(trajectory.sample_times.tolist(), trajectory.com_position.tolist(),
+               trajectory.com_velocity.tolist(), trajectory.com_acceleration.tolist(),
+               trajectory.zmp.tolist())
+    for at, com, velocity, acceleration, zmp in rows:
         msg.points.append(MultiDOFJointTrajectoryPoint(
-            transforms=[Transform(translation=_vector(com[0], com[1], com_height)),
+            transforms=[Transform(translation=_vector(*com)),
                         Transform(translation=_vector(zmp[0], zmp[1]))],
-            velocities=[Twist(linear=_vector(*plan.com_velocity[i])), still],
-            accelerations=[Twist(linear=_vector(*plan.com_acceleration[i])), still],
-            time_from_start=duration(i * plan.sample_period)))
+            velocities=[Twist(linear=_vector(*velocity)), still],
+            accelerations=[Twist(linear=_vector(*acceleration)), still],
+            time_from_start=duration(at)))
     return msg
 
 
@@ -131,32 +138,34 @@ def _foot_transform(foot: Footstep) -> Transform:
     return Transform(translation=_vector(foot.x, foot.y), rotation=yaw_quaternion(foot.yaw))
 
 
-def _feet_point(feet: dict[Side, Footstep], at: float) -> MultiDOFJointTrajectoryPoint:
+def _feet_point(feet: dict[Side, Footstep], order: tuple[Side, Side],
+                at: float) -> MultiDOFJointTrajectoryPoint:
     return MultiDOFJointTrajectoryPoint(
-        transforms=[_foot_transform(feet[Side.LEFT]), _foot_transform(feet[Side.RIGHT])],
+        transforms=[_foot_transform(feet[side]) for side in order],
         time_from_start=duration(at))
 
 
-def footsteps_msg(plan: WalkPlan, stamp: Time, frame: str) -> MultiDOFJointTrajectory:
+def footsteps_msg(trajectory: WalkTrajectory, stamp: Time,
+                  frame: str) -> MultiDOFJointTrajectory:
     """
-    Return the footstep plan: current feet, then both feet after each real touchdown.
+    Return the contact schedule of a trajectory (see the module docstring).
 
-    :param plan: the plan.
-    :param stamp: the cycle's time.
+    :param trajectory: the trajectory.
+    :param stamp: its start time as a message (the cycle's time).
     :param frame: the world frame id.
     :return: the message.
     """
+    steps = trajectory.steps
+    order = (Side.LEFT, Side.RIGHT) if not steps else (steps[0].side.other, steps[0].side)
     msg = MultiDOFJointTrajectory(header=Header(stamp=stamp, frame_id=frame),
-                                  joint_names=list(FOOT_JOINTS))
-    feet = {plan.support_foot.side: plan.support_foot, plan.lift_off_foot.side: plan.lift_off_foot}
-    msg.points.append(_feet_point(feet, 0.0))
-    planned = zip(plan.footsteps, plan.touchdown_times)
-    if plan.starting:
-        # Footstep 1 is the first support foot pinned in place: a weight shift, no step.
-        next(planned, None)
-    for foot, touchdown in planned:
-        feet = {**feet, foot.side: foot}
-        msg.points.append(_feet_point(feet, touchdown - plan.time))
+                                  joint_names=[FOOT_JOINTS[side] for side in order])
+    feet = {Side.LEFT: trajectory.feet[0], Side.RIGHT: trajectory.feet[1]}
+    if not steps:
+        msg.points.append(_feet_point(feet, order, 0.0))
+    for step in steps:
+        msg.points.append(_feet_point(feet, order, step.lift_off - trajectory.start))
+        feet[step.side] = step.target
+        msg.points.append(_feet_point(feet, order, step.touchdown - trajectory.start))
     return msg
 
 
@@ -170,6 +179,13 @@ def _check_times(times: FloatArray, topic: str) -> None:
         raise PlanMessageError(topic, 'times must start at 0 and increase')
 
 
+def _zmp_lag(position: FloatArray, acceleration: FloatArray, zmp: FloatArray) -> float:
+    """Return h / g from ZMP = CoM - (h / g) acceleration (least squares; 0 at rest)."""
+    a = acceleration[:, :2].ravel()
+    denominator = float(a @ a)
+    return float((position[:, :2] - zmp).ravel() @ a / denominator) if denominator else 0.0
+
+
 def _check_shape(msg: MultiDOFJointTrajectory, topic: str, joints: tuple[str, str],
                  min_points: int) -> None:
     if tuple(msg.joint_names) != joints:
@@ -178,12 +194,42 @@ def _check_shape(msg: MultiDOFJointTrajectory, topic: str, joints: tuple[str, st
         raise PlanMessageError(topic, f'needs at least {min_points} point(s)')
 
 
-def com_trajectory_from_msg(msg: MultiDOFJointTrajectory) -> ComPlan:
+@dataclass(frozen=True)
+class ComSamples:
+    """
+    A validated ``walk/com_trajectory``: half of a walk trajectory.
+
+    :param start: the header stamp [s].
+    :param data: per point ``[t, com xyz, velocity xyz, acceleration xyz, zmp xy]``, (M, 12).
+    """
+
+    start: float
+    data: FloatArray
+
+
+@dataclass(frozen=True)
+class ContactSchedule:
+    """
+    A validated ``walk/footsteps``: the other half.
+
+    :param start: the header stamp [s].
+    :param feet: (left, right) at the first event.
+    :param steps: the steps.
+    :param weight_shift_end: see :class:`~mpc_walking.core.trajectory.WalkTrajectory`.
+    """
+
+    start: float
+    feet: tuple[Footstep, Footstep]
+    steps: tuple[Step, ...]
+    weight_shift_end: float | None
+
+
+def com_samples_from_msg(msg: MultiDOFJointTrajectory) -> ComSamples:
     """
     Read and validate a ``walk/com_trajectory`` message.
 
     :param msg: the message.
-    :return: the sampled trajectory.
+    :return: its samples.
     :raises PlanMessageError: on wrong joint names, missing fields, NaN or bad times.
     """
     topic = 'walk/com_trajectory'
@@ -201,31 +247,91 @@ def com_trajectory_from_msg(msg: MultiDOFJointTrajectory) -> ComPlan:
     data = np.array(rows)
     _finite(data.ravel().tolist(), topic)
     _check_times(data[:, 0], topic)
-    return ComPlan(seconds_of(msg.header.stamp), data[:, 0], data[:, 1:4], data[:, 4:7],
-                   data[:, 7:10], data[:, 10:12])
+    return ComSamples(seconds_of(msg.header.stamp), data)
 
 
-def footsteps_from_msg(msg: MultiDOFJointTrajectory) -> FootstepPlan:
+def contact_schedule_from_msg(msg: MultiDOFJointTrajectory) -> ContactSchedule:
     """
     Read and validate a ``walk/footsteps`` message.
 
     :param msg: the message.
-    :return: the footstep sequence.
-    :raises PlanMessageError: on wrong joint names, missing transforms, NaN or bad times.
+    :return: its contact schedule.
+    :raises PlanMessageError: on wrong joint names or point counts, NaN or times out of
+        order.
     """
     topic = 'walk/footsteps'
-    _check_shape(msg, topic, FOOT_JOINTS, 1)
+    start = seconds_of(msg.header.stamp)
+    names = tuple(msg.joint_names)
+    orders = {(FOOT_JOINTS[a], FOOT_JOINTS[b]): (a, b)
+              for a, b in ((Side.LEFT, Side.RIGHT), (Side.RIGHT, Side.LEFT))}
+    if names not in orders:
+        raise PlanMessageError(topic, f'joint_names {list(names)} are not left_foot and '
+                               'right_foot')
+    order = orders[names]
+    points = len(msg.points)
+    if points == 0 or (points > 1 and points % 2):
+        raise PlanMessageError(topic, 'needs one point (standing) or two per step')
     times, feet = [], []
     for point in msg.points:
         if len(point.transforms) != 2:
             raise PlanMessageError(topic, 'each point needs 2 transforms')
-        pair = []
-        for transform, side in zip(point.transforms, (Side.LEFT, Side.RIGHT)):
+        pair = {}
+        for transform, side in zip(point.transforms, order):
             t, q = transform.translation, transform.rotation
             _finite([t.x, t.y, q.x, q.y, q.z, q.w], topic)
-            pair.append(Footstep(float(t.x), float(t.y), quaternion_yaw(q), side))
-        times.append(seconds_of(point.time_from_start))
-        feet.append((pair[0], pair[1]))
-    time_array = np.array(times)
-    _check_times(time_array, topic)
-    return FootstepPlan(seconds_of(msg.header.stamp), time_array, tuple(feet))
+            pair[side] = Footstep(float(t.x), float(t.y), quaternion_yaw(q), side)
+        times.append(start + seconds_of(point.time_from_start))
+        feet.append(pair)
+    if points == 1:
+        if times[0] != start:
+            raise PlanMessageError(topic, 'a standing plan has its point at time 0')
+        return ContactSchedule(start, (feet[0][Side.LEFT], feet[0][Side.RIGHT]), (), None)
+    if np.any(np.diff(times)[0::2] <= 0.0) or np.any(np.diff(times)[1::2] < 0.0):
+        raise PlanMessageError(topic, 'each touchdown must follow its lift-off, each lift-off '
+                               'the previous touchdown')
+    steps, side = [], order[1]
+    for k in range(0, points, 2):
+        steps.append(Step(side, times[k], times[k + 1], feet[k][side], feet[k + 1][side]))
+        side = side.other
+    weight_shift_end = None
+    if len(steps) > 1:
+        # Starting: the weight shift ended one double-support phase before the first
+        # lift-off, and that lies in the future (walking, it is the current step's start).
+        double_support = (steps[1].touchdown - steps[0].touchdown) - steps[0].duration
+        shift_end = steps[0].lift_off - double_support
+        if shift_end > start + 1e-9:
+            weight_shift_end = shift_end
+    return ContactSchedule(start, (feet[0][Side.LEFT], feet[0][Side.RIGHT]), tuple(steps),
+                           weight_shift_end)
+
+
+def join_plan(com: ComSamples, contacts: ContactSchedule) -> WalkTrajectory:
+    """
+    Return the walk trajectory of one cycle's two messages.
+
+    :param com: the CoM samples.
+    :param contacts: the contact schedule.
+    :return: the trajectory.
+    :raises PlanMessageError: when the two come from different cycles.
+    """
+    if contacts.start != com.start:
+        raise PlanMessageError('walk/footsteps', 'stamp differs from walk/com_trajectory')
+    data = com.data
+    position, acceleration, zmp = data[:, 1:4], data[:, 7:10], data[:, 10:12]
+    return WalkTrajectory(com.start, data[:, 0], position, data[:, 4:7], acceleration, zmp,
+                          _zmp_lag(position, acceleration, zmp), contacts.feet, contacts.steps,
+                          contacts.weight_shift_end)
+
+
+def trajectory_from_msgs(com_msg: MultiDOFJointTrajectory,
+                         footsteps_msg: MultiDOFJointTrajectory) -> WalkTrajectory:
+    """
+    Read and validate a plan's ``walk/com_trajectory`` and ``walk/footsteps`` messages.
+
+    :param com_msg: the CoM trajectory.
+    :param footsteps_msg: the contact schedule of the same cycle.
+    :return: the trajectory.
+    :raises PlanMessageError: on different stamps, wrong joint names, missing fields, NaN
+        or times out of order.
+    """
+    return join_plan(com_samples_from_msg(com_msg), contact_schedule_from_msg(footsteps_msg))

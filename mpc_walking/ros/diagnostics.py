@@ -7,7 +7,8 @@ from typing import Sequence
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from mpc_walking.core.walk_plan import PlanStatus, VelocityCommand, WalkPlan
+from mpc_walking.core.planning.walk_plan import PlanStatus, WalkPlan
+from mpc_walking.core.walk_types import VelocityCommand
 import numpy as np
 from std_msgs.msg import Header
 

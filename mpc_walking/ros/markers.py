@@ -6,8 +6,9 @@ import math
 
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Point, Pose, Vector3
-from mpc_walking.core.footsteps import Footstep, Side, SupportRectangle
-from mpc_walking.core.walk_plan import WalkPlan
+from mpc_walking.core.geometry import SupportRectangle
+from mpc_walking.core.planning.walk_plan import WalkPlan
+from mpc_walking.core.walk_types import Footstep, Side
 from mpc_walking.ros.conversions import yaw_quaternion
 from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker, MarkerArray

@@ -12,9 +12,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Iterable
 
-from mpc_walking.core.command_filter import CommandLimits
-from mpc_walking.core.config import MpcConfig, SolverConfig
-from mpc_walking.core.plan_sampling import SamplerConfig
+from mpc_walking.core.legs.sampler import SamplerConfig
+from mpc_walking.core.legs.supervisor import SupervisorConfig
+from mpc_walking.core.planning.command_filter import CommandLimits
+from mpc_walking.core.planning.config import MpcConfig, SolverConfig
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.node import Node
 
@@ -143,10 +144,10 @@ NODE_PARAMETERS = (
 
 WALK_PLANNER_PARAMETERS = MPC_PARAMETERS + LIMIT_PARAMETERS + NODE_PARAMETERS + ROBOT_PARAMETERS
 
-_SAMPLER = SamplerConfig()
+_SAMPLER, _SUPERVISOR = SamplerConfig(), SupervisorConfig()
 
 LEG_IK_PARAMETERS = (
-    _spec('servo_rate_hz', 200.0, 'joint command rate [Hz]', 1.0, 1000.0),
+    _spec('servo_rate_hz', 1.0 / _SUPERVISOR.period, 'joint command rate [Hz]', 1.0, 1000.0),
     _spec('command_type', 'joint_trajectory',
           'joint_trajectory (trajectory_msgs/JointTrajectory on joint_trajectory) or '
           'forward_position (std_msgs/Float64MultiArray on '
@@ -154,24 +155,19 @@ LEG_IK_PARAMETERS = (
     _spec('joint_order', list(LEFT_LEG + RIGHT_LEG),
           'order of the joints in the published commands'),
     *ROBOT_PARAMETERS,
-    _spec('com_height', _MPC.com_height, 'CoM height of the standing pose and plans [m]',
-          0.05, 2.0),
+    _spec('com_height', _MPC.com_height, 'CoM height of the standing pose [m]', 0.05, 2.0),
     _spec('stance_width', _MPC.foot_separation, 'distance between the soles standing [m]',
           0.0, 1.0),
-    _spec('step_duration', _SAMPLER.step_duration, "the planner's step duration [s]",
-          0.05, 5.0),
-    _spec('double_support_ratio', _SAMPLER.double_support_ratio,
-          "the planner's double support share of a step [-]", 0.0, 0.95),
     _spec('step_height', _SAMPLER.step_height, 'swing foot apex height [m]', 0.0, 0.2),
     _spec('blend_time', _SAMPLER.blend_time, 'CoM blend time when a new plan arrives [s]',
           0.0, 1.0),
     _spec('com_iterations', 1, 'pelvis-from-CoM fixed-point iterations per command [-]', 1, 10),
-    _spec('plan_timeout', 0.5, 'a plan older than this is stale: finish the step, stand [s]',
-          0.05, 10.0),
-    _spec('startup_ramp_time', 2.0,
+    _spec('plan_timeout', _SUPERVISOR.plan_timeout,
+          'a plan older than this is stale: finish the step, stand [s]', 0.05, 10.0),
+    _spec('startup_ramp_time', _SUPERVISOR.startup_ramp_time,
           'ramp from the measured joint state to the standing pose at start-up [s]', 0.0, 30.0),
-    _spec('startup_wait', 0.5, 'how long to wait for joint_states before starting [s]',
-          0.0, 10.0),
+    _spec('startup_wait', _SUPERVISOR.startup_wait,
+          'how long to wait for joint_states before starting [s]', 0.0, 10.0),
 )
 
 
@@ -214,3 +210,26 @@ def command_limits(values: dict[str, Any]) -> CommandLimits:
     names = [spec.name for spec in LIMIT_PARAMETERS if spec.name != 'cmd_vel_timeout']
     return CommandLimits(**{name: values[name] for name in names},
                          timeout=values['cmd_vel_timeout'])
+
+
+def sampler_config(values: dict[str, Any]) -> SamplerConfig:
+    """
+    Build leg_ik's swing and blending settings from parameter values.
+
+    :param values: name -> value.
+    :return: the validated settings.
+    """
+    return SamplerConfig(step_height=values['step_height'], blend_time=values['blend_time'])
+
+
+def supervisor_config(values: dict[str, Any]) -> SupervisorConfig:
+    """
+    Build leg_ik's supervisor timing from parameter values.
+
+    :param values: name -> value.
+    :return: the validated timing.
+    """
+    return SupervisorConfig(period=1.0 / float(values['servo_rate_hz']),
+                            plan_timeout=values['plan_timeout'],
+                            startup_ramp_time=values['startup_ramp_time'],
+                            startup_wait=values['startup_wait'])

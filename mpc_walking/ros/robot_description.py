@@ -6,7 +6,7 @@ from pathlib import Path
 from typing import Any
 
 from ament_index_python.packages import get_package_share_directory, PackageNotFoundError
-from mpc_walking.core.leg_kinematics import LegSpec, RobotModel
+from mpc_walking.core.legs.robot_model import LegSpec, RobotModel
 
 DEFAULT_URDF = 'op3_like.urdf'
 

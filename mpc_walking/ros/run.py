@@ -9,6 +9,7 @@ import rclpy
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+from rclpy.utilities import try_shutdown
 
 
 def run_node(make_node: Callable[[], Node], name: str, args: list[str] | None = None) -> None:
@@ -37,6 +38,6 @@ def run_node(make_node: Callable[[], Node], name: str, args: list[str] | None = 
         try:
             if node is not None:
                 node.destroy_node()
-            rclpy.try_shutdown()
+            try_shutdown()
         except KeyboardInterrupt:
             pass

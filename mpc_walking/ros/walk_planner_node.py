@@ -13,12 +13,18 @@ from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist, TwistStamped
-from mpc_walking.core.com_estimator import ComEstimator
-from mpc_walking.core.command_filter import CommandFilter, CommandStatus
 from mpc_walking.core.errors import ConfigError
-from mpc_walking.core.footsteps import Footstep, Side
-from mpc_walking.core.walk_plan import PlanStatus, WalkPlan
-from mpc_walking.core.walk_planner import WalkPlanner
+from mpc_walking.core.estimation.com_estimator import ComEstimator
+from mpc_walking.core.estimation.state_feedback import (
+    FeedbackStatus,
+    ImuMeasurement,
+    JointMeasurement,
+    StateFeedback,
+)
+from mpc_walking.core.planning.command_filter import CommandFilter, CommandStatus
+from mpc_walking.core.planning.planner import WalkPlanner
+from mpc_walking.core.planning.walk_plan import PlanStatus, WalkPlan
+from mpc_walking.core.walk_types import Footstep, Side
 from mpc_walking.ros import parameters, qos
 from mpc_walking.ros.conversions import com_trajectory_msg, footsteps_msg, twist_to_command
 from mpc_walking.ros.diagnostics import diagnostics_msg, PlannerCounters
@@ -50,16 +56,19 @@ class WalkPlannerNode(Node):
         config = parameters.mpc_config(self._values)
         self._filter = CommandFilter(parameters.command_limits(self._values))
         half = float(self._values['stance_width']) / 2.0
-        self._planner = WalkPlanner(config, Footstep(0.0, half, 0.0, Side.LEFT),
-                                    Footstep(0.0, -half, 0.0, Side.RIGHT))
+        self.planner = WalkPlanner(config, Footstep(0.0, half, 0.0, Side.LEFT),
+                                   Footstep(0.0, -half, 0.0, Side.RIGHT))
         self._frame = str(self._values['world_frame'])
         self._pending: dict[str, Any] = {}
-        self._counters = PlannerCounters()
+        self.counters = PlannerCounters()
         self._last_cycle: float | None = None
-        self._joint_state: tuple[float, JointState] | None = None
-        self._imu: tuple[float, Imu] | None = None
-        self._estimator = self._make_estimator() if self._values['state_feedback'] else None
-        self._feedback = 'off'
+        self._joints: JointMeasurement | None = None
+        self._imu: ImuMeasurement | None = None
+        self._feedback = (StateFeedback(ComEstimator(robot_model(self._values)),
+                                        float(self._values['feedback_gain']),
+                                        float(self._values['measurement_timeout']))
+                          if self._values['state_feedback'] else None)
+        self._feedback_status = FeedbackStatus.OFF
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
         command_type = TwistStamped if self._values['cmd_vel_stamped'] else Twist
@@ -78,62 +87,31 @@ class WalkPlannerNode(Node):
             f'walk_planner: MPC every {config.sample_period} s over {config.horizon_samples} '
             f'samples, {config.footstep_count} footsteps; standing until cmd_vel')
 
-    def _make_estimator(self) -> ComEstimator:
-        return ComEstimator(robot_model(self._values))
-
-    def _correct_state(self, now: float) -> None:
-        """Blend the measured CoM into the planner's state, or say why it cannot."""
-        if self._estimator is None:
-            return
-        timeout = float(self._values['measurement_timeout'])
-        if self._joint_state is None or self._imu is None:
-            self._feedback = 'no measurements: prediction only'
-        elif now - min(self._joint_state[0], self._imu[0]) > timeout:
-            self._feedback = 'stale measurements: prediction only'
-        else:
-            joints = self._joint_state[1]
-            orientation = self._imu[1].orientation
-            estimate = None
-            if len(joints.name) == len(joints.position):
-                estimate = self._estimator.estimate(
-                    dict(zip(joints.name, joints.position)),
-                    np.array([orientation.x, orientation.y, orientation.z, orientation.w]),
-                    self._planner.support_foot)
-            if estimate is None:
-                self._feedback = 'invalid measurements: prediction only'
-            else:
-                # Position only (see ComEstimator).
-                self._planner.correct_com(estimate, None,
-                                          float(self._values['feedback_gain']))
-                self._feedback = 'ok'
-                return
-        self._counters.stale_measurements += 1
-        self.get_logger().warning(f'state feedback: {self._feedback}',
-                                  throttle_duration_sec=_THROTTLE)
-
     # Callbacks: convert and store.
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
     def _on_cmd_vel(self, msg: Twist | TwistStamped) -> None:
-        self._counters.commands_received += 1
+        self.counters.commands_received += 1
         status = self._filter.receive(twist_to_command(msg), self._now())
         if status is CommandStatus.REJECTED_NOT_FINITE:
-            self._counters.rejected_commands += 1
+            self.counters.rejected_commands += 1
             self.get_logger().warning('cmd_vel with NaN or infinite values rejected; keeping '
                                       'the last valid command', throttle_duration_sec=_THROTTLE)
         elif status is CommandStatus.CLAMPED:
-            self._counters.clamped_commands += 1
+            self.counters.clamped_commands += 1
             self.get_logger().warning('cmd_vel beyond the velocity limits clamped',
                                       throttle_duration_sec=_THROTTLE)
 
     def _on_joint_state(self, msg: JointState) -> None:
-        self._counters.measurements_received += 1
-        self._joint_state = (self._now(), msg)
+        self.counters.measurements_received += 1
+        positions = dict(zip(msg.name, msg.position)) if len(msg.name) == len(msg.position) else {}
+        self._joints = JointMeasurement(self._now(), positions)
 
     def _on_imu(self, msg: Imu) -> None:
-        self._counters.measurements_received += 1
-        self._imu = (self._now(), msg)
+        self.counters.measurements_received += 1
+        q = msg.orientation
+        self._imu = ImuMeasurement(self._now(), np.array([q.x, q.y, q.z, q.w]))
 
     def _on_set_parameters(self, changes: list[Parameter]) -> SetParametersResult:
         candidate = {**self._values, **self._pending, **{p.name: p.value for p in changes}}
@@ -141,7 +119,7 @@ class WalkPlannerNode(Node):
             parameters.mpc_config(candidate)
             parameters.command_limits(candidate)
         except ConfigError as error:
-            self._counters.rejected_parameters += 1
+            self.counters.rejected_parameters += 1
             return SetParametersResult(successful=False, reason=str(error))
         self._pending.update({p.name: p.value for p in changes})
         return SetParametersResult(successful=True)
@@ -152,53 +130,55 @@ class WalkPlannerNode(Node):
             return
         self._values.update(self._pending)
         self._pending.clear()
-        self._planner.reconfigure(parameters.mpc_config(self._values))
+        self.planner.reconfigure(parameters.mpc_config(self._values))
+        if self._feedback is not None:
+            self._feedback.gain = float(self._values['feedback_gain'])
         self._filter.limits = parameters.command_limits(self._values)
 
     def _on_timer(self) -> None:
         start = time.perf_counter()
         now = self._now()
-        period = self._planner.config.sample_period
+        period = self.planner.config.sample_period
         if self._last_cycle is not None and now - self._last_cycle > 1.5 * period:
-            self._counters.deadline_misses += 1
+            self.counters.deadline_misses += 1
         dt = period if self._last_cycle is None else min(now - self._last_cycle, 2 * period)
         self._last_cycle = now
         self._apply_pending_parameters()
         reference = self._filter.update(now, dt)
-        self._correct_state(now)
-        plan = self._planner.step(reference)
+        if self._feedback is not None:
+            self._feedback_status = self._feedback.correct(self.planner, now, self._joints,
+                                                           self._imu)
+            if self._feedback_status.is_fault:
+                self.counters.stale_measurements += 1
+                self.get_logger().warning(f'state feedback: {self._feedback_status.value}',
+                                          throttle_duration_sec=_THROTTLE)
+        plan = self.planner.step(reference)
         if plan.status is not PlanStatus.OPTIMAL:
-            self._counters.fallback_plans += 1
+            self.counters.fallback_plans += 1
             self.get_logger().warning(f'QP {plan.solve_status.value}: reusing the previous '
                                       'plan', throttle_duration_sec=_THROTTLE)
         self._publish(plan, now)
         elapsed = time.perf_counter() - start
         if elapsed > period:
-            self._counters.deadline_misses += 1
-        self._counters.record_cycle(elapsed)
+            self.counters.deadline_misses += 1
+        self.counters.record_cycle(elapsed)
 
     def _publish(self, plan: WalkPlan, now: float) -> None:
-        if not _is_finite(plan):
+        if not plan.is_finite:
             # Never reached by construction; guards the motors if it ever is.
             self.get_logger().error('non-finite plan not published', throttle_duration_sec=1.0)
             return
         stamp = self.get_clock().now().to_msg()
-        config = self._planner.config
-        self._com_pub.publish(com_trajectory_msg(plan, stamp, self._frame, config.com_height))
-        self._footsteps_pub.publish(footsteps_msg(plan, stamp, self._frame))
+        config = self.planner.config
+        self._com_pub.publish(com_trajectory_msg(plan.trajectory, stamp, self._frame))
+        self._footsteps_pub.publish(footsteps_msg(plan.trajectory, stamp, self._frame))
         if self._values['publish_markers']:
             self._markers_pub.publish(markers_msg(plan, stamp, self._frame, config.foot_length,
                                                   config.foot_width, config.com_height))
         target = self._filter.achievable
         self._diagnostics_pub.publish(diagnostics_msg(
-            stamp, plan, self._counters, self._filter.requested, target, self._filter.output,
-            self._filter.is_stale(now), self._feedback))
-
-
-def _is_finite(plan: WalkPlan) -> bool:
-    arrays = (plan.com_position, plan.com_velocity, plan.com_acceleration, plan.zmp)
-    feet = [(f.x, f.y, f.yaw) for f in (*plan.footsteps, plan.support_foot, plan.swing_foot)]
-    return all(np.all(np.isfinite(a)) for a in arrays) and bool(np.all(np.isfinite(feet)))
+            stamp, plan, self.counters, self._filter.requested, target, self._filter.output,
+            self._filter.is_stale(now), self._feedback_status.value))
 
 
 def main(args: list[str] | None = None) -> None:

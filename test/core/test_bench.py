@@ -1,6 +1,6 @@
 """The benchmark script runs end to end (its figures are printed, never asserted)."""
 
-from mpc_walking import bench
+from mpc_walking.tools import mpc_bench as bench
 
 
 def test_bench_runs_and_prints_every_experiment(capsys):

@@ -1,4 +1,4 @@
-"""The core and the offline tools import without rclpy or any ROS message package."""
+"""The core and the offline tools import without rclpy, ROS message packages or MuJoCo."""
 
 import subprocess
 import sys
@@ -9,7 +9,7 @@ import importlib, pkgutil, sys
 class Forbid:
     def find_spec(self, name, path=None, target=None):
         root = name.split('.')[0]
-        if root == 'rclpy' or root.endswith('_msgs') or root == 'rosidl_runtime_py':
+        if root in ('rclpy', 'rosidl_runtime_py', 'mujoco') or root.endswith('_msgs'):
             raise ImportError(f'the core imported {name}')
         return None
 
@@ -17,7 +17,7 @@ sys.meta_path.insert(0, Forbid())
 import mpc_walking.core
 for module in pkgutil.walk_packages(mpc_walking.core.__path__, 'mpc_walking.core.'):
     importlib.import_module(module.name)
-import mpc_walking.analysis, mpc_walking.experiments, mpc_walking.bench
+import mpc_walking.tools.analysis, mpc_walking.tools.experiments, mpc_walking.tools.mpc_bench
 print('modules', len([m for m in sys.modules if m.startswith('mpc_walking')]))
 """
 

@@ -3,9 +3,14 @@
 import json
 import math
 
-from mpc_walking import experiments
-from mpc_walking.analysis import foot_separation_margins, PAPER_EXPERIMENTS, simulate, walk_metrics
-from mpc_walking.core.config import MpcConfig
+from mpc_walking.core.planning.config import MpcConfig
+from mpc_walking.tools import experiments
+from mpc_walking.tools.analysis import (
+    foot_separation_margins,
+    PAPER_EXPERIMENTS,
+    simulate,
+    walk_metrics,
+)
 import pytest
 
 TOLERANCE = 1e-6

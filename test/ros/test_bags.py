@@ -5,11 +5,11 @@ from pathlib import Path
 import subprocess
 import sys
 
-from mpc_walking.ros.bag import bag_topics, BagError, BagWriter, read_bag
-from mpc_walking.ros.bag_tools import replay_main
-from mpc_walking.ros.conversions import com_trajectory_from_msg, footsteps_from_msg
-from mpc_walking.ros.plan_checks import diagnostic_values
-from mpc_walking.ros.scenario import replay_through_planner, summary
+from mpc_walking.bag.cli import replay_main
+from mpc_walking.bag.mcap_bag import bag_topics, BagError, BagWriter, read_bag
+from mpc_walking.harness.plan_checks import diagnostic_values
+from mpc_walking.harness.replay import replay_through_planner, summary
+from mpc_walking.ros.conversions import com_samples_from_msg, contact_schedule_from_msg
 import numpy as np
 import pytest
 
@@ -79,8 +79,8 @@ def test_replayed_plans_keep_every_invariant(replays, name):
     assert result['max_lipm_residual_m'] <= 1e-9
     assert result['fallback_plans'] == 0
     for msg in replays[name].outputs['walk/com_trajectory']:
-        com = com_trajectory_from_msg(msg)
-        assert np.all(np.isfinite(com.position)) and np.all(np.isfinite(com.zmp))
+        com = com_samples_from_msg(msg)
+        assert np.all(np.isfinite(com.data))
 
 
 @pytest.mark.parametrize('name', SCENARIOS)
@@ -122,7 +122,7 @@ def test_bad_joint_states_are_counted_with_state_feedback():
     values = diagnostic_values(replay.outputs['/diagnostics'][-1])
     assert int(values['stale_measurements']) > 0
     for msg in replay.outputs['walk/com_trajectory']:
-        assert np.all(np.isfinite(com_trajectory_from_msg(msg).position))
+        assert np.all(np.isfinite(com_samples_from_msg(msg).data))
 
 
 def test_replaying_twice_gives_identical_outputs(tmp_path):
@@ -133,7 +133,7 @@ def test_replaying_twice_gives_identical_outputs(tmp_path):
     outputs = []
     for k in range(2):
         out = tmp_path / f'replay_{k}.mcap'
-        subprocess.run([sys.executable, '-m', 'mpc_walking.ros.scenario',
+        subprocess.run([sys.executable, '-m', 'mpc_walking.harness.replay',
                         str(_bag('omnidirectional')), str(out)], check=True, timeout=300,
                        capture_output=True, cwd=BAGS.parent)
         outputs.append(list(read_bag(out)))
@@ -146,20 +146,24 @@ def test_replaying_twice_gives_identical_outputs(tmp_path):
             assert {k: v for k, v in va.items() if k not in TIMING_KEYS} == \
                 {k: v for k, v in vb.items() if k not in TIMING_KEYS}
         elif a.topic == 'walk/com_trajectory':
-            ca, cb = com_trajectory_from_msg(a.message), com_trajectory_from_msg(b.message)
-            assert ca.start == cb.start and np.array_equal(ca.times, cb.times)
-            for x, y in ((ca.position, cb.position), (ca.velocity, cb.velocity),
-                         (ca.acceleration, cb.acceleration), (ca.zmp, cb.zmp)):
-                np.testing.assert_allclose(x, y, rtol=0, atol=1e-6)
+            ca, cb = com_samples_from_msg(a.message), com_samples_from_msg(b.message)
+            assert ca.start == cb.start and np.array_equal(ca.data[:, 0], cb.data[:, 0])
+            np.testing.assert_allclose(ca.data, cb.data, rtol=0, atol=1e-6)
         else:
-            fa, fb = footsteps_from_msg(a.message), footsteps_from_msg(b.message)
-            assert np.array_equal(fa.times, fb.times) and len(fa.feet) == len(fb.feet)
-            for pa, pb in zip(fa.feet, fb.feet):
-                for foot_a, foot_b in zip(pa, pb):
-                    assert foot_a.side is foot_b.side
+            fa = contact_schedule_from_msg(a.message)
+            fb = contact_schedule_from_msg(b.message)
+            assert len(fa.steps) == len(fb.steps)
+            assert fa.weight_shift_end == fb.weight_shift_end
+            for sa, sb in zip(fa.steps, fb.steps):
+                assert (sa.side, sa.lift_off, sa.touchdown) == (sb.side, sb.lift_off,
+                                                                sb.touchdown)
+                for foot_a, foot_b in ((sa.start, sb.start), (sa.target, sb.target)):
                     np.testing.assert_allclose([foot_a.x, foot_a.y, foot_a.yaw],
-                                               [foot_b.x, foot_b.y, foot_b.yaw], rtol=0,
-                                               atol=1e-6)
+                                               [foot_b.x, foot_b.y, foot_b.yaw],
+                                               rtol=0, atol=1e-6)
+            for foot_a, foot_b in zip(fa.feet, fb.feet):
+                np.testing.assert_allclose([foot_a.x, foot_a.y, foot_a.yaw],
+                                           [foot_b.x, foot_b.y, foot_b.yaw], rtol=0, atol=1e-6)
 
 
 def test_bag_tools_give_clear_errors(tmp_path, capsys):
@@ -173,7 +177,7 @@ def test_bag_tools_give_clear_errors(tmp_path, capsys):
     assert replay_main([str(_bag('bad_input')), '--topics', 'not_a_topic']) == 2
     assert 'not in the bag' in capsys.readouterr().err
     with pytest.raises(BagError, match='unknown message type'):
-        from mpc_walking.ros.bag import message_class
+        from mpc_walking.bag.mcap_bag import message_class
         message_class('no_such_msgs/msg/Thing')
 
 

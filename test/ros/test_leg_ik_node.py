@@ -3,7 +3,7 @@
 from pathlib import Path
 
 from geometry_msgs.msg import Twist, Vector3
-from mpc_walking.ros.in_process import RosHarness, sim_time_override
+from mpc_walking.harness.ros_graph import RosHarness, sim_time_override
 from mpc_walking.ros.leg_ik_node import LegIkNode
 from mpc_walking.ros.walk_planner_node import WalkPlannerNode
 import numpy as np
@@ -17,7 +17,8 @@ from .test_parameters import CONFIG
 
 
 def _limits(node):
-    return node._limiter.lower, node._limiter.upper, node._limiter.velocity
+    limiter = node.supervisor.limiter
+    return limiter.lower, limiter.upper, limiter.velocity
 
 
 @pytest.fixture
@@ -72,7 +73,7 @@ def test_startup_ramps_from_the_measured_joint_state_without_a_jump():
                      command_type='forward_position')
     try:
         commands = ros.listen('forward_position_controller/commands', Float64MultiArray)
-        joints = ros.node._joints
+        joints = ros.node.joint_order
         states = ros.helper.create_publisher(JointState, 'joint_states', 10)
         ros.spin_for(0.3)
         measured = np.full(len(joints), 0.05)
@@ -82,7 +83,7 @@ def test_startup_ramps_from_the_measured_joint_state_without_a_jump():
         first = np.array(commands[0].data)
         assert np.abs(first - measured).max() <= 5.0 * 0.005 + 1e-9
         last = np.array(commands[-1].data)
-        np.testing.assert_allclose(last, ros.node._standing, atol=1e-9)
+        np.testing.assert_allclose(last, ros.node.supervisor.standing, atol=1e-9)
     finally:
         ros.close()
 

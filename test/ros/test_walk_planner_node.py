@@ -3,18 +3,21 @@
 import math
 
 from geometry_msgs.msg import Twist, Vector3
-from mpc_walking.ros.conversions import com_trajectory_from_msg, footsteps_from_msg
-from mpc_walking.ros.in_process import RosHarness
-from mpc_walking.ros.plan_checks import (
+from mpc_walking.core.planning.config import MpcConfig
+from mpc_walking.harness.plan_checks import (
     diagnostic_values,
     lipm_residual,
     min_separation_margin,
     zmp_violation,
 )
+from mpc_walking.harness.ros_graph import RosHarness
+from mpc_walking.ros.conversions import trajectory_from_msgs
 from mpc_walking.ros.walk_planner_node import WalkPlannerNode
 import numpy as np
 import pytest
 from rclpy.parameter import Parameter
+
+CONFIG = MpcConfig()
 
 
 def twist(x=0.0, y=0.0, yaw=0.0):
@@ -29,6 +32,10 @@ def ros():
     harness.close()
 
 
+def _trajectory(ros, index=-1):
+    return ros.trajectory(index)
+
+
 def _mode(ros, index=-1):
     return diagnostic_values(ros.received['/diagnostics'][index])['mode']
 
@@ -36,10 +43,9 @@ def _mode(ros, index=-1):
 def test_stands_still_without_command(ros):
     ros.tick(5)
     assert _mode(ros) == 'standing'
-    steps = footsteps_from_msg(ros.received['walk/footsteps'][-1])
-    assert len(steps.times) == 1
-    com = com_trajectory_from_msg(ros.received['walk/com_trajectory'][-1])
-    np.testing.assert_allclose(com.velocity, 0.0, atol=1e-9)
+    trajectory = _trajectory(ros)
+    assert not trajectory.steps
+    np.testing.assert_allclose(trajectory.com_velocity, 0.0, atol=1e-9)
 
 
 def test_twist_yields_a_walking_plan_within_two_cycles(ros):
@@ -47,12 +53,11 @@ def test_twist_yields_a_walking_plan_within_two_cycles(ros):
     ros.send(twist(0.2))
     ros.tick(2)
     assert _mode(ros) in ('starting', 'walking')
-    steps = footsteps_from_msg(ros.received['walk/footsteps'][-1])
-    assert len(steps.times) >= 5
-    com = com_trajectory_from_msg(ros.received['walk/com_trajectory'][-1])
-    assert len(com.times) == 31
-    np.testing.assert_allclose(np.diff(com.times), 0.1, atol=1e-9)
-    assert np.all(com.position[:, 2] == pytest.approx(0.24))
+    trajectory = _trajectory(ros)
+    assert len(trajectory.steps) >= 5
+    assert len(trajectory.sample_times) == 31
+    np.testing.assert_allclose(np.diff(trajectory.sample_times), 0.1, atol=1e-9)
+    assert np.all(trajectory.com_position[:, 2] == pytest.approx(0.24))
 
 
 def test_omnidirectional_sequence_keeps_every_published_invariant(ros):
@@ -62,6 +67,8 @@ def test_omnidirectional_sequence_keeps_every_published_invariant(ros):
             ros.send(command)
             ros.tick()
     ros.tick(40)
+    ros.spin_until(lambda: len(ros.received['walk/footsteps']) == len(ros.received['/diagnostics'])
+                   == len(ros.received['walk/com_trajectory']))
     coms, feet = ros.received['walk/com_trajectory'], ros.received['walk/footsteps']
     diagnostics = ros.received['/diagnostics']
     pairs = list(zip(coms, feet, diagnostics))
@@ -71,15 +78,17 @@ def test_omnidirectional_sequence_keeps_every_published_invariant(ros):
         assert com_msg.header.stamp == foot_msg.header.stamp == diag.header.stamp
         mode = diagnostic_values(diag)['mode']
         modes.add(mode)
-        assert zmp_violation(com_msg, foot_msg, mode, 0.06, 0.03, 0.5) <= 1e-6
-        assert min_separation_margin(foot_msg, 0.1) >= -1e-6
-        assert lipm_residual(com_msg, 0.24, 9.81) <= 1e-9
+        trajectory = trajectory_from_msgs(com_msg, foot_msg)
+        assert trajectory.mode(trajectory.start).value == mode
+        assert zmp_violation(trajectory, CONFIG.foot_length, CONFIG.foot_width) <= 1e-6
+        assert min_separation_margin(trajectory, CONFIG.foot_separation) >= -1e-6
+        assert lipm_residual(trajectory, CONFIG.com_height, CONFIG.gravity) <= 1e-9
     assert modes == {'standing', 'starting', 'walking'}
     assert _mode(ros) == 'standing'
-    last = com_trajectory_from_msg(coms[-1])
-    np.testing.assert_allclose(last.velocity, 0.0, atol=1e-6)
-    first = com_trajectory_from_msg(coms[0]).position[0]
-    assert np.linalg.norm(last.position[0, :2] - first[:2]) > 0.3
+    last = _trajectory(ros)
+    np.testing.assert_allclose(last.com_velocity, 0.0, atol=1e-6)
+    first = _trajectory(ros, 0).com_position[0]
+    assert np.linalg.norm(last.com_position[0, :2] - first[:2]) > 0.3
 
 
 def test_stale_cmd_vel_brings_the_robot_to_rest(ros):
@@ -90,8 +99,7 @@ def test_stale_cmd_vel_brings_the_robot_to_rest(ros):
     values = diagnostic_values(ros.received['/diagnostics'][-1])
     assert values['command_stale'] == 'true'
     assert values['mode'] == 'standing'
-    com = com_trajectory_from_msg(ros.received['walk/com_trajectory'][-1])
-    np.testing.assert_allclose(com.velocity, 0.0, atol=1e-6)
+    np.testing.assert_allclose(_trajectory(ros).com_velocity, 0.0, atol=1e-6)
 
 
 def test_non_finite_commands_change_nothing(ros):
@@ -130,9 +138,9 @@ def test_parameters_are_validated_and_applied_at_the_next_cycle(ros):
     assert 'max_forward' in rejected[2].reason
     accepted = node.set_parameters([Parameter('zmp_weight', value=1e3)])
     assert accepted[0].successful
-    assert node._planner.config.zmp_weight == 1e-6
+    assert node.planner.config.zmp_weight == 1e-6
     ros.tick()
-    assert node._planner.config.zmp_weight == 1e3
+    assert node.planner.config.zmp_weight == 1e3
 
 
 def test_infeasible_problem_still_publishes_a_valid_plan():
@@ -149,9 +157,10 @@ def test_infeasible_problem_still_publishes_a_valid_plan():
         assert 'softened' in statuses
         statuses = [s.level for d in ros.received['/diagnostics'] for s in d.status]
         assert max(statuses) == b'\x01'
-        for msg in ros.received['walk/com_trajectory']:
-            com = com_trajectory_from_msg(msg)
-            assert np.all(np.isfinite(com.position)) and np.all(np.isfinite(com.zmp))
+        for index in range(len(ros.received['walk/footsteps'])):
+            trajectory = _trajectory(ros, index)
+            assert np.all(np.isfinite(trajectory.com_position))
+            assert np.all(np.isfinite(trajectory.zmp))
     finally:
         ros.close()
 
@@ -185,7 +194,7 @@ def test_state_feedback_without_measurements_falls_back_with_a_warning():
 
 
 def test_state_feedback_with_measurements_corrects_the_state():
-    from mpc_walking.ros.in_process import sim_time_override
+    from mpc_walking.harness.ros_graph import sim_time_override
     from mpc_walking.ros.leg_ik_node import LegIkNode
     from sensor_msgs.msg import Imu, JointState
     from trajectory_msgs.msg import JointTrajectory
@@ -212,9 +221,8 @@ def test_state_feedback_with_measurements_corrects_the_state():
             ros.spin_for(0.02)
         values = diagnostic_values(ros.received['/diagnostics'][-1])
         assert values['state_feedback'] == 'ok'
-        com = com_trajectory_from_msg(ros.received['walk/com_trajectory'][-1])
         # Standing over the middle of the feet, measured and predicted agree.
-        assert abs(com.position[0, 1]) < 0.01
+        assert abs(_trajectory(ros).com_position[0, 1]) < 0.01
     finally:
         ros.executor.remove_node(leg_ik)
         leg_ik.destroy_node()

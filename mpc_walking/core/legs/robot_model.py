@@ -1,0 +1,360 @@
+"""
+The robot model (Pinocchio, free-flyer root) and closed-form 6-DoF leg inverse kinematics.
+
+The only module that imports Pinocchio. Each leg is hip yaw, roll, pitch, knee, ankle
+pitch, roll, with intersecting hip axes and intersecting ankle axes, so the inverse
+kinematics is analytic (after Kajita et al., *Introduction to Humanoid Robotics*). Leg
+dimensions, joint axes and limits are read from the URDF: another robot with the same leg
+structure works by configuration.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import enum
+from functools import cached_property
+import math
+
+from mpc_walking.core.errors import MpcWalkingError
+from mpc_walking.core.walk_types import Side
+import numpy as np
+from numpy.typing import NDArray
+import pinocchio as pin
+
+FloatArray = NDArray[np.float64]
+
+# Joint order of a leg and the axis of each in the reference (all-positive) convention.
+_STANDARD_AXES = ((0, 0, 1), (1, 0, 0), (0, 1, 0), (0, 1, 0), (0, 1, 0), (1, 0, 0))
+_REACH_MARGIN = 1e-9
+
+
+class ModelError(MpcWalkingError):
+    """
+    The robot description does not fit the leg structure this package solves.
+
+    :param reason: what is wrong.
+    """
+
+    def __init__(self, reason: str) -> None:
+        self.reason = reason
+        super().__init__(f'robot model: {reason}')
+
+
+class IkStatus(enum.Enum):
+    """Outcome of one leg IK solve; the joint values are always finite."""
+
+    OK = 'ok'
+    UNREACHABLE = 'unreachable'
+    """Too far or too close: the nearest reachable pose along the hip-ankle line."""
+    JOINT_LIMIT = 'joint_limit'
+    """Solved, then clamped to the joint limits."""
+    INVALID_INPUT = 'invalid_input'
+    """A non-finite target: the previous or zero configuration is returned."""
+
+
+@dataclass(frozen=True)
+class LegSpec:
+    """
+    Which joints and frame make a leg.
+
+    :param joints: hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle roll names.
+    :param sole_frame: the frame on the sole, at the centre of the contact patch.
+    """
+
+    joints: tuple[str, str, str, str, str, str]
+    sole_frame: str
+
+
+@dataclass(frozen=True)
+class LegGeometry:
+    """
+    A leg's dimensions, in the base frame at the zero configuration.
+
+    :param hip: hip centre (yaw, roll, pitch axes intersect) [m].
+    :param thigh: hip centre to knee axis A [m].
+    :param shank: knee axis to ankle centre B [m].
+    :param sole_from_ankle: sole frame origin relative to the ankle centre [m].
+    :param signs: +1/-1 per joint: model axis along the reference axis, or opposed.
+    :param lower: lower joint limits [rad].
+    :param upper: upper joint limits [rad].
+    :param velocity: joint velocity limits [rad/s].
+    """
+
+    hip: FloatArray
+    thigh: float
+    shank: float
+    sole_from_ankle: FloatArray
+    signs: FloatArray
+    lower: FloatArray
+    upper: FloatArray
+    velocity: FloatArray
+
+    @cached_property
+    def hip_list(self) -> list[float]:
+        """Return the hip centre as plain floats [m]."""
+        return [float(v) for v in self.hip]
+
+    @cached_property
+    def sole_from_ankle_list(self) -> list[float]:
+        """Return the ankle-to-sole offset as plain floats [m]."""
+        return [float(v) for v in self.sole_from_ankle]
+
+    @cached_property
+    def bounds(self) -> list[tuple[float, float, float]]:
+        """Return (sign, lower, upper) per joint as plain floats."""
+        return [(float(s), float(lo), float(hi))
+                for s, lo, hi in zip(self.signs, self.lower, self.upper)]
+
+
+def _closest_point(p1: FloatArray, d1: FloatArray, p2: FloatArray, d2: FloatArray
+                   ) -> tuple[FloatArray, float]:
+    """Return the midpoint of closest approach of two lines and their distance."""
+    w = p1 - p2
+    a, b, c = d1 @ d1, d1 @ d2, d2 @ d2
+    d, e = d1 @ w, d2 @ w
+    denominator = a * c - b * b
+    if abs(denominator) < 1e-12:
+        raise ModelError('parallel axes where intersecting ones are expected')
+    s, t = (b * e - c * d) / denominator, (a * e - b * d) / denominator
+    q1, q2 = p1 + s * d1, p2 + t * d2
+    return (q1 + q2) / 2.0, float(np.linalg.norm(q1 - q2))
+
+
+class RobotModel:
+    """
+    A humanoid's kinematics: forward kinematics, CoM and analytic leg IK.
+
+    :param urdf: path of the URDF.
+    :param left: the left leg's joints and sole frame.
+    :param right: the right leg's joints and sole frame.
+    :raises ModelError: when the legs are not of the supported structure.
+    """
+
+    def __init__(self, urdf: str, left: LegSpec, right: LegSpec) -> None:
+        try:
+            self.model = pin.buildModelFromUrdf(urdf, pin.JointModelFreeFlyer())
+        except (RuntimeError, ValueError) as error:
+            raise ModelError(f'cannot load {urdf}: {error}') from error
+        self.data = self.model.createData()
+        self.legs = {Side.LEFT: left, Side.RIGHT: right}
+        self.joint_names = tuple(self.model.names[i] for i in range(2, self.model.njoints))
+        self._q_index = {name: self.model.joints[self.model.getJointId(name)].idx_q
+                         for name in self.joint_names}
+        self.geometry = {side: self._leg_geometry(spec) for side, spec in self.legs.items()}
+        self._leg_q_index = {side: np.array([self._q_index[n] for n in spec.joints])
+                             for side, spec in self.legs.items()}
+        self.neutral = pin.neutral(self.model)
+
+    @property
+    def total_mass(self) -> float:
+        """Return the robot's mass [kg]."""
+        return float(pin.computeTotalMass(self.model))
+
+    def _leg_geometry(self, spec: LegSpec) -> LegGeometry:
+        model, data = self.model, self.model.createData()
+        if len(spec.joints) != 6:
+            raise ModelError(f'a leg needs 6 joints, got {list(spec.joints)}')
+        for name in spec.joints:
+            if not model.existJointName(name):
+                raise ModelError(f'no joint {name!r}')
+        if not model.existFrame(spec.sole_frame):
+            raise ModelError(f'no frame {spec.sole_frame!r}')
+        q = pin.neutral(model)
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        origins, axes = [], []
+        for name in spec.joints:
+            joint_id = model.getJointId(name)
+            jacobian = pin.getJointJacobian(model, data, joint_id, pin.ReferenceFrame.WORLD)
+            origins.append(data.oMi[joint_id].translation.copy())
+            axes.append(jacobian[3:, model.joints[joint_id].idx_v].copy())
+        signs = []
+        for axis, standard in zip(axes, _STANDARD_AXES):
+            dot = float(axis @ np.array(standard))
+            if abs(abs(dot) - 1.0) > 1e-9:
+                raise ModelError(f'joint axes {axes} do not match yaw-roll-pitch-pitch-pitch-roll')
+            signs.append(math.copysign(1.0, dot))
+        hip, gap = _closest_point(origins[0], axes[0], origins[2], axes[2])
+        roll_hip, gap_roll = _closest_point(origins[1], axes[1], origins[2], axes[2])
+        ankle, gap_ankle = _closest_point(origins[4], axes[4], origins[5], axes[5])
+        if max(gap, gap_roll, gap_ankle, float(np.linalg.norm(hip - roll_hip))) > 1e-9:
+            raise ModelError('hip or ankle axes do not intersect')
+        knee = origins[3]
+        if max(abs(knee[0] - hip[0]), abs(ankle[0] - hip[0]), abs(ankle[1] - hip[1])) > 1e-9:
+            raise ModelError('the leg is not straight and vertical at the zero configuration')
+        sole = data.oMf[model.getFrameId(spec.sole_frame)]
+        if not np.allclose(sole.rotation, np.eye(3), atol=1e-12):
+            raise ModelError('the sole frame must be parallel to the base at zero')
+        index = [model.joints[model.getJointId(n)].idx_q for n in spec.joints]
+        v_index = [model.joints[model.getJointId(n)].idx_v for n in spec.joints]
+        return LegGeometry(
+            hip=hip, thigh=float(hip[2] - knee[2]), shank=float(knee[2] - ankle[2]),
+            sole_from_ankle=sole.translation - ankle, signs=np.array(signs),
+            lower=model.lowerPositionLimit[index].copy(),
+            upper=model.upperPositionLimit[index].copy(),
+            velocity=model.velocityLimit[v_index].copy())
+
+    def leg_ik(self, side: Side, p_base_sole: FloatArray, R_base_sole: FloatArray  # noqa: N803
+               ) -> tuple[FloatArray, IkStatus]:
+        """
+        Return the leg joint angles that put a sole at a pose in the base frame.
+
+        :param side: which leg.
+        :param p_base_sole: sole position in the base frame [m].
+        :param R_base_sole: sole orientation in the base frame.
+        :return: six joint angles in the model's conventions [rad] (always finite, within
+            limits) and the status.
+        """
+        geometry = self.geometry[side]
+        # Plain floats: these 3x3 products cost more in numpy than the rest of the solve.
+        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R_base_sole.tolist()
+        px, py, pz = p_base_sole.tolist()
+        if not math.isfinite(px + py + pz + r00 + r01 + r02 + r10 + r11 + r12 + r20 + r21
+                             + r22):
+            return np.clip(np.zeros(6), geometry.lower, geometry.upper), IkStatus.INVALID_INPUT
+        a, b = geometry.thigh, geometry.shank
+        ox, oy, oz = geometry.sole_from_ankle_list
+        hx, hy, hz = geometry.hip_list
+        # Hip centre seen from the ankle frame: R^T (hip - (p_sole - R offset)).
+        dx = hx - px + r00 * ox + r01 * oy + r02 * oz
+        dy = hy - py + r10 * ox + r11 * oy + r12 * oz
+        dz = hz - pz + r20 * ox + r21 * oy + r22 * oz
+        rx = r00 * dx + r10 * dy + r20 * dz
+        ry = r01 * dx + r11 * dy + r21 * dz
+        rz = r02 * dx + r12 * dy + r22 * dz
+        length = math.sqrt(rx * rx + ry * ry + rz * rz)
+        status = IkStatus.OK
+        longest, shortest = (a + b) * (1.0 - _REACH_MARGIN), abs(a - b) + _REACH_MARGIN
+        if length > longest or length < shortest:
+            # Nearest reachable pose: keep the direction, clamp the hip-ankle distance.
+            status = IkStatus.UNREACHABLE
+            target = min(max(length, shortest), longest)
+            if length < 1e-12:
+                rx, ry, rz, length = 0.0, 0.0, target, target
+            else:
+                scale = target / length
+                rx, ry, rz, length = rx * scale, ry * scale, rz * scale, target
+        cos_knee = (length * length - a * a - b * b) / (2.0 * a * b)
+        knee = math.acos(min(1.0, max(-1.0, cos_knee)))
+        ankle_pitch_offset = math.asin(min(1.0, a / length * math.sin(math.pi - knee)))
+        ankle_roll = math.atan2(ry, rz)
+        if ankle_roll > math.pi / 2.0:
+            ankle_roll -= math.pi
+        elif ankle_roll < -math.pi / 2.0:
+            ankle_roll += math.pi
+        ankle_pitch = (-math.atan2(rx, math.copysign(math.sqrt(ry * ry + rz * rz), rz))
+                       - ankle_pitch_offset)
+        # Hip rotation Rz Rx Ry = R_base_sole Rx(-roll) Ry(-(pitch + knee)): the entries used.
+        cr, sr = math.cos(ankle_roll), math.sin(ankle_roll)
+        cp, sp = math.cos(ankle_pitch + knee), math.sin(ankle_pitch + knee)
+        # M = R Rx(-roll): columns m0 = R e0, m1 = R (0, cr, -sr), m2 = R (0, sr, cr).
+        m01, m11, m21 = r01 * cr - r02 * sr, r11 * cr - r12 * sr, r21 * cr - r22 * sr
+        m22 = r21 * sr + r22 * cr
+        # H = M Ry(-q): column 0 = cp m0 + sp m2, column 1 = m1, column 2 = -sp m0 + cp m2.
+        h01, h11, h21 = m01, m11, m21
+        h20 = cp * r20 + sp * m22
+        h22 = -sp * r20 + cp * m22
+        hip_yaw = math.atan2(-h01, h11)
+        cz, sz = math.cos(hip_yaw), math.sin(hip_yaw)
+        hip_roll = math.atan2(h21, -h01 * sz + h11 * cz)
+        hip_pitch = math.atan2(-h20, h22)
+        angles = (hip_yaw, hip_roll, hip_pitch, knee, ankle_pitch, ankle_roll)
+        q = []
+        for angle, (sign, low, high) in zip(angles, geometry.bounds):
+            value = sign * angle
+            if value < low or value > high:
+                value = low if value < low else high
+                if status is IkStatus.OK:
+                    status = IkStatus.JOINT_LIMIT
+            q.append(value)
+        return np.array(q), status
+
+    def configuration(self, p_world_base: FloatArray, R_world_base: FloatArray,  # noqa: N803
+                      legs: dict[Side, FloatArray], q: FloatArray | None = None) -> FloatArray:
+        """
+        Return a full configuration vector (free flyer, then joints).
+
+        :param p_world_base: base position [m].
+        :param R_world_base: base orientation.
+        :param legs: side -> six leg joint angles [rad].
+        :param q: configuration to start from (other joints kept), default neutral.
+        :return: the configuration, Pinocchio order (quaternion xyzw).
+        """
+        config = (self.neutral if q is None else q).copy()
+        config[:3] = p_world_base
+        if R_world_base[2, 2] == 1.0:
+            # Yaw only (the upright torso): the quaternion directly, 4x cheaper.
+            yaw = math.atan2(R_world_base[1, 0], R_world_base[0, 0])
+            config[3:7] = (0.0, 0.0, math.sin(yaw / 2.0), math.cos(yaw / 2.0))
+        else:
+            config[3:7] = pin.Quaternion(R_world_base).coeffs()
+        for side, values in legs.items():
+            config[self._leg_q_index[side]] = values
+        return config
+
+    def joint_limits(self, names: tuple[str, ...]) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """
+        Return the URDF's limits of some joints.
+
+        :param names: joint names.
+        :return: lower and upper positions [rad], velocities [rad/s], in that order.
+        :raises ModelError: naming a joint the robot does not have.
+        """
+        unknown = [name for name in names if name not in self._q_index]
+        if unknown:
+            raise ModelError(f'no joint(s) {unknown} in the robot description')
+        ids = [self.model.getJointId(name) for name in names]
+        q_index = [self.model.joints[i].idx_q for i in ids]
+        v_index = [self.model.joints[i].idx_v for i in ids]
+        return (self.model.lowerPositionLimit[q_index].copy(),
+                self.model.upperPositionLimit[q_index].copy(),
+                self.model.velocityLimit[v_index].copy())
+
+    def joint_positions(self, q: FloatArray, names: tuple[str, ...]) -> FloatArray:
+        """
+        Return some joints' values from a configuration.
+
+        :param q: the configuration.
+        :param names: joint names.
+        :return: their values [rad].
+        """
+        return np.array([q[self._q_index[name]] for name in names])
+
+    def set_joint_positions(self, q: FloatArray, names: tuple[str, ...] | list[str],
+                            values: FloatArray) -> FloatArray:
+        """
+        Return a configuration with some joints' values replaced.
+
+        :param q: the configuration.
+        :param names: joint names (unknown ones are ignored).
+        :param values: their values [rad].
+        :return: the new configuration.
+        """
+        out = q.copy()
+        for name, value in zip(names, values):
+            if name in self._q_index:
+                out[self._q_index[name]] = value
+        return out
+
+    def sole_poses(self, q: FloatArray) -> dict[Side, tuple[FloatArray, FloatArray]]:
+        """
+        Return both soles' world poses (forward kinematics).
+
+        :param q: the configuration.
+        :return: side -> (position [m], rotation).
+        """
+        pin.framesForwardKinematics(self.model, self.data, q)
+        poses = {}
+        for side, spec in self.legs.items():
+            frame = self.data.oMf[self.model.getFrameId(spec.sole_frame)]
+            poses[side] = (frame.translation.copy(), frame.rotation.copy())
+        return poses
+
+    def com(self, q: FloatArray) -> FloatArray:
+        """
+        Return the whole-body CoM in the world frame [m].
+
+        :param q: the configuration.
+        :return: ``[x, y, z]``.
+        """
+        return np.array(pin.centerOfMass(self.model, self.data, q), dtype=np.float64)

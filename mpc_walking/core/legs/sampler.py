@@ -1,0 +1,194 @@
+"""
+The walk trajectory evaluated at servo times: CoM, both feet and the torso yaw.
+
+The CoM comes exactly from the trajectory. The swing foot follows a quintic from lift-off to
+touchdown (zero velocity and acceleration at both ends) with a smooth lift of
+``step_height``; the support foot stays put. When a new trajectory arrives the CoM offset
+between the two decays over ``blend_time`` and a swing in the air is re-planned from its
+current position, velocity and acceleration, so nothing jumps. The step timing is the
+trajectory's: the sampler has none of its own.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from mpc_walking.core.geometry import mean_yaw, wrap_angle
+from mpc_walking.core.legs.swing import lift_height, Quintic
+from mpc_walking.core.trajectory import Step, WalkTrajectory
+from mpc_walking.core.validation import require_non_negative
+from mpc_walking.core.walk_types import Footstep, Side
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class FootTarget:
+    """
+    A foot pose target in the world frame.
+
+    :param x: [m].
+    :param y: [m].
+    :param z: sole height above the ground [m].
+    :param yaw: [rad].
+    """
+
+    x: float
+    y: float
+    z: float
+    yaw: float
+
+    @classmethod
+    def on_ground(cls, foot: Footstep) -> FootTarget:
+        """
+        Return the target of a foot flat on the ground.
+
+        :param foot: the footstep.
+        :return: the target at z = 0.
+        """
+        return cls(foot.x, foot.y, 0.0, foot.yaw)
+
+
+@dataclass(frozen=True)
+class BodyTargets:
+    """
+    What the legs must realise at one instant.
+
+    :param com: CoM position, world [m].
+    :param com_velocity: CoM velocity, world [m/s].
+    :param left: left sole.
+    :param right: right sole.
+    :param torso_yaw: torso heading [rad].
+    :param swing: the foot in the air, or None in double support.
+    """
+
+    com: FloatArray
+    com_velocity: FloatArray
+    left: FootTarget
+    right: FootTarget
+    torso_yaw: float
+    swing: Side | None
+
+    def foot(self, side: Side) -> FootTarget:
+        """
+        Return one sole's target.
+
+        :param side: which foot.
+        :return: the target.
+        """
+        return self.left if side is Side.LEFT else self.right
+
+
+@dataclass(frozen=True)
+class SamplerConfig:
+    """
+    Swing and blending settings (the step timing comes with each trajectory).
+
+    :param step_height: swing foot apex height [m].
+    :param blend_time: time over which a new trajectory's CoM offset decays [s].
+    """
+
+    step_height: float = 0.03
+    blend_time: float = 0.1
+
+    def __post_init__(self) -> None:
+        require_non_negative('step_height', self.step_height)
+        require_non_negative('blend_time', self.blend_time)
+
+
+@dataclass
+class _Swing:
+    step: Step
+    path: Quintic   # [x, y, yaw]
+
+
+def _pose(foot: Footstep) -> FloatArray:
+    return np.array([foot.x, foot.y, foot.yaw])
+
+
+def _fresh_swing(step: Step) -> _Swing:
+    begin = _pose(step.start)
+    goal = np.array([step.target.x, step.target.y,
+                     begin[2] + wrap_angle(step.target.yaw - step.start.yaw)])
+    return _Swing(step, Quintic(step.lift_off, step.touchdown, begin, np.zeros(3),
+                                np.zeros(3), goal))
+
+
+class TrajectorySampler:
+    """
+    Evaluate the latest walk trajectory at servo times, blending trajectory changes.
+
+    :param config: swing and blending settings.
+    """
+
+    def __init__(self, config: SamplerConfig) -> None:
+        self.config = config
+        self.trajectory: WalkTrajectory | None = None
+        self._offset = np.zeros(3)
+        self._offset_time = 0.0
+        self._swing: _Swing | None = None
+
+    def set_trajectory(self, trajectory: WalkTrajectory, now: float) -> None:
+        """
+        Switch to a new trajectory at time ``now`` without a jump.
+
+        :param trajectory: the new trajectory.
+        :param now: current time [s].
+        """
+        if self.trajectory is not None:
+            self._offset = self._com(now)[0] - trajectory.com(now)[0]
+            self._offset_time = now
+        self.trajectory = trajectory
+        current = self._swing
+        step = trajectory.next_step(now)
+        self._swing = None if step is None else _fresh_swing(step)
+        if (step is not None and current is not None and current.step.side is step.side
+                and abs(current.step.touchdown - step.touchdown) < 1e-6
+                and now > current.step.lift_off):
+            # The same swing, its footstep moved: continue from where the foot is.
+            x, v, a = current.path.evaluate(now)
+            goal = np.array([step.target.x, step.target.y,
+                             x[2] + wrap_angle(step.target.yaw - x[2])])
+            self._swing = _Swing(step, Quintic(now, step.touchdown, x, v, a, goal))
+
+    def current_touchdown(self) -> float | None:
+        """Return when the current swing foot lands, or None with no step ahead [s]."""
+        return None if self._swing is None else self._swing.step.touchdown
+
+    def _com(self, t: float) -> tuple[FloatArray, FloatArray]:
+        assert self.trajectory is not None
+        p, v, _ = self.trajectory.com(t)
+        blend = self.config.blend_time
+        weight = max(0.0, 1.0 - (t - self._offset_time) / blend) if blend > 0.0 else 0.0
+        return p + weight * self._offset, v - (self._offset / blend if weight > 0.0 else 0.0)
+
+    def sample(self, t: float) -> BodyTargets | None:
+        """
+        Return the body targets at time t, or None before any trajectory.
+
+        :param t: time [s].
+        :return: the targets.
+        """
+        trajectory = self.trajectory
+        if trajectory is None:
+            return None
+        com, com_velocity = self._com(t)
+        left, right = trajectory.feet_on_ground(t)
+        targets = {Side.LEFT: FootTarget.on_ground(left), Side.RIGHT: FootTarget.on_ground(right)}
+        swing = self._swing
+        if swing is not None and swing.step.touchdown <= t:
+            step = trajectory.next_step(t)
+            self._swing = swing = None if step is None else _fresh_swing(step)
+        in_air = None
+        if swing is not None and swing.step.in_air(t):
+            x, _, _ = swing.path.evaluate(t)
+            phase = (t - swing.step.lift_off) / swing.step.duration
+            targets[swing.step.side] = FootTarget(float(x[0]), float(x[1]),
+                                                  lift_height(phase, self.config.step_height),
+                                                  float(x[2]))
+            in_air = swing.step.side
+        torso_yaw = mean_yaw(targets[Side.LEFT].yaw, targets[Side.RIGHT].yaw)
+        return BodyTargets(com, com_velocity, targets[Side.LEFT], targets[Side.RIGHT],
+                           torso_yaw, in_air)

@@ -1,0 +1,197 @@
+"""
+The servo-side supervisor: what leg_ik commands in every state, at every tick.
+
+States: waiting for the first joint state; ramping from the measured joints to the standing
+pose; standing before any trajectory; tracking the latest trajectory; finishing the current
+step after the trajectories stopped; returning to the standing pose. Each tick yields one
+command through the joint limiter, so whatever the state, the command is finite, within the
+joint limits and one period's worth of motion from the last one. Pure: the leg_ik node feeds
+it the time, the measured joints and the trajectories it receives.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import enum
+from typing import Callable
+
+from mpc_walking.core.errors import MpcWalkingError
+from mpc_walking.core.legs.joint_limiter import JointLimiter
+from mpc_walking.core.legs.sampler import BodyTargets, TrajectorySampler
+from mpc_walking.core.trajectory import WalkTrajectory
+from mpc_walking.core.validation import require_non_negative, require_positive
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+PoseSolver = Callable[[BodyTargets], FloatArray]
+
+
+class ServoState(enum.Enum):
+    """What the supervisor is doing."""
+
+    WAITING = 'waiting'
+    """No joint state yet (within ``startup_wait``): nothing is commanded."""
+    RAMPING = 'ramping'
+    """Moving from the measured joints to the standing pose."""
+    STANDING = 'standing'
+    """Holding the standing pose; no trajectory received yet."""
+    TRACKING = 'tracking'
+    """Following a fresh trajectory."""
+    FINISHING_STEP = 'finishing_step'
+    """Trajectories stopped mid-step: landing the swing foot on the last one."""
+    RETURNING = 'returning'
+    """Trajectories stopped: blending back to the standing pose."""
+    HOLDING = 'holding'
+    """The pose could not be computed: holding the last command."""
+
+
+@dataclass(frozen=True)
+class SupervisorConfig:
+    """
+    Timing of the supervisor.
+
+    :param period: servo period [s].
+    :param plan_timeout: a trajectory older than this is stale [s].
+    :param startup_ramp_time: duration of the start-up ramp to standing [s].
+    :param startup_wait: how long to wait for a joint state before starting from the
+        standing pose itself [s].
+    :param stand_blend_time: duration of the blend back to standing after a stale
+        trajectory [s].
+    """
+
+    period: float = 0.005
+    plan_timeout: float = 0.5
+    startup_ramp_time: float = 2.0
+    startup_wait: float = 0.5
+    stand_blend_time: float = 1.0
+
+    def __post_init__(self) -> None:
+        require_positive('period', self.period)
+        require_positive('plan_timeout', self.plan_timeout)
+        require_non_negative('startup_ramp_time', self.startup_ramp_time)
+        require_non_negative('startup_wait', self.startup_wait)
+        require_positive('stand_blend_time', self.stand_blend_time)
+
+
+@dataclass(frozen=True)
+class ServoCommand:
+    """
+    One tick's joint command.
+
+    :param positions: joint positions, the configured joint order [rad].
+    :param velocities: the velocities that reach them in one period [rad/s].
+    :param limited: True when the limiter changed the target.
+    :param state: what the supervisor did.
+    :param error: why the pose could not be computed (state HOLDING), else None.
+    """
+
+    positions: FloatArray
+    velocities: FloatArray
+    limited: bool
+    state: ServoState
+    error: str | None = None
+
+
+def _smoothstep(x: float) -> float:
+    x = min(max(x, 0.0), 1.0)
+    return x * x * (3.0 - 2.0 * x)
+
+
+class LegSupervisor:
+    """
+    Decide every tick's joint command.
+
+    :param config: timing.
+    :param sampler: evaluates the trajectories.
+    :param solve_pose: body targets -> joint positions (configured order) [rad].
+    :param standing: the standing pose, configured order [rad].
+    :param limiter: the joint limiter.
+    """
+
+    def __init__(self, config: SupervisorConfig, sampler: TrajectorySampler,
+                 solve_pose: PoseSolver, standing: FloatArray, limiter: JointLimiter) -> None:
+        self.config = config
+        self.sampler = sampler
+        self.standing = standing
+        self.limiter = limiter
+        self._solve_pose = solve_pose
+        self._pending: WalkTrajectory | None = None
+        self._received_at: float | None = None
+        self._started_at: float | None = None
+        self._ramp_from: tuple[float, FloatArray] | None = None
+        self._stale_from: tuple[float, FloatArray] | None = None
+        self._last_tick: float | None = None
+        self.state = ServoState.WAITING
+
+    def receive(self, trajectory: WalkTrajectory) -> None:
+        """
+        Take a trajectory; it is used from the next tick on.
+
+        :param trajectory: a validated trajectory.
+        """
+        self._pending = trajectory
+
+    def tick(self, now: float, measured: FloatArray | None) -> ServoCommand | None:
+        """
+        Return this tick's command, or None while waiting for a first joint state.
+
+        :param now: time [s].
+        :param measured: the measured joints (configured order, finite) or None.
+        :return: the command.
+        """
+        if self._started_at is None:
+            self._started_at = now
+        if self.limiter.last is None:
+            if measured is None and now - self._started_at < self.config.startup_wait:
+                return None
+            self.limiter.reset(self.standing if measured is None else measured)
+            assert self.limiter.last is not None
+            self._ramp_from = (now, self.limiter.last.copy())
+        # Never more than one period's worth of motion per command: after a stall (or the
+        # first jump of a simulated clock) the joints must not leap towards the target.
+        period = self.config.period
+        elapsed = period if self._last_tick is None else now - self._last_tick
+        dt = min(max(elapsed, 0.0), period)
+        self._last_tick = now
+        error = None
+        try:
+            target = self._target(now)
+        except MpcWalkingError as exc:
+            self.state, error = ServoState.HOLDING, str(exc)
+            assert self.limiter.last is not None
+            target = self.limiter.last
+        positions, velocities, limited = self.limiter.limit(target, dt)
+        return ServoCommand(positions, velocities, limited, self.state, error)
+
+    def _target(self, now: float) -> FloatArray:
+        if self._ramp_from is not None:
+            start, q0 = self._ramp_from
+            ramp = self.config.startup_ramp_time
+            if ramp > 0.0 and now - start < ramp:
+                self.state = ServoState.RAMPING
+                return q0 + _smoothstep((now - start) / ramp) * (self.standing - q0)
+            self._ramp_from = None
+        if self._pending is not None:
+            self.sampler.set_trajectory(self._pending, now)
+            self._pending = None
+            self._received_at = now
+            self._stale_from = None
+        if self._received_at is None:
+            self.state = ServoState.STANDING
+            return self.standing
+        fresh = now - self._received_at <= self.config.plan_timeout
+        swing_end = self.sampler.current_touchdown()
+        finishing = self._stale_from is None and swing_end is not None and now < swing_end
+        if fresh or finishing:
+            targets = self.sampler.sample(now)
+            if targets is not None:
+                self.state = ServoState.TRACKING if fresh else ServoState.FINISHING_STEP
+                return self._solve_pose(targets)
+        if self._stale_from is None:
+            assert self.limiter.last is not None
+            self._stale_from = (now, self.limiter.last.copy())
+        self.state = ServoState.RETURNING
+        start, q0 = self._stale_from
+        blend = _smoothstep((now - start) / self.config.stand_blend_time)
+        return q0 + blend * (self.standing - q0)

@@ -1,0 +1,135 @@
+"""
+From body targets to leg joint angles: pelvis from CoM, then the two analytic leg IKs.
+
+The pelvis (base) is placed so that the whole-body CoM (Pinocchio, all links) equals the
+planned CoM: a few fixed-point iterations ``p_base += com_target - com(q)``, warm-started
+from the previous cycle's CoM-to-base offset. The torso is upright, facing ``torso_yaw``.
+Joint commands then go through :class:`~mpc_walking.core.legs.joint_limiter.JointLimiter`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+
+from mpc_walking.core.geometry import yaw_rotation
+from mpc_walking.core.legs.robot_model import IkStatus, ModelError, RobotModel
+from mpc_walking.core.legs.sampler import BodyTargets, FootTarget
+from mpc_walking.core.walk_types import Side
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class PoseSolution:
+    """
+    Joint angles realising body targets.
+
+    :param legs: side -> six joint angles, the legs' joint order [rad].
+    :param status: side -> IK status.
+    :param p_world_base: the base position used [m].
+    :param com_error: remaining distance between the model's CoM and the target [m].
+    """
+
+    legs: dict[Side, FloatArray]
+    status: dict[Side, IkStatus]
+    p_world_base: FloatArray
+    com_error: float
+
+
+class WholeBodyIk:
+    """
+    Place the pelvis under the planned CoM and solve both legs.
+
+    :param model: the robot model.
+    :param com_iterations: fixed-point iterations per call (>= 1).
+    """
+
+    def __init__(self, model: RobotModel, com_iterations: int = 1) -> None:
+        self.model = model
+        self.com_iterations = max(1, com_iterations)
+        self._com_from_base = model.com(model.neutral) - model.neutral[:3]
+        self._q = model.neutral.copy()
+
+    def solve(self, targets: BodyTargets) -> PoseSolution:
+        """
+        Return the leg joint angles for the targets.
+
+        :param targets: CoM, soles and torso yaw in the world frame.
+        :return: the solution (finite, within the joint limits).
+        """
+        torso = targets.torso_yaw
+        rotation = yaw_rotation(torso)
+        # The torso is yaw-only, so each sole's orientation in the base frame is a yaw too.
+        soles = {side: (np.array([f.x, f.y, f.z]), yaw_rotation(f.yaw - torso))
+                 for side, f in ((Side.LEFT, targets.left), (Side.RIGHT, targets.right))}
+        p_base = targets.com - rotation @ self._com_from_base
+        legs: dict[Side, FloatArray] = {}
+        status: dict[Side, IkStatus] = {}
+        error = math.inf
+        for _ in range(self.com_iterations):
+            for side in Side:
+                p_sole, r_base_sole = soles[side]
+                legs[side], status[side] = self.model.leg_ik(
+                    side, rotation.T @ (p_sole - p_base), r_base_sole)
+            self._q = self.model.configuration(p_base, rotation, legs, self._q)
+            com = self.model.com(self._q)
+            delta = targets.com - com
+            error = float(np.linalg.norm(delta))
+            self._com_from_base = rotation.T @ (com - p_base)
+            p_base = p_base + delta
+        return PoseSolution(legs, status, p_base - delta, error)
+
+
+def standing_targets(com_height: float, stance_width: float) -> BodyTargets:
+    """
+    Return the standing pose's targets: feet side by side, CoM above their midpoint.
+
+    :param com_height: CoM height [m].
+    :param stance_width: distance between the sole centres [m].
+    :return: the targets, facing +x at the origin.
+    """
+    half = stance_width / 2.0
+    return BodyTargets(np.array([0.0, 0.0, com_height]), np.zeros(3),
+                       FootTarget(0.0, half, 0.0, 0.0), FootTarget(0.0, -half, 0.0, 0.0),
+                       0.0, None)
+
+
+class JointSpacePose:
+    """
+    Body targets to a joint vector in a configured joint order (e.g. a servo bus's).
+
+    Joints the order lists outside the legs hold 0, or their nearest limit.
+
+    :param whole_body: pelvis placement and leg IK.
+    :param joint_order: names of the commanded joints.
+    :raises ModelError: when the order lacks a leg joint or names an unknown joint.
+    """
+
+    def __init__(self, whole_body: WholeBodyIk, joint_order: tuple[str, ...]) -> None:
+        self.whole_body = whole_body
+        self.joint_order = joint_order
+        model = whole_body.model
+        legs = {side: spec.joints for side, spec in model.legs.items()}
+        missing = sorted(set(legs[Side.LEFT] + legs[Side.RIGHT]) - set(joint_order))
+        if missing:
+            raise ModelError(f'the joint order lacks the leg joints {missing}')
+        self.lower, self.upper, self.velocity = model.joint_limits(joint_order)
+        self._columns = {side: [joint_order.index(n) for n in names]
+                         for side, names in legs.items()}
+        self._rest = np.clip(np.zeros(len(joint_order)), self.lower, self.upper)
+
+    def __call__(self, targets: BodyTargets) -> FloatArray:
+        """
+        Return the joint positions realising the targets.
+
+        :param targets: CoM, soles and torso yaw in the world frame.
+        :return: joint positions, configured order [rad].
+        """
+        solution = self.whole_body.solve(targets)
+        q = self._rest.copy()
+        for side, columns in self._columns.items():
+            q[columns] = solution.legs[side]
+        return q

@@ -1,0 +1,452 @@
+"""
+The receding-horizon walking pattern generator.
+
+Each :meth:`WalkPlanner.step` builds and solves a QP at the current state, applies the
+first jerk on both axes, advances the state one sample and, when a step completes, lands
+the swing foot on the planned first footstep and swaps the feet.
+
+The robot starts standing, CoM above both feet. The first non-zero command starts walking
+with a weight-shift step: the ZMP may use both feet's hull while the first support foot is
+pinned as footstep 1, so walking starts without the sideways lurch that a full
+single-support step from rest would cause. After a whole step of zero command, at a
+touchdown with the feet side by side and the capture point well inside both feet's hull,
+the robot stands again and the CoM is brought to rest over both feet.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+import math
+import time
+
+from mpc_walking.core.errors import ConfigError
+from mpc_walking.core.geometry import (
+    double_support_rectangle,
+    rotate_planar,
+    SupportRectangle,
+    wrap_angle,
+)
+from mpc_walking.core.planning.config import MpcConfig
+from mpc_walking.core.planning.gait_schedule import GaitSchedule
+from mpc_walking.core.planning.lipm import LipmAxis
+from mpc_walking.core.planning.qp_solver import ProxQpSolver, QpSolution, SolveStatus
+from mpc_walking.core.planning.standing_qp import StandingQpBuilder
+from mpc_walking.core.planning.walk_plan import PlanStatus, WalkPlan
+from mpc_walking.core.planning.walking_qp import MpcInputs, WalkingQp, WalkingQpBuilder
+from mpc_walking.core.trajectory import Step, WalkTrajectory
+from mpc_walking.core.walk_types import Footstep, GaitMode, Side, VelocityCommand
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+
+STOP_MAX_YAW_DIFFERENCE = 0.02
+"""Feet must be this parallel to stop walking [rad]."""
+STOP_HULL_SHARE = 0.9
+"""The capture point must be inside this share of the double-support rectangle to stop."""
+REST_TOLERANCE = 1e-6
+"""Below this CoM speed [m/s] and acceleration [m/s^2] a standing robot is at rest."""
+_STRUCTURAL_FIELDS = ('sample_period', 'horizon_samples', 'step_duration',
+                      'mean_velocity_window')
+
+
+@dataclass
+class _Previous:
+    """The last plan's decision variables in the world frame, for warm start and fallback."""
+
+    jerks: FloatArray
+    footsteps: FloatArray
+    multipliers: FloatArray | None
+
+
+class WalkPlanner:
+    """
+    The MPC walking pattern generator of Maximo et al. (after Herdt et al. 2010).
+
+    :param config: MPC configuration.
+    :param left_foot: initial left foot pose.
+    :param right_foot: initial right foot pose.
+    :param start_time: time of the first sample [s].
+    """
+
+    def __init__(self, config: MpcConfig, left_foot: Footstep, right_foot: Footstep,
+                 start_time: float = 0.0) -> None:
+        self.config = config
+        self._build_problems(config)
+        self._solver = ProxQpSolver(config.solver)
+        self._axis = LipmAxis(config.sample_period, config.com_height, config.gravity)
+        midpoint = (left_foot.position + right_foot.position) / 2.0
+        self._com = np.zeros((3, 2))
+        self._com[0] = midpoint
+        self._heading = math.atan2(math.sin(left_foot.yaw) + math.sin(right_foot.yaw),
+                                   math.cos(left_foot.yaw) + math.cos(right_foot.yaw))
+        self._feet = {Side.LEFT: left_foot, Side.RIGHT: right_foot}
+        self._time = start_time
+        self._mode = GaitMode.STANDING
+        self._samples_into_step = 0
+        self._idle_samples = 0
+        self._support: Footstep = right_foot
+        self._swing: Footstep = left_foot
+        self._lift_off: Footstep = left_foot
+        window = config.mean_velocity_samples
+        self._history: deque[FloatArray] = deque(
+            [midpoint.copy() for _ in range(max(window - 1, 0))], maxlen=max(window - 1, 1))
+        self._previous: _Previous | None = None
+
+    def _build_problems(self, config: MpcConfig) -> None:
+        self._walking_qp = WalkingQpBuilder(config)
+        # A mean velocity of zero does not stop a robot that rocks back and forth (the
+        # feet stay a stride apart): a zero command tracks the instantaneous velocity.
+        self._idle_qp = (WalkingQpBuilder(config.with_changes(mean_velocity_window=0.0))
+                         if config.mean_velocity_samples else self._walking_qp)
+        self._standing_qp = StandingQpBuilder(config)
+
+    def reconfigure(self, config: MpcConfig) -> None:
+        """
+        Use new weights, limits or geometry from the next cycle on.
+
+        :param config: the new configuration.
+        :raises ConfigError: when it changes the timing (sample period, horizon, step
+            duration, velocity window), which the planner state depends on.
+        """
+        for name in _STRUCTURAL_FIELDS:
+            if getattr(config, name) != getattr(self.config, name):
+                raise ConfigError(name, getattr(config, name),
+                                  f'unchanged at run time ({getattr(self.config, name)})')
+        self.config = config
+        self._build_problems(config)
+        self._solver = ProxQpSolver(config.solver)
+        self._previous = None
+
+    # State, read by the experiments and the ROS node.
+    @property
+    def time(self) -> float:
+        """Return the time of the current sample [s]."""
+        return self._time
+
+    @property
+    def mode(self) -> GaitMode:
+        """Return what the robot is doing."""
+        return self._mode
+
+    @property
+    def com_state(self) -> FloatArray:
+        """Return the CoM state, rows ``[position, velocity, acceleration]``, columns x, y."""
+        return self._com.copy()
+
+    @property
+    def zmp(self) -> FloatArray:
+        """Return the current ZMP ``[x, y]`` [m]."""
+        return self._axis.C @ self._com
+
+    @property
+    def heading(self) -> float:
+        """Return the integrated commanded heading [rad]."""
+        return self._heading
+
+    @property
+    def support_foot(self) -> Footstep:
+        """Return the foot supporting the robot now (one of both while standing)."""
+        return self._support
+
+    @property
+    def swing_foot(self) -> Footstep:
+        """Return the current pose of the other foot."""
+        return self._swing
+
+    @property
+    def starting(self) -> bool:
+        """Return True during the weight-shifting first step."""
+        return self._mode is GaitMode.STARTING
+
+    @property
+    def support_polygon(self) -> SupportRectangle:
+        """Return the rectangle the ZMP must be in now."""
+        cfg = self.config
+        if self._mode is GaitMode.WALKING:
+            return SupportRectangle.of_foot(self._support, cfg.foot_length, cfg.foot_width)
+        return double_support_rectangle(self._support, self._swing, cfg.foot_length,
+                                        cfg.foot_width)
+
+    def correct_com(self, position: FloatArray, gain: float) -> None:
+        """
+        Blend a measured CoM position into the predicted state (state feedback).
+
+        :param position: measured CoM ``[x, y]`` [m]; ignored unless finite.
+        :param gain: blend gain in [0, 1]; 0 keeps the prediction, 1 takes the measurement.
+        """
+        if not (np.all(np.isfinite(position)) and 0.0 <= gain <= 1.0):
+            return
+        self._com[0] += gain * (np.asarray(position) - self._com[0])
+
+    # The MPC cycle.
+    def step(self, command: VelocityCommand) -> WalkPlan:
+        """
+        Plan at the current state, then advance the state by one sample.
+
+        Never raises on a solver failure: an infeasible QP is re-solved with its footstep
+        constraints softened, and when even that fails the previous plan, shifted, is used;
+        the plan's status says which.
+
+        :param command: the velocity reference, robot frame; must be finite (see
+            :class:`~mpc_walking.core.planning.command_filter.CommandFilter`).
+        :return: the plan computed at the current sample.
+        """
+        if self._mode is GaitMode.STANDING:
+            if command.is_zero:
+                plan = self._stand()
+                if plan.status is PlanStatus.OPTIMAL:
+                    return plan
+                # The CoM cannot be stopped over both feet: step to catch it.
+                self._resume_walking()
+                return self._walk(command)
+            self._start_walking(command)
+        return self._walk(command)
+
+    def _start_walking(self, command: VelocityCommand) -> None:
+        # Stepping right first with the right foot (left otherwise) never crosses the feet.
+        first_support = Side.LEFT if command.lateral < 0.0 else Side.RIGHT
+        # During the start step, "support" is the foot that will swing first and the pinned
+        # "swing" foot is the first support: landing it swaps them like any other step.
+        self._swing = self._lift_off = self._feet[first_support]
+        self._support = self._feet[first_support.other]
+        self._mode = GaitMode.STARTING
+        self._samples_into_step = 0
+        self._idle_samples = 0
+        self._previous = None
+
+    def _resume_walking(self) -> None:
+        # The state was advanced by the failed standing plan's first jerk; the last landed
+        # foot supports, the other one swings next.
+        self._mode = GaitMode.WALKING
+        self._samples_into_step = 0
+        self._previous = None
+
+    def _solve(self, qp: WalkingQp, guess: FloatArray | None,
+               dual_guess: FloatArray | None) -> QpSolution:
+        solution = self._solver.solve(qp.problem, guess, dual_guess)
+        if solution.found or guess is None:
+            return solution
+        retry = self._solver.solve(qp.problem)
+        return QpSolution(retry.status, retry.x, retry.z, solution.iterations + retry.iterations,
+                          solution.solve_time + retry.solve_time)
+
+    def _walk(self, command: VelocityCommand) -> WalkPlan:
+        setup_start = time.perf_counter()
+        schedule = GaitSchedule(self._samples_into_step, self.config.samples_per_step,
+                                self.config.horizon_samples)
+        inputs = self._inputs(schedule, command)
+        builder = self._idle_qp if command.is_zero else self._walking_qp
+        qp = builder.build(inputs)
+        setup_time = time.perf_counter() - setup_start
+        guess, dual_guess = self._shifted_previous(qp)
+        solution = self._solve(qp, guess, dual_guess)
+        status = PlanStatus.OPTIMAL
+        if solution.x is None:
+            softened = self._solver.solve(builder.soften(qp).problem)
+            if softened.x is not None:
+                status = PlanStatus.SOFTENED
+                solution = QpSolution(solution.status, softened.x[:qp.layout.size], None,
+                                      solution.iterations + softened.iterations,
+                                      solution.solve_time + softened.solve_time)
+        if solution.x is not None:
+            jerks, footsteps = qp.jerks(solution.x), qp.footsteps(solution.x)
+        else:
+            status = PlanStatus.PREVIOUS_SHIFTED
+            jerks, footsteps = self._fallback()
+        self._previous = _Previous(jerks, footsteps, solution.z)
+        side = inputs.first_side
+        planned = []
+        for j, (x, y) in enumerate(footsteps):
+            planned.append(Footstep(float(x), float(y), float(inputs.footstep_yaws[j]), side))
+            side = side.other
+        touchdown = self._time + schedule.touchdown_offsets(self.config.sample_period)
+        plan = self._plan(jerks, tuple(planned), touchdown, inputs.support, status, solution,
+                          setup_time)
+        self._idle_samples = self._idle_samples + 1 if command.is_zero else 0
+        self._advance(plan, command.yaw_rate)
+        return plan
+
+    def _stand(self) -> WalkPlan:
+        setup_start = time.perf_counter()
+        hull = self.support_polygon
+        at_rest = (np.all(np.abs(self._com[1:]) < REST_TOLERANCE)
+                   and hull.distance_outside(self.zmp) == 0.0)
+        n = self.config.horizon_samples
+        if at_rest:
+            # Snap the residue of the solver's tolerance (< 1 um/s) to an exact rest.
+            self._com[1:] = 0.0
+            solution = QpSolution(SolveStatus.NOT_RUN, None, None, 0, 0.0)
+            jerks, status = np.zeros((n, 2)), PlanStatus.OPTIMAL
+            setup_time = time.perf_counter() - setup_start
+        else:
+            qp = self._standing_qp.build(self._com, hull)
+            setup_time = time.perf_counter() - setup_start
+            guess = dual = None
+            if self._previous is not None:
+                previous = self._previous.jerks
+                guess = qp.pack(np.vstack([previous[1:], previous[-1:]]), np.zeros((0, 2)))
+                if self._previous.multipliers is not None:
+                    z = self._previous.multipliers
+                    dual = np.concatenate([z[4:], z[-4:]])
+            solution = self._solve(qp, guess, dual)
+            if solution.x is None:
+                # Nothing is applied: the caller steps instead.
+                return self._plan(np.zeros((n, 2)), (), np.zeros(0), hull,
+                                  PlanStatus.PREVIOUS_SHIFTED, solution, setup_time)
+            jerks, status = qp.jerks(solution.x), PlanStatus.OPTIMAL
+        self._previous = _Previous(jerks, np.zeros((0, 2)), solution.z)
+        plan = self._plan(jerks, (), np.zeros(0), hull, status, solution, setup_time)
+        self._advance_com(plan)
+        return plan
+
+    def _inputs(self, schedule: GaitSchedule, command: VelocityCommand) -> MpcInputs:
+        cfg = self.config
+        n = cfg.horizon_samples
+        touchdown = schedule.touchdown_offsets(cfg.sample_period)
+        yaws = self._heading + command.yaw_rate * touchdown
+        support, swing = self._support, self._swing
+        polygon = self.support_polygon
+        if self._mode is GaitMode.STARTING:
+            yaws[0] = swing.yaw
+            separation = None
+            reach = np.zeros(4)
+        else:
+            separation = (support.x, support.y, support.yaw)
+            t_touch = schedule.samples_to_touchdown * cfg.sample_period
+            reach = t_touch * np.array([cfg.max_foot_speed_x, cfg.max_foot_speed_x,
+                                        cfg.max_foot_speed_y, cfg.max_foot_speed_y])
+        sample_yaws = self._heading + command.yaw_rate * cfg.sample_period * np.arange(
+            1.0, n + 1.0)
+        velocity = rotate_planar(sample_yaws, np.array([command.forward, command.lateral]))
+        past = np.array(self._history) if cfg.mean_velocity_samples > 1 else np.zeros((0, 2))
+        return MpcInputs(
+            com_x=self._com[:, 0].copy(), com_y=self._com[:, 1].copy(), schedule=schedule,
+            support=polygon, separation_reference=separation, swing_position=swing.position,
+            reach_yaw=support.yaw, reach=reach, footstep_yaws=yaws, first_side=swing.side,
+            velocity_reference=velocity, past_positions=past)
+
+    def _shifted_previous(self, qp: WalkingQp) -> tuple[FloatArray | None, FloatArray | None]:
+        """Return the last solution moved one sample on, in this QP's variables."""
+        if self._previous is None:
+            return None, None
+        step_completed = self._samples_into_step == 0
+        jerks = np.vstack([self._previous.jerks[1:], self._previous.jerks[-1:]])
+        footsteps = self._previous.footsteps
+        if step_completed:
+            # A step just completed: footstep 1 is now the support foot; extrapolate one
+            # more footstep of the same side as the last but one.
+            extra = footsteps[-2] + (footsteps[-1] - footsteps[-3])
+            footsteps = np.vstack([footsteps[1:], extra])
+        multipliers = self._previous.multipliers
+        if multipliers is not None:
+            multipliers = self._walking_qp.shift_multipliers(multipliers, step_completed)
+        self._previous = _Previous(jerks, footsteps, multipliers)
+        return qp.pack(jerks, footsteps), multipliers
+
+    def _fallback(self) -> tuple[FloatArray, FloatArray]:
+        if self._previous is not None:
+            return self._previous.jerks, self._previous.footsteps
+        # No plan yet: hold still; footsteps stay where the feet are.
+        n_f = self.config.footstep_count
+        feet = [self._swing.position, self._support.position]
+        return (np.zeros((self.config.horizon_samples, 2)),
+                np.array([feet[j % 2] for j in range(n_f)]))
+
+    def _plan(self, jerks: FloatArray, footsteps: tuple[Footstep, ...], touchdown: FloatArray,
+              polygon: SupportRectangle, status: PlanStatus, solution: QpSolution,
+              setup_time: float) -> WalkPlan:
+        cfg = self.config
+        pred = self._walking_qp.prediction
+        states = self._com
+        positions = np.vstack([states[0], pred.p_s @ states + pred.p_u @ jerks])
+        velocities = np.vstack([states[1], pred.v_s @ states + pred.v_u @ jerks])
+        accelerations = np.vstack([states[2], pred.a_s @ states + pred.a_u @ jerks])
+        zmp = positions - cfg.com_height / cfg.gravity * accelerations
+        trajectory = self._trajectory(positions, velocities, accelerations, zmp, footsteps,
+                                      touchdown)
+        return WalkPlan(
+            time=self._time, sample_period=cfg.sample_period, status=status,
+            solve_status=solution.status, com_position=positions, com_velocity=velocities,
+            com_acceleration=accelerations, zmp=zmp, jerks=jerks, footsteps=footsteps,
+            touchdown_times=touchdown, support_foot=self._support, swing_foot=self._swing,
+            lift_off_foot=self._lift_off, support_polygon=polygon,
+            samples_into_step=self._samples_into_step, mode=self._mode, trajectory=trajectory,
+            setup_time=setup_time, solve_time=solution.solve_time,
+            iterations=solution.iterations)
+
+    def _trajectory(self, positions: FloatArray, velocities: FloatArray,
+                    accelerations: FloatArray, zmp: FloatArray,
+                    footsteps: tuple[Footstep, ...], touchdown: FloatArray) -> WalkTrajectory:
+        """Return the plan as the legs see it: CoM with z, ZMP and the steps."""
+        cfg = self.config
+        count = positions.shape[0]
+        height = np.full((count, 1), cfg.com_height)
+        still = np.zeros((count, 1))
+        feet = {self._support.side: self._support, self._lift_off.side: self._lift_off}
+        start_feet = (feet[Side.LEFT], feet[Side.RIGHT])
+        planned = list(zip(footsteps, touchdown))
+        weight_shift_end = None
+        if self._mode is GaitMode.STARTING and planned:
+            # Footstep 1 is the first support foot pinned in place: a weight shift, no step.
+            weight_shift_end = float(planned.pop(0)[1])
+        steps = []
+        for foot, landing in planned:
+            steps.append(Step(foot.side, float(landing) - cfg.swing_duration, float(landing),
+                              feet[foot.side], foot))
+            feet[foot.side] = foot
+        return WalkTrajectory(
+            start=self._time, sample_times=cfg.sample_period * np.arange(count, dtype=float),
+            com_position=np.hstack([positions, height]),
+            com_velocity=np.hstack([velocities, still]),
+            com_acceleration=np.hstack([accelerations, still]), zmp=zmp,
+            zmp_lag=cfg.com_height / cfg.gravity, feet=start_feet, steps=tuple(steps),
+            weight_shift_end=weight_shift_end)
+
+    def _advance_com(self, plan: WalkPlan) -> None:
+        if self.config.mean_velocity_samples > 1:
+            self._history.append(self._com[0].copy())
+        for axis in (0, 1):
+            self._com[:, axis] = self._axis.step(self._com[:, axis], plan.jerks[0, axis])
+        self._time += self.config.sample_period
+
+    def _advance(self, plan: WalkPlan, yaw_rate: float) -> None:
+        cfg = self.config
+        self._advance_com(plan)
+        self._heading += yaw_rate * cfg.sample_period
+        target = plan.footsteps[0]
+        remaining = cfg.samples_per_step - self._samples_into_step
+        # The swing foot moves at constant speed towards the planned footstep and lands on it.
+        step = (target.position - self._swing.position) / remaining
+        yaw = self._swing.yaw + wrap_angle(target.yaw - self._swing.yaw) / remaining
+        self._swing = Footstep(float(self._swing.x + step[0]), float(self._swing.y + step[1]),
+                               yaw, self._swing.side)
+        self._samples_into_step += 1
+        if self._samples_into_step < cfg.samples_per_step:
+            return
+        landed = Footstep(target.x, target.y, target.yaw, target.side)
+        self._feet[landed.side] = landed
+        self._swing = self._lift_off = self._support
+        self._support = landed
+        self._samples_into_step = 0
+        was_starting = self._mode is GaitMode.STARTING
+        self._mode = GaitMode.WALKING
+        if not was_starting and self._can_stop():
+            self._mode = GaitMode.STANDING
+            self._previous = None
+
+    def _can_stop(self) -> bool:
+        """Return True when the robot may stand still now, at a touchdown."""
+        if self._idle_samples < self.config.samples_per_step:
+            return False
+        if abs(wrap_angle(self._support.yaw - self._swing.yaw)) > STOP_MAX_YAW_DIFFERENCE:
+            return False
+        hull = double_support_rectangle(self._support, self._swing, self.config.foot_length,
+                                        self.config.foot_width)
+        if hull.half_width <= self.config.foot_width / 2.0:
+            return False  # not side by side: no double-support polygon to stand on
+        inner = SupportRectangle(hull.x, hull.y, hull.yaw, STOP_HULL_SHARE * hull.half_length,
+                                 STOP_HULL_SHARE * hull.half_width)
+        capture_point = self._com[0] + self._com[1] / self.config.omega
+        return inner.distance_outside(capture_point) == 0.0

@@ -1,0 +1,94 @@
+"""Closed-form leg IK against Pinocchio forward kinematics; unreachable and bad input."""
+
+from pathlib import Path
+
+from mpc_walking.core.legs.robot_model import IkStatus, LegSpec, ModelError, RobotModel
+from mpc_walking.core.legs.whole_body import standing_targets, WholeBodyIk
+from mpc_walking.core.walk_types import Side
+import numpy as np
+import pytest
+
+URDF = str(Path(__file__).resolve().parents[3] / 'urdf' / 'op3_like.urdf')
+LEFT = LegSpec(('l_hip_yaw', 'l_hip_roll', 'l_hip_pitch', 'l_knee', 'l_ank_pitch',
+                'l_ank_roll'), 'l_sole')
+RIGHT = LegSpec(('r_hip_yaw', 'r_hip_roll', 'r_hip_pitch', 'r_knee', 'r_ank_pitch',
+                 'r_ank_roll'), 'r_sole')
+
+
+@pytest.fixture(scope='module')
+def model():
+    return RobotModel(URDF, LEFT, RIGHT)
+
+
+def test_model_matches_the_reference_figures(model):
+    assert model.total_mass == pytest.approx(3.147, abs=1e-3)
+    left = model.geometry[Side.LEFT]
+    assert (left.thigh, left.shank) == pytest.approx((0.11015, 0.110))
+    soles = model.sole_poses(model.neutral)
+    assert soles[Side.LEFT][0][1] - soles[Side.RIGHT][0][1] == pytest.approx(0.095)
+    assert -soles[Side.LEFT][0][2] == pytest.approx(0.2792, abs=1e-4)
+
+
+def test_ik_reproduces_forward_kinematics_on_1000_random_poses(model):
+    rng = np.random.default_rng(1)
+    worst = 0.0
+    for _ in range(1000):
+        legs = {}
+        for side, knee_sign in ((Side.LEFT, 1.0), (Side.RIGHT, -1.0)):
+            g = model.geometry[side]
+            q = rng.uniform(g.lower, g.upper)
+            q[3] = knee_sign * rng.uniform(0.1, 2.2)   # bent knee: the IK's branch
+            legs[side] = q
+        target = model.sole_poses(model.configuration(np.zeros(3), np.eye(3), legs))
+        for side in (Side.LEFT, Side.RIGHT):
+            solution, status = model.leg_ik(side, *target[side])
+            assert status is IkStatus.OK
+            reached = model.sole_poses(model.configuration(np.zeros(3), np.eye(3),
+                                                           {side: solution}))[side]
+            worst = max(worst, np.abs(reached[0] - target[side][0]).max(),
+                        np.abs(reached[1] - target[side][1]).max())
+    assert worst < 1e-9
+
+
+def test_unreachable_target_gives_the_nearest_pose_within_limits(model):
+    g = model.geometry[Side.LEFT]
+    far = g.hip + np.array([0.0, 0.0, -1.0])
+    solution, status = model.leg_ik(Side.LEFT, far, np.eye(3))
+    assert status is IkStatus.UNREACHABLE
+    assert np.all(np.isfinite(solution))
+    assert np.all(solution >= g.lower) and np.all(solution <= g.upper)
+    position, rotation = model.sole_poses(model.configuration(np.zeros(3), np.eye(3),
+                                                              {Side.LEFT: solution}))[Side.LEFT]
+    ankle = position - rotation @ g.sole_from_ankle
+    # Leg fully stretched towards the target.
+    assert np.linalg.norm(g.hip - ankle) == pytest.approx(g.thigh + g.shank, abs=1e-6)
+
+
+def test_joint_limits_are_enforced(model):
+    g = model.geometry[Side.LEFT]
+    rotated = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])  # 90 deg yaw
+    solution, status = model.leg_ik(Side.LEFT, g.hip + np.array([0.0, 0.0, -0.22]), rotated)
+    assert status is IkStatus.JOINT_LIMIT
+    assert np.all(solution >= g.lower) and np.all(solution <= g.upper)
+
+
+def test_non_finite_target_never_yields_nan(model):
+    solution, status = model.leg_ik(Side.LEFT, np.array([np.nan, 0.0, -0.2]), np.eye(3))
+    assert status is IkStatus.INVALID_INPUT
+    assert np.all(np.isfinite(solution))
+
+
+def test_pelvis_is_placed_under_the_planned_com(model):
+    solver = WholeBodyIk(model, com_iterations=3)
+    targets = standing_targets(0.24, 0.1)
+    for _ in range(3):
+        solution = solver.solve(targets)
+    assert solution.com_error < 1e-6
+    assert all(status is IkStatus.OK for status in solution.status.values())
+
+
+def test_a_leg_of_another_structure_is_refused():
+    with pytest.raises(ModelError, match='6 joints'):
+        RobotModel(URDF, LegSpec(LEFT.joints[:5], 'l_sole'), RIGHT)  # type: ignore[arg-type]
+    with pytest.raises(ModelError, match='no frame'):
+        RobotModel(URDF, LegSpec(LEFT.joints, 'l_toe'), RIGHT)

@@ -1,0 +1,76 @@
+"""Trajectory sampling: exact CoM between samples, smooth swing, plan changes without jumps."""
+
+from mpc_walking.core.legs.sampler import SamplerConfig, TrajectorySampler
+from mpc_walking.core.planning.config import MpcConfig
+from mpc_walking.core.planning.planner import WalkPlanner
+from mpc_walking.core.walk_types import Footstep, Side, VelocityCommand
+from mpc_walking.tools.analysis import standing_feet
+import numpy as np
+import pytest
+
+
+def _plans(cycles=40, command=VelocityCommand(0.2, 0.1, 0.3)):
+    config = MpcConfig()
+    planner = WalkPlanner(config, *standing_feet(config))
+    return [planner.step(command) for _ in range(cycles)]
+
+
+def test_com_is_exact_between_samples():
+    plan = _plans(12)[-1]
+    com = plan.trajectory
+    config = MpcConfig()
+    from mpc_walking.core.planning.lipm import LipmAxis
+    axis = LipmAxis(config.sample_period, config.com_height, config.gravity)
+    state = np.column_stack([plan.com_position[0], plan.com_velocity[0],
+                             plan.com_acceleration[0]])
+    for tau in (0.0, 0.013, 0.05, 0.0999):
+        p, v, a = com.com(plan.time + tau)
+        for k in (0, 1):
+            exact = axis.evaluate(state[k], plan.jerks[0, k], tau)
+            assert (p[k], v[k], a[k]) == pytest.approx(tuple(exact), abs=1e-12)
+
+
+def test_feet_and_com_are_continuous_across_samples_steps_and_plan_updates():
+    plans = _plans(45)
+    sampler = TrajectorySampler(SamplerConfig())
+    dt = 0.005
+    previous = None
+    speeds = []
+    for plan in plans:
+        sampler.set_trajectory(plan.trajectory, plan.time)
+        for k in range(20):
+            targets = sampler.sample(plan.time + k * dt)
+            state = np.array([*targets.com, targets.left.x, targets.left.y, targets.left.z,
+                              targets.right.x, targets.right.y, targets.right.z])
+            if previous is not None:
+                speeds.append(np.abs(state - previous).max() / dt)
+            previous = state
+    # No jump: nothing moves faster than a fast swing foot (about 1 m/s).
+    assert max(speeds) < 1.5
+    samples = [sampler.sample(p.time) for p in plans]
+    assert min(min(t.left.z, t.right.z) for t in samples) >= 0.0
+
+
+def test_swing_foot_lifts_and_lands_with_zero_velocity():
+    plans = _plans(25)
+    sampler = TrajectorySampler(SamplerConfig(step_height=0.03))
+    plan = plans[10]
+    sampler.set_trajectory(plan.trajectory, plan.time)
+    touchdown = sampler.current_touchdown()
+    assert touchdown is not None
+    lift_off = touchdown - MpcConfig().swing_duration
+    apex = sampler.sample((lift_off + touchdown) / 2.0)
+    assert apex.foot(apex.swing).z == pytest.approx(0.03, abs=1e-12)
+    assert sampler.sample(lift_off - 1e-3).swing is None or lift_off < plan.time
+    eps = 1e-4
+    before = sampler.sample(touchdown - eps)
+    almost = sampler.sample(touchdown - 2 * eps).foot(before.swing)
+    foot = before.foot(before.swing)
+    speed = np.hypot(foot.x - almost.x, foot.y - almost.y) / eps
+    assert speed < 0.01
+
+
+def test_no_plan_gives_no_targets():
+    assert TrajectorySampler(SamplerConfig()).sample(0.0) is None
+    foot = Footstep(0.0, 0.0, 0.0, Side.LEFT)
+    assert foot.side is Side.LEFT

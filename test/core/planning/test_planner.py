@@ -1,0 +1,100 @@
+"""Standing, starting, walking in any direction and stopping again, on the core planner."""
+
+from mpc_walking.core.errors import ConfigError
+from mpc_walking.core.planning.command_filter import CommandFilter, CommandLimits
+from mpc_walking.core.planning.config import MpcConfig
+from mpc_walking.core.planning.planner import WalkPlanner
+from mpc_walking.core.planning.walk_plan import PlanStatus
+from mpc_walking.core.walk_types import GaitMode, VelocityCommand
+from mpc_walking.tools.analysis import standing_feet
+import numpy as np
+import pytest
+
+# (start time [s], command): forward, sideways, turning, backwards, stop.
+SEQUENCE = [(0.0, (0.0, 0.0, 0.0)), (1.0, (0.2, 0.0, 0.0)), (4.0, (0.0, 0.15, 0.0)),
+            (7.0, (0.0, 0.0, 0.5)), (10.0, (-0.1, 0.0, 0.0)), (13.0, (0.0, 0.0, 0.0))]
+
+
+def _drive(planner, duration):
+    command_filter = CommandFilter(CommandLimits())
+    plans = []
+    for k in range(round(duration / 0.1)):
+        t = 0.1 * k
+        raw = [c for start, c in SEQUENCE if start <= t][-1]
+        command_filter.receive(VelocityCommand(*raw), t)
+        plans.append((planner.step(command_filter.update(t, 0.1)), planner.support_polygon,
+                      planner.zmp))
+    return plans
+
+
+@pytest.fixture(scope='module')
+def omnidirectional():
+    config = MpcConfig()
+    planner = WalkPlanner(config, *standing_feet(config))
+    return planner, _drive(planner, 19.0)
+
+
+def test_stands_still_until_commanded(omnidirectional):
+    planner, plans = omnidirectional
+    first = [plan for plan, _, _ in plans[:10]]
+    assert all(plan.mode is GaitMode.STANDING for plan in first)
+    assert all(np.all(plan.jerks == 0.0) for plan in first)
+    assert all(plan.footsteps == () for plan in first)
+    assert plans[10][0].mode is GaitMode.STARTING
+
+
+def test_walks_every_direction_and_comes_to_rest(omnidirectional):
+    planner, plans = omnidirectional
+    modes = [plan.mode for plan, _, _ in plans]
+    assert GaitMode.WALKING in modes
+    assert modes[-1] is GaitMode.STANDING
+    np.testing.assert_allclose(planner.com_state[1:], 0.0, atol=1e-6)
+    assert planner.support_polygon.distance_outside(planner.zmp) == 0.0
+    assert all(plan.status is PlanStatus.OPTIMAL for plan, _, _ in plans)
+    positions = np.array([plan.com_position[0] for plan, _, _ in plans])
+    assert positions[39, 0] - positions[10, 0] > 0.4          # forward
+    assert positions[69, 1] - positions[40, 1] > 0.3          # sideways, left
+    assert abs(planner.heading) > 1.0                          # turned
+
+
+def test_zmp_stays_in_the_support_polygon_throughout(omnidirectional):
+    _, plans = omnidirectional
+    for _, polygon, zmp in plans:
+        assert polygon.distance_outside(zmp) <= 1e-6
+
+
+def test_reconfigure_changes_weights_but_not_timing():
+    config = MpcConfig()
+    planner = WalkPlanner(config, *standing_feet(config))
+    planner.reconfigure(config.with_changes(zmp_weight=1e3))
+    assert planner.config.zmp_weight == 1e3
+    with pytest.raises(ConfigError, match='horizon_samples'):
+        planner.reconfigure(config.with_changes(horizon_samples=20))
+
+
+def test_state_correction_ignores_bad_measurements():
+    config = MpcConfig()
+    planner = WalkPlanner(config, *standing_feet(config))
+    before = planner.com_state
+    planner.correct_com(np.array([np.nan, 0.0]), 0.5)
+    planner.correct_com(np.array([0.1, 0.0]), 2.0)
+    np.testing.assert_array_equal(planner.com_state, before)
+    planner.correct_com(np.array([0.02, 0.0]), 0.5)
+    assert planner.com_state[0, 0] == pytest.approx(0.01)
+
+
+def test_intermittent_commands_never_need_a_fallback():
+    # Commands that time out every second: the robot starts, slows, steps to catch its CoM
+    # when it cannot stop over both feet, and starts again, always with an optimal plan.
+    config = MpcConfig()
+    planner = WalkPlanner(config, *standing_feet(config))
+    command_filter = CommandFilter(CommandLimits())
+    commands = ((0.2, 0.0, 0.0), (0.0, 0.15, 0.0), (0.1, 0.0, 0.4), (-0.1, 0.0, 0.0),
+                (0.15, -0.1, -0.3), (0.0, 0.0, 0.0))
+    for k in range(300):
+        t = 0.1 * k
+        if k % 10 == 0:
+            command_filter.receive(VelocityCommand(*commands[(k // 50) % 6]), t)
+        plan = planner.step(command_filter.update(t, 0.1))
+        assert plan.status is PlanStatus.OPTIMAL, (k, plan.mode, plan.solve_status)
+        assert planner.support_polygon.distance_outside(planner.zmp) <= 1e-6

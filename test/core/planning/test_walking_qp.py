@@ -1,0 +1,94 @@
+"""The QP's structure, and solver behaviour: warm start equals cold start, no NaN."""
+
+from mpc_walking.core.planning.config import MpcConfig, SolverConfig
+from mpc_walking.core.planning.gait_schedule import GaitSchedule
+from mpc_walking.core.planning.planner import WalkPlanner
+from mpc_walking.core.planning.qp_solver import ProxQpSolver
+from mpc_walking.core.planning.walk_plan import PlanStatus
+from mpc_walking.core.walk_types import VelocityCommand
+from mpc_walking.tools.analysis import standing_feet
+import numpy as np
+import pytest
+
+
+@pytest.mark.parametrize('p', range(5))
+def test_schedule_has_six_footsteps_in_every_phase(p):
+    schedule = GaitSchedule(p, 5, 30)
+    index = schedule.support_index
+    assert set(index) == set(range(1, 7)) | ({0} if p < 4 else set())
+    assert schedule.future_selection.shape == (30, 6)
+    assert np.all(schedule.future_selection.sum(axis=0) >= 1)
+    np.testing.assert_allclose(schedule.touchdown_offsets(0.1)[0], (5 - p) * 0.1)
+    np.testing.assert_array_equal(schedule.current_selection + schedule.future_selection.sum(1),
+                                  np.ones(30))
+
+
+def _planner_after(cycles, command=VelocityCommand(0.2, 0.0, 0.2), **changes):
+    config = MpcConfig(**changes)
+    planner = WalkPlanner(config, *standing_feet(config))
+    for _ in range(cycles):
+        planner.step(command)
+    return planner, command
+
+
+def _qp(planner, command):
+    schedule = GaitSchedule(planner._samples_into_step, planner.config.samples_per_step,
+                            planner.config.horizon_samples)
+    return planner._walking_qp.build(planner._inputs(schedule, command))
+
+
+@pytest.mark.parametrize('zmp_weight', [1e-6, 1e3])
+def test_problem_size_matches_the_paper(zmp_weight):
+    planner, command = _planner_after(7, zmp_weight=zmp_weight)
+    problem = _qp(planner, command).problem
+    assert (problem.n, problem.m) == (72, 130)
+    np.testing.assert_allclose(problem.H, problem.H.T, rtol=0, atol=0)
+    assert np.linalg.eigvalsh(problem.H).min() > 0.0
+
+
+@pytest.mark.parametrize('window', [0.0, 1.0])
+@pytest.mark.parametrize('cycles', [6, 9, 13, 20])
+def test_warm_started_solve_equals_cold_solve(cycles, window):
+    # Production tolerance (eps_abs = 1e-8) on a Hessian of condition number ~1e7: solves
+    # agree on the cost and on what is applied (first jerk, first footstep), not on far
+    # jerks. Both are compared with a tight, preconditioned cold solve.
+    planner, command = _planner_after(cycles, mean_velocity_window=window)
+    qp = _qp(planner, command)
+    guess, dual = planner._shifted_previous(qp)
+    solver = ProxQpSolver(planner.config.solver)
+    cold = solver.solve(qp.problem)
+    warm = solver.solve(qp.problem, guess, dual)
+    exact = ProxQpSolver(SolverConfig(eps_abs=1e-12, max_iter=10_000, max_iter_in=1500,
+                                      preconditioner=True))
+    reference = exact.solve(qp.problem)
+    assert cold.found and warm.found and reference.found
+    assert warm.iterations < cold.iterations
+    best = qp.problem.objective(reference.x)
+    for solution, jerk_tolerance in ((warm, 1e-4), (cold, 5e-3)):
+        cost = qp.problem.objective(solution.x)
+        assert abs(cost - best) <= 1e-6 * max(1.0, abs(best))
+        assert qp.problem.max_violation(solution.x) < 1e-6
+        np.testing.assert_allclose(qp.jerks(solution.x)[0], qp.jerks(reference.x)[0], rtol=0,
+                                   atol=jerk_tolerance)
+        np.testing.assert_allclose(qp.footsteps(solution.x)[0], qp.footsteps(reference.x)[0],
+                                   rtol=0, atol=1e-5)
+
+
+def test_infeasible_problem_is_softened_without_nan():
+    # Feet must end up 1 m apart but may move only 1 mm/s: no footstep satisfies both.
+    planner, command = _planner_after(6)
+    config = planner.config.with_changes(foot_separation=1.0, max_foot_speed_x=1e-3,
+                                         max_foot_speed_y=1e-3)
+    stuck = WalkPlanner(config, *standing_feet(planner.config))
+    plans = []
+    for _ in range(30):
+        plans.append(stuck.step(command))
+        # The ZMP constraints stay hard in the softened QP.
+        assert stuck.support_polygon.distance_outside(stuck.zmp) <= 1e-6
+    assert sum(plan.status is PlanStatus.SOFTENED for plan in plans) >= 3
+    assert max(plan.solve_time for plan in plans) < 0.1
+    for plan in plans:
+        for array in (plan.com_position, plan.zmp, plan.jerks, plan.com_velocity):
+            assert np.all(np.isfinite(array))
+        assert all(np.isfinite([f.x, f.y, f.yaw]).all() for f in plan.footsteps)
+    assert np.all(np.isfinite(stuck.com_state))
