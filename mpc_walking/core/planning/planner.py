@@ -30,6 +30,7 @@ from mpc_walking.core.geometry import (
 from mpc_walking.core.planning.config import MpcConfig
 from mpc_walking.core.planning.gait_schedule import GaitSchedule
 from mpc_walking.core.planning.lipm import LipmAxis
+from mpc_walking.core.planning.qp_problem import QpProblem
 from mpc_walking.core.planning.qp_solver import ProxQpSolver, QpSolution, SolveStatus
 from mpc_walking.core.planning.standing_qp import StandingQpBuilder
 from mpc_walking.core.planning.walk_plan import PlanStatus, WalkPlan
@@ -223,12 +224,12 @@ class WalkPlanner:
         self._samples_into_step = 0
         self._previous = None
 
-    def _solve(self, qp: WalkingQp, guess: FloatArray | None,
+    def _solve(self, problem: QpProblem, guess: FloatArray | None,
                dual_guess: FloatArray | None) -> QpSolution:
-        solution = self._solver.solve(qp.problem, guess, dual_guess)
+        solution = self._solver.solve(problem, guess, dual_guess)
         if solution.found or guess is None:
             return solution
-        retry = self._solver.solve(qp.problem)
+        retry = self._solver.solve(problem)
         return QpSolution(retry.status, retry.x, retry.z, solution.iterations + retry.iterations,
                           solution.solve_time + retry.solve_time)
 
@@ -241,7 +242,7 @@ class WalkPlanner:
         qp = builder.build(inputs)
         setup_time = time.perf_counter() - setup_start
         guess, dual_guess = self._shifted_previous(qp)
-        solution = self._solve(qp, guess, dual_guess)
+        solution = self._solve(qp.problem, guess, dual_guess)
         status = PlanStatus.OPTIMAL
         if solution.x is None:
             softened = self._solver.solve(builder.soften(qp).problem)
@@ -286,11 +287,10 @@ class WalkPlanner:
             guess = dual = None
             if self._previous is not None:
                 previous = self._previous.jerks
-                guess = qp.pack(np.vstack([previous[1:], previous[-1:]]), np.zeros((0, 2)))
+                guess = qp.pack(np.vstack([previous[1:], previous[-1:]]))
                 if self._previous.multipliers is not None:
-                    z = self._previous.multipliers
-                    dual = np.concatenate([z[4:], z[-4:]])
-            solution = self._solve(qp, guess, dual)
+                    dual = qp.shift_multipliers(self._previous.multipliers)
+            solution = self._solve(qp.problem, guess, dual)
             if solution.x is None:
                 # Nothing is applied: the caller steps instead.
                 return self._plan(np.zeros((n, 2)), (), np.zeros(0), hull,

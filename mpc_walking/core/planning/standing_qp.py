@@ -8,15 +8,59 @@ stay at every sample in one rectangle inside the hull of both feet. Variables
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from mpc_walking.core.geometry import edge_normals, SupportRectangle
 from mpc_walking.core.planning.config import MpcConfig
 from mpc_walking.core.planning.lipm import LipmAxis, PredictionMatrices
 from mpc_walking.core.planning.qp_problem import QpProblem
-from mpc_walking.core.planning.walking_qp import VariableLayout, WalkingQp
+from mpc_walking.core.planning.walking_qp import ConstraintLayout
 import numpy as np
 from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class StandingQp:
+    """
+    A built standing QP: ``u = [jerk_x (N), jerk_y (N)]``, 4 ZMP rows per sample.
+
+    :param problem: the QP.
+    :param horizon: N.
+    """
+
+    problem: QpProblem
+    horizon: int
+
+    def jerks(self, u: FloatArray) -> FloatArray:
+        """
+        Return the planned CoM jerks, (N, 2) [m/s^3].
+
+        :param u: a solution.
+        :return: column 0 for x, 1 for y.
+        """
+        return np.column_stack([u[:self.horizon], u[self.horizon:]])
+
+    def pack(self, jerks: FloatArray) -> FloatArray:
+        """
+        Return the decision vector of some jerks (the inverse).
+
+        :param jerks: (N, 2) [m/s^3].
+        :return: u, (2N,).
+        """
+        return np.concatenate([jerks[:, 0], jerks[:, 1]])
+
+    @staticmethod
+    def shift_multipliers(z: FloatArray) -> FloatArray:
+        """
+        Return a previous cycle's multipliers moved one sample on (the last repeated).
+
+        :param z: multipliers, (4N,).
+        :return: a guess for this cycle's, (4N,).
+        """
+        edges = ConstraintLayout.EDGES
+        return np.concatenate([z[edges:], z[-edges:]])
 
 
 class StandingQpBuilder:
@@ -29,7 +73,6 @@ class StandingQpBuilder:
     def __init__(self, config: MpcConfig) -> None:
         self.config = config
         n = config.horizon_samples
-        self.layout = VariableLayout(n, 0)
         axis = LipmAxis(config.sample_period, config.com_height, config.gravity)
         self.prediction = PredictionMatrices.build(axis, n)
         pred = self.prediction
@@ -42,13 +85,14 @@ class StandingQpBuilder:
         self._gv = config.velocity_weight * pred.v_u.T
         self._gz = config.zmp_weight * pred.z_u.T
 
-    def build(self, com: FloatArray, hull: SupportRectangle) -> WalkingQp:
+    def build(self, com: FloatArray, hull: SupportRectangle) -> StandingQp:
         """
         Assemble the QP for one cycle.
 
         :param com: CoM state, rows ``[position, velocity, acceleration]``, columns x, y.
         :param hull: the rectangle the ZMP must stay in; its centre is the ZMP reference.
-        :return: the QP and how to read its solution.
+        :return: the QP and how to read its solution (jerks only: positions are
+            relative to the rectangle's centre, which only the state depends on).
         """
         n = self.config.horizon_samples
         origin = hull.centre
@@ -64,4 +108,4 @@ class StandingQpBuilder:
         rows[:, :, n:] = normals[None, :, 1, None] * pred.z_u[:, None, :]
         upper = hull.half_extents[None, :] - z_offset @ normals.T
         problem = QpProblem(self._hessian, g, rows.reshape(4 * n, 2 * n), upper.reshape(-1))
-        return WalkingQp(problem, self.layout, origin)
+        return StandingQp(problem, n)

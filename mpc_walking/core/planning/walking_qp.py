@@ -70,6 +70,50 @@ class VariableLayout:
 
 
 @dataclass(frozen=True)
+class ConstraintLayout:
+    """
+    Where each block of inequality rows lives: ZMP (eqs. 21-24), reach (eq. 25),
+    separation (eqs. 26-28).
+
+    :param horizon: N.
+    :param footstep_count: N_f.
+    """
+
+    horizon: int
+    footstep_count: int
+
+    EDGES = 4
+    """Rows per rectangle: one per edge."""
+
+    @property
+    def zmp(self) -> slice:
+        """Return the ZMP rows: 4 per predicted sample, sample-major."""
+        return slice(0, self.EDGES * self.horizon)
+
+    @property
+    def reach(self) -> slice:
+        """Return the swing reach rows of footstep 1."""
+        start = self.zmp.stop
+        return slice(start, start + self.EDGES)
+
+    @property
+    def separation(self) -> slice:
+        """Return the separation rows: footstep 1 against the support, j + 1 against j."""
+        start = self.reach.stop
+        return slice(start, start + self.footstep_count)
+
+    @property
+    def footstep_rows(self) -> slice:
+        """Return the reach and separation rows together (the soft ones of a fallback)."""
+        return slice(self.reach.start, self.separation.stop)
+
+    @property
+    def size(self) -> int:
+        """Return m, the number of rows."""
+        return int(self.separation.stop)
+
+
+@dataclass(frozen=True)
 class MpcInputs:
     """
     Everything that changes from one MPC cycle to the next, in the world frame.
@@ -179,6 +223,7 @@ class WalkingQpBuilder:
         self.config = config
         n_samples = config.horizon_samples
         self.layout = VariableLayout(n_samples, config.footstep_count)
+        self.rows = ConstraintLayout(n_samples, config.footstep_count)
         axis = LipmAxis(config.sample_period, config.com_height, config.gravity)
         self.prediction = PredictionMatrices.build(axis, n_samples)
         window = config.mean_velocity_samples
@@ -252,11 +297,11 @@ class WalkingQpBuilder:
         g[:layout.axis_size] = axis_g[:, 0]
         g[layout.axis_size:] = axis_g[:, 1]
 
-        zmp_rows = 4 * self.config.horizon_samples
-        c = np.empty((zmp_rows + 4 + self.config.footstep_count, layout.size))
-        upper = np.empty(c.shape[0])
-        self._zmp_rows(inputs, phase, z_offset, c[:zmp_rows], upper[:zmp_rows])
-        self._footstep_rows(inputs, origin, c[zmp_rows:], upper[zmp_rows:])
+        rows = self.rows
+        c = np.empty((rows.size, layout.size))
+        upper = np.empty(rows.size)
+        self._zmp_rows(inputs, phase, z_offset, c[rows.zmp], upper[rows.zmp])
+        self._footstep_rows(inputs, origin, c, upper)
         problem = QpProblem(phase.H, g, c, upper)
         return WalkingQp(problem, layout, origin)
 
@@ -275,13 +320,14 @@ class WalkingQpBuilder:
         """
         problem = qp.problem
         n, m = problem.n, problem.m
-        soft = 4 + self.config.footstep_count
+        soft_rows = self.rows.footstep_rows
+        soft = soft_rows.stop - soft_rows.start
         hessian = np.zeros((n + soft, n + soft))
         hessian[:n, :n] = problem.H
         hessian[n:, n:] = slack_weight * np.eye(soft)
         c = np.zeros((m + soft, n + soft))
         c[:m, :n] = problem.C
-        c[m - soft:m, n:] = -np.eye(soft)
+        c[soft_rows, n:] = -np.eye(soft)
         c[m:, n:] = -np.eye(soft)
         upper = np.concatenate([problem.upper, np.zeros(soft)])
         softened = QpProblem(hessian, np.concatenate([problem.g, np.zeros(soft)]), c, upper)
@@ -295,12 +341,12 @@ class WalkingQpBuilder:
         :param step_completed: True when the support foot changed since that QP.
         :return: a guess for this cycle's multipliers, (m,).
         """
-        zmp_rows = 4 * self.config.horizon_samples
+        rows, edges = self.rows, ConstraintLayout.EDGES
         shifted = z.copy()
-        shifted[:zmp_rows - 4] = z[4:zmp_rows]
+        shifted[:rows.zmp.stop - edges] = z[edges:rows.zmp.stop]
         if step_completed:
-            separation = slice(zmp_rows + 4, z.shape[0])
-            shifted[zmp_rows:zmp_rows + 4] = 0.0
+            separation = rows.separation
+            shifted[rows.reach] = 0.0
             shifted[separation] = np.append(z[separation][1:], z[separation][-1])
         return shifted
 
@@ -322,33 +368,35 @@ class WalkingQpBuilder:
                         + normals[:, :, 1] * z_offset[:, 1, None])
         out_upper[:] = upper.reshape(-1)
 
-    def _footstep_rows(self, inputs: MpcInputs, origin: FloatArray, rows: FloatArray,
+    def _footstep_rows(self, inputs: MpcInputs, origin: FloatArray, c: FloatArray,
                        upper: FloatArray) -> None:
-        """Swing reach (eq. 25) and foot separation (eqs. 26-28)."""
+        """Swing reach (eq. 25) and foot separation (eqs. 26-28), in the rows' blocks."""
         cfg, layout = self.config, self.layout
         n_f = cfg.footstep_count
         fx, fy = layout.footsteps(0), layout.footsteps(1)
-        rows[:] = 0.0
+        reach, first = self.rows.reach, self.rows.separation.start
+        c[self.rows.footstep_rows] = 0.0
         reach_normals = edge_normals(inputs.reach_yaw)
-        rows[:4, fx.start] = reach_normals[:, 0]
-        rows[:4, fy.start] = reach_normals[:, 1]
-        upper[:4] = inputs.reach + reach_normals @ (inputs.swing_position - origin)
-        # Row 4 constrains footstep 1 against the current foot, row 4 + j footstep j + 1
-        # against footstep j; the sign (-1)^(j+b) makes a left foot land left of the other.
-        # Without a reference (first step, footstep 1 pinned) row 4 stays 0 <= 0.
+        c[reach, fx.start] = reach_normals[:, 0]
+        c[reach, fy.start] = reach_normals[:, 1]
+        upper[reach] = inputs.reach + reach_normals @ (inputs.swing_position - origin)
+        # The first separation row constrains footstep 1 against the current foot, the next
+        # ones footstep j + 1 against footstep j; the sign (-1)^(j+b) makes a left foot land
+        # left of the other. Without a reference (first step, footstep 1 pinned) the first
+        # row stays 0 <= 0.
         sides = float(inputs.first_side) * self._alternation
-        upper[4:] = -cfg.foot_separation
+        upper[self.rows.separation] = -cfg.foot_separation
         if inputs.separation_reference is not None:
             ref_x, ref_y, ref_yaw = inputs.separation_reference
             lateral = np.array([-np.sin(ref_yaw), np.cos(ref_yaw)])
-            rows[4, fx.start], rows[4, fy.start] = -sides[0] * lateral
-            upper[4] += -sides[0] * lateral @ (np.array([ref_x, ref_y]) - origin)
+            c[first, fx.start], c[first, fy.start] = -sides[0] * lateral
+            upper[first] += -sides[0] * lateral @ (np.array([ref_x, ref_y]) - origin)
         else:
-            upper[4] = 0.0
+            upper[first] = 0.0
         yaws = inputs.footstep_yaws[:-1]
         weights = -sides[1:]
         lateral_x, lateral_y = -np.sin(yaws) * weights, np.cos(yaws) * weights
         j = np.arange(1, n_f)
         for start, lat in ((fx.start, lateral_x), (fy.start, lateral_y)):
-            rows[4 + j, start + j] = lat
-            rows[4 + j, start + j - 1] = -lat
+            c[first + j, start + j] = lat
+            c[first + j, start + j - 1] = -lat
