@@ -15,7 +15,7 @@ setup(
         (f'share/{PACKAGE}', ['package.xml']),
         (f'share/{PACKAGE}/config', glob('config/*.yaml')),
         (f'share/{PACKAGE}/launch', glob('launch/*.launch.py')),
-        (f'share/{PACKAGE}/urdf', glob('urdf/*')),
+        (f'share/{PACKAGE}/urdf', glob('urdf/*.urdf') + ['urdf/NOTICE']),
     ],
     install_requires=['setuptools'],
     zip_safe=True,

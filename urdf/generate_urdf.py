@@ -1,7 +1,8 @@
 """
 Write urdf/op3_like.urdf, a mesh-free OP3-like humanoid, from the MuJoCo Menagerie OP3 model.
 
-Usage: ``python urdf/generate_urdf.py ../shared/robot/robotis_op3_menagerie.xml``.
+Usage: ``python urdf/generate_urdf.py [urdf/source/robotis_op3.xml]`` (the default is the copy
+of the source model kept in this repository, see urdf/NOTICE).
 
 Kinematics and inertials are the source model's (inertia tensors rotated into the link
 frames); meshes become primitive collision boxes; joint limits are this project's (see the
@@ -148,8 +149,8 @@ def generate(mjcf: Path) -> str:
 
 def main() -> int:
     """Write the URDF next to this script."""
-    source = Path(sys.argv[1] if len(sys.argv) > 1
-                  else '../shared/robot/robotis_op3_menagerie.xml')
+    source = (Path(sys.argv[1]) if len(sys.argv) > 1
+              else Path(__file__).with_name('source') / 'robotis_op3.xml')
     out = Path(__file__).with_name('op3_like.urdf')
     out.write_text(generate(source))
     print(f'wrote {out} ({math.ceil(out.stat().st_size / 1024)} KiB)')

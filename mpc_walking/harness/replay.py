@@ -17,6 +17,7 @@ from typing import Any
 
 from geometry_msgs.msg import Twist
 from mpc_walking.bag.mcap_bag import BagWriter, read_bag
+from mpc_walking.core.legs.supervisor import SupervisorConfig
 from mpc_walking.core.planning.config import MpcConfig
 from mpc_walking.harness.plan_checks import (
     diagnostic_values,
@@ -71,11 +72,12 @@ def replay_through_planner(bag: Path, duration: float | None = None,
     try:
         ros.listen_to_plans()
         ros.spin_for(0.2)
-        cycles = math.ceil(((span + 3.0) if duration is None else duration) / 0.1)
+        period = MpcConfig().sample_period   # the node runs with its defaults
+        cycles = math.ceil(((span + 3.0) if duration is None else duration) / period)
         index = 0
         sent = {True: 0, False: 0}   # cmd_vel messages, sensor messages
         for k in range(cycles):
-            now = (k + 1) * 0.1
+            now = (k + 1) * period
             while index < len(inputs) and (inputs[index].log_time_ns - start) * 1e-9 <= now:
                 topic = inputs[index].topic
                 publishers[topic].publish(inputs[index].message)
@@ -91,7 +93,8 @@ def replay_through_planner(bag: Path, duration: float | None = None,
             if leg_ik is None:
                 ros.tick()
             else:
-                ros.tick(count=20, period=0.005, topic='joint_trajectory')
+                servo = SupervisorConfig().period
+                ros.tick(count=round(period / servo), period=servo, topic='joint_trajectory')
         ros.spin_for(0.2)  # the last cycle's footsteps and diagnostics
         topics = OUTPUTS + (('joint_trajectory',) if leg_ik is not None else ())
         return Replay({topic: list(ros.received[topic]) for topic in topics})

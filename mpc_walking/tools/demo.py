@@ -15,6 +15,7 @@ from pathlib import Path
 import sys
 import time
 
+from mpc_walking.core.planning.config import MpcConfig
 from mpc_walking.core.walk_types import Side
 from mpc_walking.harness.closed_loop import command_at, DEMO_DURATION, DEMO_SCRIPT, run_closed_loop
 import numpy as np
@@ -69,10 +70,13 @@ def plot(data: dict, path: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, (top, speed) = plt.subplots(1, 2, figsize=(13, 5))
+    config = MpcConfig()
+    length, width = config.foot_length, config.foot_width
     for foot in data['feet']:
         c, s = math.cos(foot.yaw), math.sin(foot.yaw)
-        corner = (foot.x - 0.03 * c + 0.015 * s, foot.y - 0.03 * s - 0.015 * c)
-        top.add_patch(patches.Rectangle(corner, 0.06, 0.03, angle=math.degrees(foot.yaw),
+        corner = (foot.x - length / 2 * c + width / 2 * s,
+                  foot.y - length / 2 * s - width / 2 * c)
+        top.add_patch(patches.Rectangle(corner, length, width, angle=math.degrees(foot.yaw),
                                         fill=False, edgecolor='tab:blue' if foot.side is Side.LEFT
                                         else 'tab:red'))
     top.plot(data['com'][:, 0], data['com'][:, 1], 'k-', label='CoM')

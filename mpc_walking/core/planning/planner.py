@@ -205,6 +205,25 @@ class WalkPlanner:
             self._start_walking(command)
         return self._walk(command)
 
+    def build_qp(self, command: VelocityCommand
+                 ) -> tuple[WalkingQp, FloatArray | None, FloatArray | None]:
+        """
+        Return the walking QP this cycle would solve, and its warm start, without solving.
+
+        For inspection, tests and benchmarks: the planner's state is left as it was.
+
+        :param command: the velocity reference, robot frame.
+        :return: the QP, the primal guess and the multiplier guess (None for a cold start).
+        """
+        schedule = GaitSchedule(self._samples_into_step, self.config.samples_per_step,
+                                self.config.horizon_samples)
+        builder = self._idle_qp if command.is_zero else self._walking_qp
+        qp = builder.build(self._inputs(schedule, command))
+        previous = self._previous
+        guess, dual = self._shifted_previous(qp)
+        self._previous = previous
+        return qp, guess, dual
+
     def _start_walking(self, command: VelocityCommand) -> None:
         # Stepping right first with the right foot (left otherwise) never crosses the feet.
         first_support = Side.LEFT if command.lateral < 0.0 else Side.RIGHT

@@ -72,8 +72,9 @@ class VariableLayout:
 @dataclass(frozen=True)
 class ConstraintLayout:
     """
-    Where each block of inequality rows lives: ZMP (eqs. 21-24), reach (eq. 25),
-    separation (eqs. 26-28).
+    Where each block of inequality rows lives.
+
+    ZMP rows (eqs. 21-24), then the swing reach (eq. 25), then the separation (eqs. 26-28).
 
     :param horizon: N.
     :param footstep_count: N_f.

@@ -32,9 +32,7 @@ def _planner_after(cycles, command=VelocityCommand(0.2, 0.0, 0.2), **changes):
 
 
 def _qp(planner, command):
-    schedule = GaitSchedule(planner._samples_into_step, planner.config.samples_per_step,
-                            planner.config.horizon_samples)
-    return planner._walking_qp.build(planner._inputs(schedule, command))
+    return planner.build_qp(command)[0]
 
 
 @pytest.mark.parametrize('zmp_weight', [1e-6, 1e3])
@@ -53,8 +51,7 @@ def test_warm_started_solve_equals_cold_solve(cycles, window):
     # agree on the cost and on what is applied (first jerk, first footstep), not on far
     # jerks. Both are compared with a tight, preconditioned cold solve.
     planner, command = _planner_after(cycles, mean_velocity_window=window)
-    qp = _qp(planner, command)
-    guess, dual = planner._shifted_previous(qp)
+    qp, guess, dual = planner.build_qp(command)
     solver = ProxQpSolver(planner.config.solver)
     cold = solver.solve(qp.problem)
     warm = solver.solve(qp.problem, guess, dual)
