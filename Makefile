@@ -27,8 +27,8 @@ bench: $(STAMP)
 	OPENBLAS_NUM_THREADS=1 $(PY) -m mpc_walking.tools.leg_ik_bench
 
 lint: $(STAMP)
-	$(VENV)/bin/ruff check mpc_walking test setup.py
-	$(VENV)/bin/mypy mpc_walking/core
+	$(VENV)/bin/ruff check mpc_walking test setup.py bags urdf
+	$(VENV)/bin/mypy
 
 clean:
 	rm -rf $(VENV) out build install log
