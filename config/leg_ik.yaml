@@ -11,11 +11,24 @@ leg_ik:
     left_sole_frame: 'l_sole'
     right_sole_frame: 'r_sole'
     robot_description_file: ''
-    com_height: 0.24
+    com_height: 0.22
     stance_width: 0.1
-    step_height: 0.03
+    step_height: 0.02
     blend_time: 0.1
     com_iterations: 1
     plan_timeout: 0.5
     startup_ramp_time: 2.0
     startup_wait: 0.5
+    # servo model: commands lead the servos' lag and hold against gravity
+    servo_compensation: true
+    servo_stiffness: 21.1
+    servo_damping: 1.084
+    servo_armature: 0.045
+    servo_torque_limit: 5.0
+    # balance feedback from imu/data
+    balance_feedback: true
+    balance_tilt_gain: 1.0
+    balance_com_gain: 1.0
+    balance_rate_time: 0.05
+    balance_max_tilt: 0.3
+    imu_timeout: 0.1

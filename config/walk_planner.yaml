@@ -5,10 +5,10 @@ walk_planner:
     # MPC (read-only at run time, except the three cost weights)
     sample_period: 0.1
     horizon_samples: 30
-    com_height: 0.24
+    com_height: 0.22
     gravity: 9.81
     step_duration: 0.5
-    double_support_ratio: 0.2
+    double_support_ratio: 0.1
     foot_length: 0.06
     foot_width: 0.03
     foot_separation: 0.1
@@ -17,7 +17,9 @@ walk_planner:
     jerk_weight: 1.0e-06
     velocity_weight: 1.0
     zmp_weight: 1.0e-06
-    mean_velocity_window: 1.0
+    mean_velocity_window: 0.0
+    instant_velocity_weight: 0.0
+    footstep_weight: 1000.0
     solver_eps_abs: 1.0e-08
     solver_max_iter: 60
     # command limits (changeable at run time)

@@ -115,9 +115,11 @@ def run_closed_loop(duration: float, script: tuple[tuple[float, float, float, fl
     :return: the recorded messages.
     """
     ros = RosHarness(WalkPlannerNode, **(planner_parameters or {'state_feedback': True}))
+    # The kinematic robot's joints are exactly where commanded: no servo to compensate.
     extra: list[Node] = [
         LegIkNode(context=ros.context, parameter_overrides=sim_time_override(
-            servo_rate_hz=1.0 / servo_period, startup_ramp_time=1.0, startup_wait=0.0)),
+            servo_rate_hz=1.0 / servo_period, startup_ramp_time=1.0, startup_wait=0.0,
+            servo_compensation=False)),
         KinematicRobot(context=ros.context, parameter_overrides=sim_time_override())]
     for node in extra:
         ros.executor.add_node(node)

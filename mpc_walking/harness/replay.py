@@ -18,7 +18,7 @@ from typing import Any
 from geometry_msgs.msg import Twist
 from mpc_walking.bag.mcap_bag import BagWriter, read_bag
 from mpc_walking.core.legs.supervisor import SupervisorConfig
-from mpc_walking.core.planning.config import MpcConfig
+from mpc_walking.core.planning.config import ROBOT_GAIT
 from mpc_walking.harness.plan_checks import (
     diagnostic_values,
     lipm_residual,
@@ -72,7 +72,7 @@ def replay_through_planner(bag: Path, duration: float | None = None,
     try:
         ros.listen_to_plans()
         ros.spin_for(0.2)
-        period = MpcConfig().sample_period   # the node runs with its defaults
+        period = ROBOT_GAIT.sample_period   # the node runs with its defaults
         cycles = math.ceil(((span + 3.0) if duration is None else duration) / period)
         index = 0
         sent = {True: 0, False: 0}   # cmd_vel messages, sensor messages
@@ -116,7 +116,7 @@ def summary(replay: Replay) -> dict[str, Any]:
     """
     coms, feet = replay.outputs['walk/com_trajectory'], replay.outputs['walk/footsteps']
     diagnostics = [diagnostic_values(d) for d in replay.outputs['/diagnostics']]
-    config = MpcConfig()
+    config = ROBOT_GAIT   # the node's defaults
     violations, margins, residuals = [], [], []
     placed, last_feet = 0, None
     for com, steps in zip(coms, feet):

@@ -13,10 +13,9 @@ from __future__ import annotations
 from typing import Any, Callable
 
 from mpc_walking.core.errors import ConfigError
-from mpc_walking.core.legs.joint_limiter import JointLimiter
-from mpc_walking.core.legs.sampler import TrajectorySampler
-from mpc_walking.core.legs.supervisor import LegSupervisor, ServoState
-from mpc_walking.core.legs.whole_body import JointSpacePose, standing_targets, WholeBodyIk
+from mpc_walking.core.legs.balance import TorsoAttitude
+from mpc_walking.core.legs.leg_controller import build_leg_supervisor
+from mpc_walking.core.legs.supervisor import ServoState
 from mpc_walking.ros import parameters, qos
 from mpc_walking.ros.conversions import (
     com_samples_from_msg,
@@ -32,7 +31,7 @@ from mpc_walking.ros.run import run_node
 import numpy as np
 from numpy.typing import NDArray
 from rclpy.node import Node
-from sensor_msgs.msg import JointState
+from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint, MultiDOFJointTrajectory
 
@@ -54,23 +53,21 @@ class LegIkNode(Node):
         if self.command_type not in _COMMAND_TYPES:
             raise ConfigError('command_type', self.command_type, ' or '.join(_COMMAND_TYPES))
         self.joint_order = tuple(values['joint_order'])
-        model = robot_model(values)
-        pose = JointSpacePose(WholeBodyIk(model, int(values['com_iterations'])),
-                              self.joint_order)
-        standing = pose(standing_targets(values['com_height'], values['stance_width']))
-        self.supervisor = LegSupervisor(
-            parameters.supervisor_config(values),
-            TrajectorySampler(parameters.sampler_config(values)), pose, standing,
-            JointLimiter(pose.lower, pose.upper, pose.velocity))
+        config = parameters.leg_controller_config(values)
+        self.supervisor = build_leg_supervisor(robot_model(values), config)
+        self._imu_timeout = config.imu_timeout
         self.rejected_plans = 0
+        self.rejected_imu = 0
         self._halves: dict[type, Any] = {}
         self._measured: NDArray[np.float64] | None = None
+        self._attitude: tuple[float, TorsoAttitude] | None = None
 
         self.create_subscription(MultiDOFJointTrajectory, 'walk/com_trajectory',
                                  self._on_com, qos.PLAN)
         self.create_subscription(MultiDOFJointTrajectory, 'walk/footsteps', self._on_footsteps,
                                  qos.PLAN)
         self.create_subscription(JointState, 'joint_states', self._on_joint_state, qos.SENSOR)
+        self.create_subscription(Imu, 'imu/data', self._on_imu, qos.SENSOR)
         if self.command_type == 'joint_trajectory':
             self._publisher = self.create_publisher(JointTrajectory, 'joint_trajectory',
                                                     qos.JOINT_COMMAND)
@@ -112,11 +109,29 @@ class LegIkNode(Node):
             values = np.array([by_name[name] for name in self.joint_order], dtype=float)
             self._measured = values if np.all(np.isfinite(values)) else None
 
+    def _on_imu(self, msg: Imu) -> None:
+        q, w = msg.orientation, msg.angular_velocity
+        attitude = TorsoAttitude.from_imu(np.array([q.x, q.y, q.z, q.w]),
+                                          np.array([w.x, w.y, w.z]))
+        if attitude is None:
+            self.rejected_imu += 1
+            self.get_logger().warning('imu/data with a non-finite or non-unit orientation '
+                                      'ignored: no balance feedback',
+                                      throttle_duration_sec=_THROTTLE)
+            return
+        self._attitude = (self._now(), attitude)
+
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
     # The servo loop.
     def _on_timer(self) -> None:
-        now = self.get_clock().now().nanoseconds * 1e-9
+        now = self._now()
         previous = self.supervisor.state
-        command = self.supervisor.tick(now, self._measured)
+        attitude = None
+        if self._attitude is not None and 0.0 <= now - self._attitude[0] <= self._imu_timeout:
+            attitude = self._attitude[1]
+        command = self.supervisor.tick(now, self._measured, attitude)
         if command is None:
             return
         if command.state is ServoState.HOLDING:

@@ -12,16 +12,19 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Iterable
 
+from mpc_walking.core.legs.balance import BalanceConfig
+from mpc_walking.core.legs.leg_controller import LegControllerConfig
 from mpc_walking.core.legs.sampler import SamplerConfig
+from mpc_walking.core.legs.servo_compensation import ServoModel
 from mpc_walking.core.legs.supervisor import SupervisorConfig
 from mpc_walking.core.planning.command_filter import CommandLimits
-from mpc_walking.core.planning.config import MpcConfig, SolverConfig
+from mpc_walking.core.planning.config import MpcConfig, ROBOT_GAIT, SolverConfig
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.node import Node
 
 ParameterValue = bool | int | float | str | list[str]
 
-_MPC, _LIMITS, _SOLVER = MpcConfig(), CommandLimits(), SolverConfig()
+_MPC, _LIMITS, _SOLVER = ROBOT_GAIT, CommandLimits(), SolverConfig()
 
 
 @dataclass(frozen=True)
@@ -91,6 +94,12 @@ MPC_PARAMETERS = (
     _spec('mean_velocity_window', _MPC.mean_velocity_window,
           'track the CoM velocity averaged over this window, 0 for instantaneous [s]',
           0.0, 20.0),
+    _spec('instant_velocity_weight', _MPC.instant_velocity_weight,
+          'with a mean-velocity window, weight of the instantaneous velocity error too '
+          '[s^2/m^2]', 0.0, 1e6, read_only=False),
+    _spec('footstep_weight', _MPC.footstep_weight,
+          'weight of the footstep displacement error against the command [1/m^2]',
+          0.0, 1e9, read_only=False),
     _spec('solver_eps_abs', _SOLVER.eps_abs, 'QP absolute tolerance [-]', 1e-14, 1e-2),
     _spec('solver_max_iter', _SOLVER.max_iter, 'QP iteration limit [-]', 1, 100_000),
 )
@@ -145,6 +154,8 @@ NODE_PARAMETERS = (
 WALK_PLANNER_PARAMETERS = MPC_PARAMETERS + LIMIT_PARAMETERS + NODE_PARAMETERS + ROBOT_PARAMETERS
 
 _SAMPLER, _SUPERVISOR = SamplerConfig(), SupervisorConfig()
+_SERVO, _BALANCE = ServoModel(), BalanceConfig()
+_LEGS = LegControllerConfig(joint_order=LEFT_LEG + RIGHT_LEG)
 
 LEG_IK_PARAMETERS = (
     _spec('servo_rate_hz', 1.0 / _SUPERVISOR.period, 'joint command rate [Hz]', 1.0, 1000.0),
@@ -168,6 +179,26 @@ LEG_IK_PARAMETERS = (
           'ramp from the measured joint state to the standing pose at start-up [s]', 0.0, 30.0),
     _spec('startup_wait', _SUPERVISOR.startup_wait,
           'how long to wait for joint_states before starting [s]', 0.0, 10.0),
+    _spec('servo_compensation', True,
+          'command the servos ahead of their lag and gravity sag (the servo model below)'),
+    _spec('servo_stiffness', _SERVO.stiffness, 'position servo stiffness k [N m/rad]',
+          0.1, 1e4),
+    _spec('servo_damping', _SERVO.damping, 'servo and joint damping b [N m s/rad]', 0.0, 1e3),
+    _spec('servo_armature', _SERVO.armature, 'reflected rotor inertia J [kg m^2]', 0.0, 10.0),
+    _spec('servo_torque_limit', _SERVO.torque_limit,
+          'largest torque the compensation may ask of a servo [N m]', 0.01, 1e3),
+    _spec('balance_feedback', True,
+          'correct the torso attitude from imu/data (hip and ankle strategies)'),
+    _spec('balance_tilt_gain', _BALANCE.tilt_gain,
+          'torso counter-rotation per radian of tilt error [-]', 0.0, 5.0),
+    _spec('balance_com_gain', _BALANCE.com_gain,
+          'CoM shift per CoM height times tilt error [-]', 0.0, 5.0),
+    _spec('balance_rate_time', _BALANCE.rate_time,
+          'weight of the gyro rate in the tilt error [s]', 0.0, 1.0),
+    _spec('balance_max_tilt', _BALANCE.max_tilt, 'bound on the tilt error used [rad]',
+          0.01, 1.0),
+    _spec('imu_timeout', _LEGS.imu_timeout,
+          'an IMU reading older than this is not used: no balance feedback [s]', 0.001, 10.0),
 )
 
 
@@ -220,6 +251,32 @@ def sampler_config(values: dict[str, Any]) -> SamplerConfig:
     :return: the validated settings.
     """
     return SamplerConfig(step_height=values['step_height'], blend_time=values['blend_time'])
+
+
+def leg_controller_config(values: dict[str, Any]) -> LegControllerConfig:
+    """
+    Build leg_ik's controller configuration from parameter values.
+
+    :param values: name -> value.
+    :return: the validated configuration.
+    :raises ConfigError: when a value is invalid.
+    """
+    servo = None
+    if values['servo_compensation']:
+        servo = ServoModel(stiffness=values['servo_stiffness'], damping=values['servo_damping'],
+                           armature=values['servo_armature'],
+                           torque_limit=values['servo_torque_limit'])
+    balance = None
+    if values['balance_feedback']:
+        balance = BalanceConfig(tilt_gain=values['balance_tilt_gain'],
+                                com_gain=values['balance_com_gain'],
+                                rate_time=values['balance_rate_time'],
+                                max_tilt=values['balance_max_tilt'])
+    return LegControllerConfig(
+        joint_order=tuple(values['joint_order']), com_height=values['com_height'],
+        stance_width=values['stance_width'], com_iterations=values['com_iterations'],
+        sampler=sampler_config(values), supervisor=supervisor_config(values), servo=servo,
+        balance=balance, imu_timeout=values['imu_timeout'])
 
 
 def supervisor_config(values: dict[str, Any]) -> SupervisorConfig:

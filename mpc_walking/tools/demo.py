@@ -15,7 +15,7 @@ from pathlib import Path
 import sys
 import time
 
-from mpc_walking.core.planning.config import MpcConfig
+from mpc_walking.core.planning.config import ROBOT_GAIT
 from mpc_walking.core.walk_types import Side
 from mpc_walking.harness.closed_loop import command_at, DEMO_DURATION, DEMO_SCRIPT, run_closed_loop
 import numpy as np
@@ -70,7 +70,7 @@ def plot(data: dict, path: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, (top, speed) = plt.subplots(1, 2, figsize=(13, 5))
-    config = MpcConfig()
+    config = ROBOT_GAIT
     length, width = config.foot_length, config.foot_width
     for foot in data['feet']:
         c, s = math.cos(foot.yaw), math.sin(foot.yaw)

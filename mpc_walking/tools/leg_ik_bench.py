@@ -20,7 +20,7 @@ import time
 
 from mpc_walking.core.legs.sampler import SamplerConfig, TrajectorySampler
 from mpc_walking.core.legs.whole_body import WholeBodyIk
-from mpc_walking.core.planning.config import MpcConfig
+from mpc_walking.core.planning.config import ROBOT_GAIT
 from mpc_walking.core.planning.planner import WalkPlanner
 from mpc_walking.core.trajectory import WalkTrajectory
 from mpc_walking.core.walk_types import VelocityCommand
@@ -37,7 +37,7 @@ from trajectory_msgs.msg import JointTrajectory
 
 
 def _trajectories(cycles: int) -> list[WalkTrajectory]:
-    config = MpcConfig()
+    config = ROBOT_GAIT
     planner = WalkPlanner(config, *standing_feet(config))
     commands = (VelocityCommand(0.2, 0.0, 0.0), VelocityCommand(0.0, 0.15, 0.0),
                 VelocityCommand(0.1, 0.0, 0.4))

@@ -3,10 +3,12 @@ The README's parameter tables, rendered from the declared parameters.
 
 Usage: ``python -m mpc_walking.tools.parameter_docs``: prints the walk_planner and leg_ik
 tables in the README's format; a test checks that the README holds exactly these.
+``python -m mpc_walking.tools.parameter_docs README.md`` rewrites them in place.
 """
 
 from __future__ import annotations
 
+from pathlib import Path
 import sys
 
 from mpc_walking.ros.parameters import LEG_IK_PARAMETERS, ParameterSpec, WALK_PLANNER_PARAMETERS
@@ -50,8 +52,35 @@ def table(specs: tuple[ParameterSpec, ...]) -> str:
     return HEADER + ''.join(row(spec) + '\n' for spec in specs)
 
 
-def main() -> int:
-    """Print both tables under their README headings."""
+def rewrite(text: str) -> str:
+    """
+    Return a README text with each node's table replaced by the declared one.
+
+    :param text: the README, with a ``#### <node>`` heading before each table.
+    :return: the new text.
+    """
+    for node, specs in TABLES.items():
+        heading = f'#### {node}\n\n'
+        start = text.index(heading) + len(heading)
+        end = start
+        while text.startswith('|', end):
+            end = text.index('\n', end) + 1
+        text = text[:start] + table(specs) + text[end:]
+    return text
+
+
+def main(argv: list[str] | None = None) -> int:
+    """
+    Print both tables under their README headings, or rewrite them in a README.
+
+    :param argv: ``[README]`` to rewrite that file in place.
+    :return: exit code.
+    """
+    args = sys.argv[1:] if argv is None else argv
+    if args:
+        path = Path(args[0])
+        path.write_text(rewrite(path.read_text()))
+        return 0
     for node, specs in TABLES.items():
         print(f'#### {node}\n\n{table(specs)}')
     return 0

@@ -7,6 +7,7 @@ import sys
 
 from mpc_walking.bag.cli import replay_main
 from mpc_walking.bag.mcap_bag import bag_topics, BagError, BagWriter, read_bag
+from mpc_walking.core.legs.supervisor import COMMAND_RATE_FACTOR
 from mpc_walking.harness.plan_checks import diagnostic_values
 from mpc_walking.harness.replay import replay_through_planner, summary
 from mpc_walking.ros.conversions import com_samples_from_msg, contact_schedule_from_msg
@@ -104,7 +105,11 @@ def test_replayed_joint_commands_are_at_rate_within_limits_and_finite(name):
     q = np.array([m.points[0].positions for m in commands])
     assert np.all(np.isfinite(q))
     assert np.all(q >= lower) and np.all(q <= upper)
-    assert np.all(np.abs(np.diff(q, axis=0)) <= speed * 0.005 + 1e-9)
+    # The targets move within the joint speed limits; the commands lead them (servo
+    # compensation) by a bounded amount.
+    velocities = np.array([m.points[0].velocities for m in commands])
+    assert np.all(np.abs(velocities) <= speed + 1e-9)
+    assert np.all(np.abs(np.diff(q, axis=0)) <= COMMAND_RATE_FACTOR * speed * 0.005 + 1e-9)
     assert np.ptp(q, axis=0).max() > 0.1  # it walked
 
 

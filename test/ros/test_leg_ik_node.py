@@ -3,6 +3,7 @@
 from pathlib import Path
 
 from geometry_msgs.msg import Twist, Vector3
+from mpc_walking.core.legs.supervisor import COMMAND_RATE_FACTOR
 from mpc_walking.harness.ros_graph import RosHarness, sim_time_override
 from mpc_walking.ros.leg_ik_node import LegIkNode
 from mpc_walking.ros.walk_planner_node import WalkPlannerNode
@@ -48,8 +49,10 @@ def test_commands_follow_the_plan_at_rate_within_limits(walking):
         q = np.array(point.positions)
         assert np.all(np.isfinite(q)) and np.all(np.isfinite(point.velocities))
         assert np.all(q >= lower - 1e-12) and np.all(q <= upper + 1e-12)
+        assert np.all(np.abs(point.velocities) <= velocity + 1e-9)
         if previous is not None:
-            assert np.all(np.abs(q - previous) <= velocity * 0.005 + 1e-9)
+            # Commands lead the targets (servo compensation), within a bounded rate.
+            assert np.all(np.abs(q - previous) <= COMMAND_RATE_FACTOR * velocity * 0.005 + 1e-9)
         previous = q
     # It walked: the knees and hips moved well beyond the standing pose's noise.
     positions = np.array([m.points[0].positions for m in commands[100:]])
@@ -69,8 +72,9 @@ def test_malformed_plans_are_rejected(walking):
 
 
 def test_startup_ramps_from_the_measured_joint_state_without_a_jump():
+    # Without the servo compensation the command is the supervisor's target itself.
     ros = RosHarness(LegIkNode, startup_ramp_time=0.5, startup_wait=1.0,
-                     command_type='forward_position')
+                     command_type='forward_position', servo_compensation=False)
     try:
         commands = ros.listen('forward_position_controller/commands', Float64MultiArray)
         joints = ros.node.joint_order

@@ -144,6 +144,8 @@ class RobotModel:
         self._leg_q_index = {side: np.array([self._q_index[n] for n in spec.joints])
                              for side, spec in self.legs.items()}
         self.neutral = pin.neutral(self.model)
+        self._sole_frame_id = {side: self.model.getFrameId(spec.sole_frame)
+                               for side, spec in self.legs.items()}
 
     @property
     def total_mass(self) -> float:
@@ -358,3 +360,36 @@ class RobotModel:
         :return: ``[x, y, z]``.
         """
         return np.array(pin.centerOfMass(self.model, self.data, q), dtype=np.float64)
+
+    def static_torques(self, q: FloatArray, left_share: float) -> FloatArray:
+        """
+        Return the joint torques that hold a configuration still against gravity.
+
+        The floor carries the weight through the soles: ``left_share`` of it through the
+        left one, the rest through the right. Each sole's wrench is the one that alone
+        balances the floating base; their blend balances it too.
+
+        :param q: the configuration.
+        :param left_share: share of the weight on the left sole, in [0, 1].
+        :return: torques, one per velocity of the model (the base's six first) [N m].
+        """
+        model, data = self.model, self.data
+        gravity = pin.computeGeneralizedGravity(model, data, q)
+        support = np.zeros(model.nv)
+        for side, share in ((Side.LEFT, left_share), (Side.RIGHT, 1.0 - left_share)):
+            if share <= 0.0:
+                continue
+            frame = self._sole_frame_id[side]
+            jacobian = pin.computeFrameJacobian(model, data, q, frame, pin.ReferenceFrame.LOCAL)
+            wrench = np.linalg.solve(jacobian[:, :6].T, gravity[:6])
+            support += share * (jacobian.T @ wrench)
+        return np.asarray(gravity - support, dtype=np.float64)
+
+    def velocity_indices(self, names: tuple[str, ...]) -> NDArray[np.int64]:
+        """
+        Return the velocity (and torque) vector indices of some joints.
+
+        :param names: joint names.
+        :return: indices into a velocity vector.
+        """
+        return np.array([self.model.joints[self.model.getJointId(n)].idx_v for n in names])

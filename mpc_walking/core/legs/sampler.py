@@ -14,7 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from mpc_walking.core.geometry import mean_yaw, wrap_angle
-from mpc_walking.core.legs.swing import lift_height, Quintic
+from mpc_walking.core.legs.swing import lift_height, SwingPath
 from mpc_walking.core.trajectory import Step, WalkTrajectory
 from mpc_walking.core.validation import require_non_negative
 from mpc_walking.core.walk_types import Footstep, Side
@@ -62,6 +62,8 @@ class BodyTargets:
     :param right: right sole.
     :param torso_yaw: torso heading [rad].
     :param swing: the foot in the air, or None in double support.
+    :param left_share: share of the weight the left sole carries, in [0, 1] (the planned
+        ZMP's place between the soles; 1 or 0 in single support).
     """
 
     com: FloatArray
@@ -70,6 +72,7 @@ class BodyTargets:
     right: FootTarget
     torso_yaw: float
     swing: Side | None
+    left_share: float = 0.5
 
     def foot(self, side: Side) -> FootTarget:
         """
@@ -90,7 +93,7 @@ class SamplerConfig:
     :param blend_time: time over which a new trajectory's CoM offset decays [s].
     """
 
-    step_height: float = 0.03
+    step_height: float = 0.02
     blend_time: float = 0.1
 
     def __post_init__(self) -> None:
@@ -101,7 +104,7 @@ class SamplerConfig:
 @dataclass
 class _Swing:
     step: Step
-    path: Quintic   # [x, y, yaw]
+    path: SwingPath   # [x, y, yaw]
 
 
 def _pose(foot: Footstep) -> FloatArray:
@@ -112,8 +115,16 @@ def _fresh_swing(step: Step) -> _Swing:
     begin = _pose(step.start)
     goal = np.array([step.target.x, step.target.y,
                      begin[2] + wrap_angle(step.target.yaw - step.start.yaw)])
-    return _Swing(step, Quintic(step.lift_off, step.touchdown, begin, np.zeros(3),
-                                np.zeros(3), goal))
+    return _Swing(step, SwingPath(step.lift_off, step.touchdown, begin, goal))
+
+
+def _share_of(zmp: FloatArray, left: FloatArray, right: FloatArray) -> float:
+    """Return where the ZMP is between the soles: 1 on the left one, 0 on the right one."""
+    axis = left - right
+    length = float(axis @ axis)
+    if length < 1e-12:
+        return 0.5
+    return float(np.clip((zmp - right) @ axis / length, 0.0, 1.0))
 
 
 class TrajectorySampler:
@@ -148,10 +159,10 @@ class TrajectorySampler:
                 and abs(current.step.touchdown - step.touchdown) < 1e-6
                 and now > current.step.lift_off):
             # The same swing, its footstep moved: continue from where the foot is.
-            x, v, a = current.path.evaluate(now)
-            goal = np.array([step.target.x, step.target.y,
-                             x[2] + wrap_angle(step.target.yaw - x[2])])
-            self._swing = _Swing(step, Quintic(now, step.touchdown, x, v, a, goal))
+            yaw = current.path.goal[2]
+            current.path.retarget(now, np.array([step.target.x, step.target.y,
+                                                 yaw + wrap_angle(step.target.yaw - yaw)]))
+            self._swing = _Swing(step, current.path)
 
     def current_touchdown(self) -> float | None:
         """Return when the current swing foot lands, or None with no step ahead [s]."""
@@ -183,12 +194,16 @@ class TrajectorySampler:
             self._swing = swing = None if step is None else _fresh_swing(step)
         in_air = None
         if swing is not None and swing.step.in_air(t):
-            x, _, _ = swing.path.evaluate(t)
+            x = swing.path.evaluate(t)
             phase = (t - swing.step.lift_off) / swing.step.duration
             targets[swing.step.side] = FootTarget(float(x[0]), float(x[1]),
                                                   lift_height(phase, self.config.step_height),
                                                   float(x[2]))
             in_air = swing.step.side
         torso_yaw = mean_yaw(targets[Side.LEFT].yaw, targets[Side.RIGHT].yaw)
+        if in_air is not None:
+            left_share = 0.0 if in_air is Side.LEFT else 1.0
+        else:
+            left_share = _share_of(trajectory.zmp_at(t)[:2], left.position, right.position)
         return BodyTargets(com, com_velocity, targets[Side.LEFT], targets[Side.RIGHT],
-                           torso_yaw, in_air)
+                           torso_yaw, in_air, left_share)

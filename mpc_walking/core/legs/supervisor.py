@@ -16,15 +16,20 @@ import enum
 from typing import Callable
 
 from mpc_walking.core.errors import MpcWalkingError
+from mpc_walking.core.legs.balance import TorsoAttitude
 from mpc_walking.core.legs.joint_limiter import JointLimiter
 from mpc_walking.core.legs.sampler import BodyTargets, TrajectorySampler
+from mpc_walking.core.legs.servo_compensation import ServoCompensation
+from mpc_walking.core.legs.whole_body import PoseCommand
 from mpc_walking.core.trajectory import WalkTrajectory
 from mpc_walking.core.validation import require_non_negative, require_positive
 import numpy as np
 from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
-PoseSolver = Callable[[BodyTargets], FloatArray]
+COMMAND_RATE_FACTOR = 2.0
+"""With the servo compensation, a command moves at most this many joint speed limits."""
+PoseSolver = Callable[[BodyTargets, TorsoAttitude | None], PoseCommand]
 
 
 class ServoState(enum.Enum):
@@ -79,8 +84,9 @@ class ServoCommand:
     """
     One tick's joint command.
 
-    :param positions: joint positions, the configured joint order [rad].
-    :param velocities: the velocities that reach them in one period [rad/s].
+    :param positions: joint position commands, the configured joint order [rad] (with
+        the servo compensation, when configured).
+    :param velocities: the joint velocities the targets move at [rad/s].
     :param limited: True when the limiter changed the target.
     :param state: what the supervisor did.
     :param error: why the pose could not be computed (state HOLDING), else None.
@@ -104,17 +110,22 @@ class LegSupervisor:
 
     :param config: timing.
     :param sampler: evaluates the trajectories.
-    :param solve_pose: body targets -> joint positions (configured order) [rad].
+    :param solve_pose: body targets and torso attitude -> joint targets (configured
+        order).
     :param standing: the standing pose, configured order [rad].
     :param limiter: the joint limiter.
+    :param compensation: turns joint targets into servo commands (sag and lag), or None
+        to command the targets themselves.
     """
 
     def __init__(self, config: SupervisorConfig, sampler: TrajectorySampler,
-                 solve_pose: PoseSolver, standing: FloatArray, limiter: JointLimiter) -> None:
+                 solve_pose: PoseSolver, standing: FloatArray, limiter: JointLimiter,
+                 compensation: ServoCompensation | None = None) -> None:
         self.config = config
         self.sampler = sampler
         self.standing = standing
         self.limiter = limiter
+        self.compensation = compensation
         self._solve_pose = solve_pose
         self._pending: WalkTrajectory | None = None
         self._received_at: float | None = None
@@ -122,6 +133,8 @@ class LegSupervisor:
         self._ramp_from: tuple[float, FloatArray] | None = None
         self._stale_from: tuple[float, FloatArray] | None = None
         self._last_tick: float | None = None
+        self._last_target: FloatArray | None = None
+        self._last_command: FloatArray | None = None
         self.state = ServoState.WAITING
 
     def receive(self, trajectory: WalkTrajectory) -> None:
@@ -132,12 +145,15 @@ class LegSupervisor:
         """
         self._pending = trajectory
 
-    def tick(self, now: float, measured: FloatArray | None) -> ServoCommand | None:
+    def tick(self, now: float, measured: FloatArray | None,
+             attitude: TorsoAttitude | None = None) -> ServoCommand | None:
         """
         Return this tick's command, or None while waiting for a first joint state.
 
         :param now: time [s].
         :param measured: the measured joints (configured order, finite) or None.
+        :param attitude: the torso's measured attitude (fresh), or None: no balance
+            feedback.
         :return: the command.
         """
         if self._started_at is None:
@@ -156,21 +172,43 @@ class LegSupervisor:
         self._last_tick = now
         error = None
         try:
-            target = self._target(now)
+            pose = self._target(now, attitude)
+            self._last_target = target = pose.positions
         except MpcWalkingError as exc:
             self.state, error = ServoState.HOLDING, str(exc)
+            pose = None
             assert self.limiter.last is not None
             target = self.limiter.last
         positions, velocities, limited = self.limiter.limit(target, dt)
+        if self.compensation is not None:
+            # The servo's own command leads the (limited) target and holds it against
+            # gravity; the joint limits bound it too.
+            plan, share = (positions, 0.5) if pose is None else (pose.plan, pose.left_share)
+            command = np.clip(
+                self.compensation.command(positions, plan, share, self._ramp_progress(now)),
+                self.limiter.lower, self.limiter.upper)
+            if self._last_command is not None:
+                # The lead lets the command outrun the joint, never by more than this.
+                step = COMMAND_RATE_FACTOR * self.limiter.velocity * dt
+                command = np.clip(command, self._last_command - step,
+                                  self._last_command + step)
+            self._last_command = positions = command
         return ServoCommand(positions, velocities, limited, self.state, error)
 
-    def _target(self, now: float) -> FloatArray:
+    def _ramp_progress(self, now: float) -> float:
+        """Return how far the start-up ramp is, 1 after it."""
+        if self._ramp_from is None or self.config.startup_ramp_time <= 0.0:
+            return 1.0
+        return _smoothstep((now - self._ramp_from[0]) / self.config.startup_ramp_time)
+
+    def _target(self, now: float, attitude: TorsoAttitude | None) -> PoseCommand:
         if self._ramp_from is not None:
             start, q0 = self._ramp_from
             ramp = self.config.startup_ramp_time
             if ramp > 0.0 and now - start < ramp:
                 self.state = ServoState.RAMPING
-                return q0 + _smoothstep((now - start) / ramp) * (self.standing - q0)
+                return PoseCommand.joint_space(
+                    q0 + _smoothstep((now - start) / ramp) * (self.standing - q0))
             self._ramp_from = None
         if self._pending is not None:
             self.sampler.set_trajectory(self._pending, now)
@@ -179,7 +217,7 @@ class LegSupervisor:
             self._stale_from = None
         if self._received_at is None:
             self.state = ServoState.STANDING
-            return self.standing
+            return PoseCommand.joint_space(self.standing)
         fresh = now - self._received_at <= self.config.plan_timeout
         swing_end = self.sampler.current_touchdown()
         finishing = self._stale_from is None and swing_end is not None and now < swing_end
@@ -187,11 +225,13 @@ class LegSupervisor:
             targets = self.sampler.sample(now)
             if targets is not None:
                 self.state = ServoState.TRACKING if fresh else ServoState.FINISHING_STEP
-                return self._solve_pose(targets)
+                return self._solve_pose(targets, attitude)
         if self._stale_from is None:
+            # From the last target (the command also holds the servo compensation).
             assert self.limiter.last is not None
-            self._stale_from = (now, self.limiter.last.copy())
+            last = self.limiter.last if self._last_target is None else self._last_target
+            self._stale_from = (now, last.copy())
         self.state = ServoState.RETURNING
         start, q0 = self._stale_from
         blend = _smoothstep((now - start) / self.config.stand_blend_time)
-        return q0 + blend * (self.standing - q0)
+        return PoseCommand.joint_space(q0 + blend * (self.standing - q0))

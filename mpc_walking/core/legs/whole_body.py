@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import math
 
 from mpc_walking.core.geometry import yaw_rotation
+from mpc_walking.core.legs.balance import BalanceFeedback, TorsoAttitude
 from mpc_walking.core.legs.robot_model import IkStatus, ModelError, RobotModel
 from mpc_walking.core.legs.sampler import BodyTargets, FootTarget
 from mpc_walking.core.walk_types import Side
@@ -53,11 +54,13 @@ class WholeBodyIk:
         self._com_from_base = model.com(model.neutral) - model.neutral[:3]
         self._q = model.neutral.copy()
 
-    def solve(self, targets: BodyTargets) -> PoseSolution:
+    def solve(self, targets: BodyTargets, torso_tilt: FloatArray | None = None) -> PoseSolution:
         """
         Return the leg joint angles for the targets.
 
         :param targets: CoM, soles and torso yaw in the world frame.
+        :param torso_tilt: a roll-pitch rotation of the torso applied before its yaw (the
+            balance feedback's), or None for an upright torso.
         :return: the solution (finite, within the joint limits).
         """
         torso = targets.torso_yaw
@@ -65,6 +68,9 @@ class WholeBodyIk:
         # The torso is yaw-only, so each sole's orientation in the base frame is a yaw too.
         soles = {side: (np.array([f.x, f.y, f.z]), yaw_rotation(f.yaw - torso))
                  for side, f in ((Side.LEFT, targets.left), (Side.RIGHT, targets.right))}
+        if torso_tilt is not None:
+            rotation = rotation @ torso_tilt
+            soles = {side: (p, torso_tilt.T @ r) for side, (p, r) in soles.items()}
         p_base = targets.com - rotation @ self._com_from_base
         legs: dict[Side, FloatArray] = {}
         status: dict[Side, IkStatus] = {}
@@ -121,15 +127,82 @@ class JointSpacePose:
                          for side, names in legs.items()}
         self._rest = np.clip(np.zeros(len(joint_order)), self.lower, self.upper)
 
-    def __call__(self, targets: BodyTargets) -> FloatArray:
+    def __call__(self, targets: BodyTargets, torso_tilt: FloatArray | None = None
+                 ) -> FloatArray:
         """
         Return the joint positions realising the targets.
 
         :param targets: CoM, soles and torso yaw in the world frame.
+        :param torso_tilt: the torso's roll-pitch rotation, or None for upright.
         :return: joint positions, configured order [rad].
         """
-        solution = self.whole_body.solve(targets)
+        solution = self.whole_body.solve(targets, torso_tilt)
         q = self._rest.copy()
         for side, columns in self._columns.items():
             q[columns] = solution.legs[side]
         return q
+
+
+@dataclass(frozen=True)
+class PoseCommand:
+    """
+    A tick's joint targets, split by where they come from.
+
+    :param plan: joint positions realising the planned targets, configured order [rad].
+    :param feedback: the balance feedback's offsets to them [rad].
+    :param left_share: share of the weight on the left sole, in [0, 1].
+    """
+
+    plan: FloatArray
+    feedback: FloatArray
+    left_share: float = 0.5
+
+    @property
+    def positions(self) -> FloatArray:
+        """Return the joint targets, plan plus feedback [rad]."""
+        return np.asarray(self.plan + self.feedback, dtype=np.float64)
+
+    @classmethod
+    def joint_space(cls, positions: FloatArray) -> PoseCommand:
+        """
+        Return a command without feedback on both feet (ramps, blends, holds).
+
+        :param positions: joint targets [rad].
+        :return: the command.
+        """
+        return cls(positions, np.zeros_like(positions), 0.5)
+
+
+class BalancedPose:
+    """
+    Body targets and the torso attitude to joint targets, with the balance feedback.
+
+    Two IK solutions per call: the plan's (its joint rates drive the servo compensation)
+    and the corrected one; their difference is the feedback.
+
+    :param plan: the IK for the planned targets.
+    :param balanced: a second IK (its own warm start) for the corrected targets, or None
+        without feedback.
+    :param balance: the feedback law, or None.
+    """
+
+    def __init__(self, plan: JointSpacePose, balanced: JointSpacePose | None = None,
+                 balance: BalanceFeedback | None = None) -> None:
+        self.plan = plan
+        self.balanced = balanced
+        self.balance = balance
+
+    def __call__(self, targets: BodyTargets, attitude: TorsoAttitude | None) -> PoseCommand:
+        """
+        Return the joint targets.
+
+        :param targets: the sampled body targets.
+        :param attitude: the measured torso attitude, or None (no feedback).
+        :return: plan and feedback.
+        """
+        planned = self.plan(targets)
+        if self.balance is None or self.balanced is None or attitude is None:
+            return PoseCommand(planned, np.zeros_like(planned), targets.left_share)
+        corrected, torso = self.balance.correct(targets, attitude)
+        feedback = self.balanced(corrected, torso) - planned
+        return PoseCommand(planned, feedback, targets.left_share)

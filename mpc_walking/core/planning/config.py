@@ -82,6 +82,14 @@ class MpcConfig:
     :param mean_velocity_window: when > 0, track the CoM velocity averaged over this
         window [s] (Herdt et al. 2010) instead of the instantaneous velocity; a multiple of
         the sample period, at most the horizon.
+    :param instant_velocity_weight: with a mean-velocity window, weight of the squared
+        instantaneous CoM velocity error added to it [1/(m/s)^2]: the window's mean cannot
+        see a speed that oscillates with the window's period, this term damps it (0: the
+        mean alone).
+    :param footstep_weight: weight of the squared error between each footstep's
+        displacement from the previous one and the displacement the command asks for
+        (``T_step v`` plus ``y_sep`` to the side of the stepping foot) [1/m^2]; tracks the
+        mean velocity through the footsteps, blind to the lateral sway (0: off, the paper).
     :param solver: QP solver settings.
     """
 
@@ -99,14 +107,17 @@ class MpcConfig:
     jerk_weight: float = 1e-6
     velocity_weight: float = 1.0
     zmp_weight: float = 1e-6
-    mean_velocity_window: float = 1.0
+    mean_velocity_window: float = 0.0
+    instant_velocity_weight: float = 0.0
+    footstep_weight: float = 0.0
     solver: SolverConfig = field(default_factory=SolverConfig)
 
     def __post_init__(self) -> None:
         for name in ('sample_period', 'com_height', 'gravity', 'step_duration',
                      'foot_length', 'foot_width', 'max_foot_speed_x', 'max_foot_speed_y'):
             require_positive(name, getattr(self, name))
-        for name in ('foot_separation', 'velocity_weight', 'mean_velocity_window'):
+        for name in ('foot_separation', 'velocity_weight', 'mean_velocity_window',
+                     'instant_velocity_weight', 'footstep_weight'):
             require_non_negative(name, getattr(self, name))
         # Both must be strictly positive: alpha pins the jerks and gamma the footsteps,
         # otherwise the Hessian is singular and the footsteps are not unique.
@@ -170,3 +181,19 @@ class MpcConfig:
             if name not in known:
                 raise ConfigError(name, changes[name], f'one of the fields {sorted(known)}')
         return replace(self, **changes)
+
+
+ROBOT_GAIT = MpcConfig(com_height=0.22, double_support_ratio=0.1, footstep_weight=1000.0)
+"""
+The gait the package ships (the nodes' defaults), for a kid-size robot on 5 rad/s servos.
+
+It differs from the paper's settings (``MpcConfig()``) where a physical robot needs it:
+
+- ``footstep_weight`` 1000: the footsteps' displacements track the command, so the mean
+  velocity follows it in every direction (instantaneous tracking alone lets the lateral
+  sway cancel a small sideways command, a mean over one gait cycle does not see a speed
+  that oscillates with the cycle);
+- ``com_height`` 0.22 m and ``double_support_ratio`` 0.1: a more bent knee and a longer
+  swing keep the joint speeds of a 0.2 m/s walk within 5 rad/s (the trailing leg is
+  nearly straight at 0.24 m).
+"""

@@ -344,7 +344,30 @@ class WalkPlanner:
             com_x=self._com[:, 0].copy(), com_y=self._com[:, 1].copy(), schedule=schedule,
             support=polygon, separation_reference=separation, swing_position=swing.position,
             reach_yaw=support.yaw, reach=reach, footstep_yaws=yaws, first_side=swing.side,
-            velocity_reference=velocity, past_positions=past)
+            velocity_reference=velocity, past_positions=past, step_origin=support.position,
+            step_reference=self._step_reference(command, support.yaw, yaws, swing.side))
+
+    def _step_reference(self, command: VelocityCommand, support_yaw: float,
+                        yaws: FloatArray, first_side: Side) -> FloatArray:
+        """Return the displacements f_j - f_(j-1) the command asks of the footsteps [m]."""
+        cfg = self.config
+        before = np.concatenate([[support_yaw], yaws[:-1]])
+        turn = yaws - before
+        headings = before + np.arctan2(np.sin(turn), np.cos(turn)) / 2.0
+        # The feet cannot come closer than y_sep: a sideways command is carried by the
+        # leading foot's steps alone (2 T_step v_y each), the trailing foot closes to y_sep.
+        sides = float(first_side) * (-1.0) ** np.arange(cfg.footstep_count)
+        leading = sides * command.lateral > 0.0
+        lateral = np.where(leading, 2.0 * command.lateral, 0.0) * cfg.step_duration
+        travel = np.column_stack([np.full(cfg.footstep_count,
+                                          command.forward * cfg.step_duration), lateral])
+        c, s = np.cos(headings), np.sin(headings)
+        travel = np.column_stack([c * travel[:, 0] - s * travel[:, 1],
+                                  s * travel[:, 0] + c * travel[:, 1]])
+        # Feet sit y_sep / 2 each side of the path: the stepping foot's side sets the offset.
+        normals = np.column_stack([-np.sin(yaws) - np.sin(before), np.cos(yaws) + np.cos(before)])
+        offsets = (sides * cfg.foot_separation / 2.0)[:, None] * normals
+        return np.asarray(travel + offsets, dtype=np.float64)
 
     def _shifted_previous(self, qp: WalkingQp) -> tuple[FloatArray | None, FloatArray | None]:
         """Return the last solution moved one sample on, in this QP's variables."""

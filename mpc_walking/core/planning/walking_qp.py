@@ -135,6 +135,9 @@ class MpcInputs:
     :param velocity_reference: world CoM velocity reference at samples 1..N, (N, 2) [m/s].
     :param past_positions: world CoM positions at samples k-W+1..k-1, oldest first,
         (W-1, 2) [m]; used only with mean-velocity tracking.
+    :param step_origin: world position of the foot footstep 1 is taken from, f_0 [m].
+    :param step_reference: world displacement f_j - f_(j-1) the command asks of each
+        footstep, (N_f, 2) [m]; read only with a footstep weight.
     """
 
     com_x: FloatArray
@@ -149,6 +152,8 @@ class MpcInputs:
     first_side: Side
     velocity_reference: FloatArray
     past_positions: FloatArray
+    step_origin: FloatArray
+    step_reference: FloatArray
 
 
 @dataclass(frozen=True)
@@ -202,11 +207,17 @@ class WalkingQp:
 
 @dataclass(frozen=True)
 class _PhaseTerms:
-    """Per-phase constant terms; ``g = G_v (v_s - v_ref) + G_z z_s`` per axis."""
+    """
+    Per-phase constant terms; per axis ``g = G_v (v_s - v_ref) + G_i (v_i - v_ref) + G_z z_s``.
+
+    ``v_s`` is the tracked (mean or instantaneous) velocity's free response, ``v_i`` the
+    instantaneous one's (``G_i`` is zero without the extra instantaneous term).
+    """
 
     schedule: GaitSchedule
     H: FloatArray
     gv: FloatArray
+    gi: FloatArray
     gz: FloatArray
     selection: FloatArray
     support_index: NDArray[np.int64]
@@ -236,6 +247,11 @@ class WalkingQpBuilder:
             self.velocity_u = (self.prediction.p_u - shifted) / (window * config.sample_period)
         else:
             self.velocity_u = self.prediction.v_u
+        # The instantaneous term beside the mean one (none when the mean is the instant).
+        self.instant_weight = config.instant_velocity_weight if window else 0.0
+        # Footstep j's displacement from footstep j - 1 (footstep 0 is the fixed origin).
+        n_f = config.footstep_count
+        self._difference = np.eye(n_f) - np.eye(n_f, k=-1)
         self._phases = [self._phase_terms(p) for p in range(config.samples_per_step)]
         self._foot_half_extents = np.array([config.foot_length, config.foot_length,
                                             config.foot_width, config.foot_width]) / 2.0
@@ -251,18 +267,24 @@ class WalkingQpBuilder:
         axis_h[:n_jerk, :n_jerk] = (cfg.jerk_weight * np.eye(n_jerk)
                                     + cfg.velocity_weight * v_u.T @ v_u
                                     + cfg.zmp_weight * z_u.T @ z_u)
+        if self.instant_weight:
+            v_i = self.prediction.v_u
+            axis_h[:n_jerk, :n_jerk] += self.instant_weight * v_i.T @ v_i
         axis_h[:n_jerk, n_jerk:] = -cfg.zmp_weight * z_u.T @ sel
         axis_h[n_jerk:, :n_jerk] = axis_h[:n_jerk, n_jerk:].T
         axis_h[n_jerk:, n_jerk:] = cfg.zmp_weight * sel.T @ sel
+        axis_h[n_jerk:, n_jerk:] += cfg.footstep_weight * self._difference.T @ self._difference
         hessian = np.zeros((self.layout.size, self.layout.size))
         hessian[:self.layout.axis_size, :self.layout.axis_size] = axis_h
         hessian[self.layout.axis_size:, self.layout.axis_size:] = axis_h
         # Products like Z'Z are symmetric only up to rounding; solvers such as CPLEX check.
         hessian = (hessian + hessian.T) / 2.0
         gv = np.vstack([cfg.velocity_weight * v_u.T, np.zeros((cfg.footstep_count, n_jerk))])
+        gi = np.vstack([self.instant_weight * self.prediction.v_u.T,
+                        np.zeros((cfg.footstep_count, n_jerk))])
         gz = np.vstack([cfg.zmp_weight * z_u.T, -cfg.zmp_weight * sel.T])
         index = schedule.support_index
-        return _PhaseTerms(schedule, hessian, gv, gz, sel, index, index == 0)
+        return _PhaseTerms(schedule, hessian, gv, gi, gz, sel, index, index == 0)
 
     def _velocity_offset(self, states: FloatArray, past: FloatArray) -> FloatArray:
         """Return the part of the tracked velocities that does not depend on u, (N, 2)."""
@@ -295,6 +317,13 @@ class WalkingQpBuilder:
         v_offset = self._velocity_offset(states, past) - inputs.velocity_reference
         g = np.empty(layout.size)
         axis_g = phase.gv @ v_offset + phase.gz @ z_offset
+        if self.instant_weight:
+            axis_g += phase.gi @ (self.prediction.v_s @ states - inputs.velocity_reference)
+        if self.config.footstep_weight:
+            wanted = inputs.step_reference.copy()
+            wanted[0] += inputs.step_origin - origin
+            axis_g[layout.axis_size - self.config.footstep_count:] -= (
+                self.config.footstep_weight * self._difference.T @ wanted)
         g[:layout.axis_size] = axis_g[:, 0]
         g[layout.axis_size:] = axis_g[:, 1]
 

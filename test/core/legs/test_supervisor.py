@@ -3,6 +3,7 @@
 from mpc_walking.core.legs.joint_limiter import JointLimiter
 from mpc_walking.core.legs.sampler import SamplerConfig, TrajectorySampler
 from mpc_walking.core.legs.supervisor import LegSupervisor, ServoState, SupervisorConfig
+from mpc_walking.core.legs.whole_body import PoseCommand
 from mpc_walking.core.planning.config import MpcConfig
 from mpc_walking.core.planning.planner import WalkPlanner
 from mpc_walking.core.walk_types import VelocityCommand
@@ -15,9 +16,9 @@ STANDING = np.array([0.3, -0.3])
 SPEED = np.array([5.0, 5.0])
 
 
-def _pose(targets):
+def _pose(targets, attitude):
     # A two-joint stand-in for the IK: the CoM x and the left foot x, in "radians".
-    return np.array([targets.com[0], targets.left.x])
+    return PoseCommand.joint_space(np.array([targets.com[0], targets.left.x]))
 
 
 def _supervisor(**timing):

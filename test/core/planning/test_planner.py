@@ -2,7 +2,7 @@
 
 from mpc_walking.core.errors import ConfigError
 from mpc_walking.core.planning.command_filter import CommandFilter, CommandLimits
-from mpc_walking.core.planning.config import MpcConfig
+from mpc_walking.core.planning.config import MpcConfig, ROBOT_GAIT
 from mpc_walking.core.planning.planner import WalkPlanner
 from mpc_walking.core.planning.walk_plan import PlanStatus
 from mpc_walking.core.walk_types import GaitMode, VelocityCommand
@@ -29,7 +29,7 @@ def _drive(planner, duration):
 
 @pytest.fixture(scope='module')
 def omnidirectional():
-    config = MpcConfig()
+    config = ROBOT_GAIT
     planner = WalkPlanner(config, *standing_feet(config))
     return planner, _drive(planner, 19.0)
 

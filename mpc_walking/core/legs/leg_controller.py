@@ -1,0 +1,89 @@
+"""
+The servo-side controller assembled from one configuration.
+
+What the leg_ik node runs, and what an in-process simulation runs: the trajectory sampler,
+the IK (planned and balance-corrected), the servo compensation, the joint limiter and the
+supervisor that chooses among them each tick.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from mpc_walking.core.errors import ConfigError
+from mpc_walking.core.legs.balance import BalanceConfig, BalanceFeedback
+from mpc_walking.core.legs.joint_limiter import JointLimiter
+from mpc_walking.core.legs.robot_model import RobotModel
+from mpc_walking.core.legs.sampler import SamplerConfig, TrajectorySampler
+from mpc_walking.core.legs.servo_compensation import ServoCompensation, ServoModel
+from mpc_walking.core.legs.supervisor import LegSupervisor, SupervisorConfig
+from mpc_walking.core.legs.whole_body import (
+    BalancedPose,
+    JointSpacePose,
+    standing_targets,
+    WholeBodyIk,
+)
+from mpc_walking.core.validation import require_positive
+
+STANDING_ITERATIONS = 20
+"""Pelvis-from-CoM iterations of the standing pose (converged to well under 1 um)."""
+
+
+@dataclass(frozen=True)
+class LegControllerConfig:
+    """
+    Everything the servo-side controller is built from.
+
+    :param joint_order: names of the commanded joints.
+    :param com_height: CoM height of the standing pose [m].
+    :param stance_width: distance between the soles standing [m].
+    :param com_iterations: pelvis-from-CoM iterations per IK call [-].
+    :param sampler: swing and blending settings.
+    :param supervisor: timing.
+    :param servo: the servo model to compensate, or None to command the targets.
+    :param balance: the IMU balance feedback's gains, or None without it.
+    :param imu_timeout: an IMU reading older than this is not used [s].
+    """
+
+    joint_order: tuple[str, ...]
+    com_height: float = 0.24
+    stance_width: float = 0.1
+    com_iterations: int = 1
+    sampler: SamplerConfig = field(default_factory=SamplerConfig)
+    supervisor: SupervisorConfig = field(default_factory=SupervisorConfig)
+    servo: ServoModel | None = field(default_factory=ServoModel)
+    balance: BalanceConfig | None = field(default_factory=BalanceConfig)
+    imu_timeout: float = 0.1
+
+    def __post_init__(self) -> None:
+        require_positive('com_height', self.com_height)
+        require_positive('imu_timeout', self.imu_timeout)
+        if not isinstance(self.com_iterations, int) or self.com_iterations < 1:
+            raise ConfigError('com_iterations', self.com_iterations, 'an integer >= 1')
+
+
+def build_leg_supervisor(model: RobotModel, config: LegControllerConfig) -> LegSupervisor:
+    """
+    Return the supervisor with its sampler, IK, compensation and limiter.
+
+    :param model: the robot model.
+    :param config: the configuration.
+    :return: the supervisor, waiting for its first tick.
+    :raises ModelError: when the joint order does not fit the model.
+    """
+    plan = JointSpacePose(WholeBodyIk(model, config.com_iterations), config.joint_order)
+    balanced = balance = None
+    if config.balance is not None:
+        balanced = JointSpacePose(WholeBodyIk(model, config.com_iterations),
+                                  config.joint_order)
+        balance = BalanceFeedback(config.balance, config.com_height)
+    # The standing pose is held for long: converged, not one warm-started iteration.
+    converged = JointSpacePose(WholeBodyIk(model, STANDING_ITERATIONS), config.joint_order)
+    standing = converged(standing_targets(config.com_height, config.stance_width))
+    compensation = None
+    if config.servo is not None:
+        compensation = ServoCompensation(model, config.joint_order, config.servo,
+                                         config.supervisor.period)
+    return LegSupervisor(config.supervisor, TrajectorySampler(config.sampler),
+                         BalancedPose(plan, balanced, balance), standing,
+                         JointLimiter(plan.lower, plan.upper, plan.velocity), compensation)

@@ -1,0 +1,117 @@
+"""
+Joint commands a position servo can follow: its sag and its lag accounted for.
+
+A hobby position servo is a spring to its target, ``tau = k (q_cmd - q) - b dq/dt``,
+driving the link and its rotor inertia J. Commanded the pose itself it sags under gravity
+(a 1 N m knee load is 0.05 rad on a 21 N m/rad servo) and lags by ``b / k`` (51 ms on
+the OP3's). The command adds the torque the servo must make, divided by its stiffness:
+
+    q_cmd = q + (tau_static + b dq/dt + J d2q/dt2) / k
+
+``tau_static`` holds the commanded configuration against gravity with the weight shared
+between the soles as planned. The velocity is the targets' finite difference, the
+acceleration the planned joints' second difference (the balance feedback's would amplify
+sensor noise). The added torque is bounded by the servo's torque limit: the command is
+the target plus at most ``torque_limit / k`` (0.24 rad here).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from mpc_walking.core.legs.robot_model import RobotModel
+from mpc_walking.core.validation import require_non_negative, require_positive
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class ServoModel:
+    """
+    The position servos, as a spring and damper on a rotor inertia.
+
+    :param stiffness: k [N m/rad].
+    :param damping: b [N m s/rad].
+    :param armature: J, reflected rotor inertia [kg m^2].
+    :param torque_limit: the torque the compensation may add at most [N m].
+    :param torque_filter_time: time constant smoothing the static torques (they change
+        step-wise at lift-off and touchdown) [s].
+    """
+
+    stiffness: float = 21.1
+    damping: float = 1.084
+    armature: float = 0.045
+    torque_limit: float = 5.0
+    torque_filter_time: float = 0.02
+
+    def __post_init__(self) -> None:
+        require_positive('stiffness', self.stiffness)
+        require_positive('torque_limit', self.torque_limit)
+        for name in ('damping', 'armature', 'torque_filter_time'):
+            require_non_negative(name, getattr(self, name))
+
+
+class ServoCompensation:
+    """
+    Turn joint targets into servo commands that reach them.
+
+    :param model: the robot model (for the static torques).
+    :param joint_order: names of the commanded joints.
+    :param servo: the servo model.
+    :param period: command period [s].
+    """
+
+    def __init__(self, model: RobotModel, joint_order: tuple[str, ...], servo: ServoModel,
+                 period: float) -> None:
+        require_positive('period', period)
+        self.model = model
+        self.joint_order = joint_order
+        self.servo = servo
+        self.period = period
+        self._velocity_index = model.velocity_indices(joint_order)
+        self._plan: list[FloatArray] = []
+        self._target: FloatArray | None = None
+        self._torque: FloatArray | None = None
+
+    def reset(self) -> None:
+        """Forget the history (after a jump of the targets: nothing to differentiate)."""
+        self._plan.clear()
+        self._target = None
+        self._torque = None
+
+    def command(self, target: FloatArray, plan: FloatArray, left_share: float,
+                scale: float = 1.0) -> FloatArray:
+        """
+        Return the servo command for this period.
+
+        :param target: the joint targets (plan and feedback, through the limiter),
+            configured order [rad].
+        :param plan: the planned part of them (their second difference is smooth) [rad].
+        :param left_share: share of the weight on the left sole [0, 1].
+        :param scale: share of the compensation applied, in [0, 1] (ramped in at start-up:
+            the servos' previous command is unknown).
+        :return: the command [rad] (not clipped to the joint limits).
+        """
+        servo, dt = self.servo, self.period
+        self._plan = [plan.copy(), *self._plan[:2]]
+        torque = self._static_torque(target, left_share)
+        if self._target is not None:
+            torque = torque + servo.damping * (target - self._target) / dt
+        if len(self._plan) == 3:
+            acceleration = (self._plan[0] - 2.0 * self._plan[1] + self._plan[2]) / dt ** 2
+            torque = torque + servo.armature * acceleration
+        self._target = target.copy()
+        torque = scale * np.clip(torque, -servo.torque_limit, servo.torque_limit)
+        return np.asarray(target + torque / servo.stiffness, dtype=np.float64)
+
+    def _static_torque(self, target: FloatArray, left_share: float) -> FloatArray:
+        model = self.model
+        q = model.set_joint_positions(model.neutral, self.joint_order, target)
+        torque = model.static_torques(q, left_share)[self._velocity_index]
+        tau = self.servo.torque_filter_time
+        if self._torque is not None and tau > 0.0:
+            torque = self._torque + (torque - self._torque) * min(1.0, self.period / tau)
+        self._torque = torque
+        return torque

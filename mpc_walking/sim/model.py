@@ -1,0 +1,119 @@
+"""
+The MuJoCo model of the robot, built from the package's URDF.
+
+MuJoCo imports a URDF as a fixed-base tree without actuators; this adds what a physics
+simulation of the robot needs: a free joint on the root link, a position servo on every
+revolute joint (stiffness, torque limit, damping, armature, dry friction of
+:class:`~mpc_walking.sim.config.SimConfig`), a floor (friction and tilt), an IMU site on the
+torso, sole sites, and optionally a payload. Only robot-floor contacts are simulated: the
+URDF's boxes are coarse and self-contacts between them would be artefacts.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+from pathlib import Path
+
+from mpc_walking.sim.config import SimConfig
+import mujoco
+
+ROOT_BODY = 'body_link'
+IMU_SITE = 'imu'
+SOLE_SITES = {'l_sole': 'l_ank_roll_link', 'r_sole': 'r_ank_roll_link'}
+FOOT_BODIES = {'left': 'l_ank_roll_link', 'right': 'r_ank_roll_link'}
+_ROBOT_CONTACT = (1, 0)   # contype, conaffinity: robot geoms touch only the floor
+_FLOOR_CONTACT = (0, 1)
+
+
+@dataclass(frozen=True)
+class SimModel:
+    """
+    The compiled model and the names the simulator addresses.
+
+    :param model: the MuJoCo model.
+    :param joint_names: actuated joints, in actuator order.
+    :param sole_offset: the sole frame in its ankle roll link, from the URDF [m].
+    """
+
+    model: mujoco.MjModel
+    joint_names: tuple[str, ...]
+    sole_offset: dict[str, tuple[float, float, float]]
+
+
+def _sole_offsets(urdf: str) -> dict[str, tuple[float, float, float]]:
+    """Return each sole's fixed-joint offset in its parent link (MuJoCo fuses empty links)."""
+    import xml.etree.ElementTree as ElementTree  # noqa: N813 (the stdlib's own name)
+
+    root = ElementTree.fromstring(urdf)
+    offsets = {}
+    for joint in root.iter('joint'):
+        child = joint.find('child')
+        origin = joint.find('origin')
+        if child is None or child.get('link') not in SOLE_SITES or origin is None:
+            continue
+        xyz = tuple(float(v) for v in str(origin.get('xyz', '0 0 0')).split())
+        offsets[str(child.get('link'))] = (xyz[0], xyz[1], xyz[2])
+    missing = set(SOLE_SITES) - set(offsets)
+    if missing:
+        raise ValueError(f'the URDF has no sole frames {sorted(missing)}')
+    return offsets
+
+
+def build_model(urdf_path: Path, config: SimConfig) -> SimModel:
+    """
+    Compile the physics model of the robot.
+
+    :param urdf_path: the robot's URDF (primitive collision shapes).
+    :param config: physics, servo and floor settings.
+    :return: the compiled model.
+    """
+    urdf = urdf_path.read_text()
+    spec = mujoco.MjSpec.from_string(urdf)
+    spec.option.timestep = config.timestep
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    # Soft contacts stiff enough for a 3 kg robot on 1 ms steps.
+    spec.option.noslip_iterations = 0
+    root = spec.body(ROOT_BODY)
+    root.add_freejoint(name='root')
+    root.add_site(name=IMU_SITE, pos=[0.0, 0.0, 0.05])
+    for sensor, kind in (('accelerometer', mujoco.mjtSensor.mjSENS_ACCELEROMETER),
+                         ('gyro', mujoco.mjtSensor.mjSENS_GYRO),
+                         ('orientation', mujoco.mjtSensor.mjSENS_FRAMEQUAT)):
+        spec.add_sensor(name=sensor, type=kind, objtype=mujoco.mjtObj.mjOBJ_SITE,
+                        objname=IMU_SITE)
+    offsets = _sole_offsets(urdf)
+    for site, body in SOLE_SITES.items():
+        spec.body(body).add_site(name=site, pos=list(offsets[site]))
+    if config.payload_mass > 0.0:
+        payload = root.add_body(name='payload', pos=[-0.01, 0.0, 0.14])
+        payload.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.02, 0.03, 0.01],
+                         mass=config.payload_mass, contype=_ROBOT_CONTACT[0],
+                         conaffinity=_ROBOT_CONTACT[1])
+    for geom in spec.geoms:
+        geom.contype, geom.conaffinity = _ROBOT_CONTACT
+        geom.friction = [config.friction, 0.005, 0.0001]
+        geom.condim = 4   # torsional friction: a flat foot resists twisting
+    floor = spec.worldbody.add_geom(
+        name='floor', type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.0, 0.0, 0.05],
+        friction=[config.friction, 0.005, 0.0001], condim=4)
+    floor.contype, floor.conaffinity = _FLOOR_CONTACT
+    half = config.floor_tilt / 2.0
+    floor.quat = [math.cos(half), 0.0, -math.sin(half), 0.0]
+    spec.worldbody.add_light(pos=[0.0, 0.0, 3.0], dir=[0.0, 0.0, -1.0])
+    names = []
+    kp = config.servo_kp * config.servo_gain_scale
+    for joint in spec.joints:
+        if joint.type != mujoco.mjtJoint.mjJNT_HINGE:
+            continue
+        joint.damping = [config.servo_damping * config.servo_damping_scale, 0.0, 0.0]
+        joint.armature = config.armature
+        joint.frictionloss = config.frictionloss
+        actuator = spec.add_actuator(name=joint.name, target=joint.name,
+                                     trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        actuator.set_to_position(kp=kp)
+        actuator.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        actuator.forcerange = [-config.servo_torque_limit, config.servo_torque_limit]
+        actuator.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
+        names.append(joint.name)
+    return SimModel(spec.compile(), tuple(names), offsets)

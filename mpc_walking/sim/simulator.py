@@ -1,0 +1,296 @@
+"""
+The physics simulation of the robot: joint commands in, sensor readings out.
+
+What the controller may read (:class:`SensorReading`: joint encoders and servo efforts, a
+torso IMU) is kept apart from what only an evaluation may read (:class:`GroundTruth`: base
+pose and twist, CoM, each foot's contact force and centre of pressure). The IMU behaves as a
+6-axis unit with an attitude filter: roll and pitch are gravity-referenced, the yaw drifts
+with the integrated gyro bias and noise. Commands reach the servos after
+``command_latency``. Deterministic for a seed.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+import math
+from pathlib import Path
+
+from mpc_walking.sim.config import SimConfig
+from mpc_walking.sim.model import build_model, FOOT_BODIES, ROOT_BODY
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+FALL_HEIGHT = 0.15
+"""The torso origin below this height above the floor is a fall [m]."""
+FALL_TILT = math.radians(50.0)
+"""The torso tilted beyond this is a fall [rad]."""
+
+
+@dataclass(frozen=True)
+class SensorReading:
+    """
+    What the robot's own sensors measure.
+
+    :param time: simulation time [s].
+    :param joint_names: joint names, in the simulator's order.
+    :param positions: joint positions [rad].
+    :param velocities: joint velocities [rad/s].
+    :param efforts: servo torques [N m].
+    :param orientation: torso attitude quaternion (x, y, z, w), from the IMU's filter.
+    :param angular_velocity: gyro, IMU frame [rad/s].
+    :param linear_acceleration: specific force, IMU frame (+9.81 up at rest) [m/s^2].
+    """
+
+    time: float
+    joint_names: tuple[str, ...]
+    positions: FloatArray
+    velocities: FloatArray
+    efforts: FloatArray
+    orientation: FloatArray
+    angular_velocity: FloatArray
+    linear_acceleration: FloatArray
+
+
+@dataclass(frozen=True)
+class FootContact:
+    """
+    The floor's action on one foot.
+
+    :param force: total contact force, world [N].
+    :param cop: centre of pressure, world [m] (NaN without contact).
+    """
+
+    force: FloatArray
+    cop: FloatArray
+
+    @property
+    def normal_force(self) -> float:
+        """Return the vertical contact force [N]."""
+        return float(self.force[2])
+
+
+@dataclass(frozen=True)
+class GroundTruth:
+    """
+    The true state, for evaluation only.
+
+    :param time: simulation time [s].
+    :param base_position: torso (``body_link``) origin, world [m].
+    :param base_orientation: torso quaternion (x, y, z, w), world.
+    :param base_linear_velocity: torso origin velocity, world [m/s].
+    :param base_angular_velocity: torso angular velocity, world [rad/s].
+    :param com: whole-body CoM, world [m].
+    :param com_velocity: whole-body CoM velocity, world [m/s].
+    :param feet: 'left' / 'right' -> contact.
+    :param soles: 'left' / 'right' -> sole position, world [m].
+    """
+
+    time: float
+    base_position: FloatArray
+    base_orientation: FloatArray
+    base_linear_velocity: FloatArray
+    base_angular_velocity: FloatArray
+    com: FloatArray
+    com_velocity: FloatArray
+    feet: dict[str, FootContact]
+    soles: dict[str, FloatArray]
+
+    @property
+    def cop(self) -> FloatArray:
+        """Return the centre of pressure of both feet, world [m] (NaN in the air)."""
+        total = sum(c.normal_force for c in self.feet.values())
+        if total <= 1e-6:
+            return np.full(3, np.nan)
+        return sum((c.normal_force * np.nan_to_num(c.cop) for c in self.feet.values()),
+                   np.zeros(3)) / total
+
+
+def _xyzw(wxyz: FloatArray) -> FloatArray:
+    return np.array([wxyz[1], wxyz[2], wxyz[3], wxyz[0]])
+
+
+class Simulator:
+    """
+    Step the robot's physics under position commands.
+
+    :param urdf_path: the robot's URDF.
+    :param config: physics, servo, sensor and floor settings.
+    """
+
+    def __init__(self, urdf_path: Path, config: SimConfig | None = None) -> None:
+        self.config = config or SimConfig()
+        built = build_model(urdf_path, self.config)
+        self.model = built.model
+        self.data = mujoco.MjData(self.model)
+        self.joint_names = built.joint_names
+        self._qpos_address = np.array([self.model.joint(n).qposadr[0] for n in self.joint_names])
+        self._dof_address = np.array([self.model.joint(n).dofadr[0] for n in self.joint_names])
+        self._root = self.model.body(ROOT_BODY).id
+        self._feet = {side: self.model.body(name).id for side, name in FOOT_BODIES.items()}
+        self._sole_sites = {'left': self.model.site('l_sole').id,
+                            'right': self.model.site('r_sole').id}
+        self._floor = self.model.geom('floor').id
+        self._sensor = {name: self.model.sensor(name).adr[0]
+                        for name in ('accelerometer', 'gyro', 'orientation')}
+        self._rng = np.random.default_rng(self.config.seed)
+        self._pending: deque[tuple[float, FloatArray]] = deque()
+        self._push_until = -math.inf
+        self._yaw_error = 0.0
+        self._index = {name: i for i, name in enumerate(self.joint_names)}
+
+    @property
+    def time(self) -> float:
+        """Return the simulation time [s]."""
+        return float(self.data.time)
+
+    def reset(self, joints: dict[str, float], settle: float = 0.5) -> None:
+        """
+        Put the robot in a joint pose with its soles on the floor, and let it settle.
+
+        :param joints: joint name -> position [rad]; the others are at 0.
+        :param settle: time to run with the servos holding the pose [s].
+        """
+        mujoco.mj_resetData(self.model, self.data)
+        target = np.zeros(len(self.joint_names))
+        for name, value in joints.items():
+            target[self._index[name]] = value
+        self.data.qpos[self._qpos_address] = target
+        self.data.ctrl[:] = target
+        mujoco.mj_kinematics(self.model, self.data)
+        lowest = min(self.data.site_xpos[s][2] for s in self._sole_sites.values())
+        self.data.qpos[2] -= lowest - 0.0005
+        mujoco.mj_forward(self.model, self.data)
+        self._pending.clear()
+        self._yaw_error = 0.0
+        self.step(settle)
+        self.data.time = 0.0
+
+    def command(self, names: tuple[str, ...] | list[str], positions: FloatArray) -> None:
+        """
+        Send position targets to some servos; they apply after the command latency.
+
+        :param names: joint names.
+        :param positions: targets [rad] (finite).
+        :raises ValueError: for an unknown name or a non-finite target.
+        """
+        if len(names) != len(positions) or not np.all(np.isfinite(positions)):
+            raise ValueError('a command needs one finite position per joint name')
+        ctrl = (self._pending[-1][1] if self._pending else self.data.ctrl).copy()
+        for name, value in zip(names, positions):
+            ctrl[self._index[name]] = value
+        self._pending.append((self.time + self.config.command_latency, ctrl))
+
+    def push(self, force: FloatArray, duration: float) -> None:
+        """
+        Push the torso at its centre of mass with a constant world force.
+
+        :param force: world force [N].
+        :param duration: how long [s].
+        """
+        self.data.xfrc_applied[self._root, :3] = force
+        self._push_until = self.time + duration
+
+    def step(self, duration: float) -> None:
+        """
+        Advance the physics by ``duration`` (whole physics steps) [s].
+
+        :param duration: time to advance [s].
+        """
+        dt = self.config.timestep
+        for _ in range(max(1, round(duration / dt))):
+            while self._pending and self._pending[0][0] <= self.time + 1e-9:
+                self.data.ctrl[:] = self._pending.popleft()[1]
+            if self.time >= self._push_until - 1e-9:
+                self.data.xfrc_applied[self._root, :3] = 0.0
+            mujoco.mj_step(self.model, self.data)
+            yaw_rate_error = self.config.gyro_bias
+            if self.config.gyro_noise > 0.0:
+                # Approximating the filter's yaw error by the integrated z-gyro error.
+                yaw_rate_error += self.config.gyro_noise * float(self._rng.standard_normal())
+            self._yaw_error += yaw_rate_error * dt
+
+    def sensors(self) -> SensorReading:
+        """Return what the robot's encoders, servos and IMU measure now."""
+        d, cfg = self.data, self.config
+        gyro = d.sensordata[self._sensor['gyro']:self._sensor['gyro'] + 3].copy()
+        accel = d.sensordata[self._sensor['accelerometer']:self._sensor['accelerometer'] + 3]
+        accel = accel.copy() + cfg.accel_bias
+        gyro += cfg.gyro_bias
+        if cfg.gyro_noise > 0.0:
+            gyro += cfg.gyro_noise * self._rng.standard_normal(3)
+        if cfg.accel_noise > 0.0:
+            accel += cfg.accel_noise * self._rng.standard_normal(3)
+        wxyz = d.sensordata[self._sensor['orientation']:self._sensor['orientation'] + 4]
+        half = self._yaw_error / 2.0
+        drift = np.array([math.cos(half), 0.0, 0.0, math.sin(half)])
+        measured = np.zeros(4)
+        mujoco.mju_mulQuat(measured, drift, wxyz.copy())
+        return SensorReading(
+            time=self.time, joint_names=self.joint_names,
+            positions=d.qpos[self._qpos_address].copy(),
+            velocities=d.qvel[self._dof_address].copy(),
+            efforts=d.actuator_force.copy(), orientation=_xyzw(measured),
+            angular_velocity=gyro, linear_acceleration=accel)
+
+    def ground_truth(self) -> GroundTruth:
+        """Return the true state (evaluation only: a controller must not read it)."""
+        d = self.data
+        velocity = np.zeros(6)
+        mujoco.mj_objectVelocity(self.model, d, mujoco.mjtObj.mjOBJ_BODY, self._root,
+                                 velocity, 0)
+        return GroundTruth(
+            time=self.time, base_position=d.xpos[self._root].copy(),
+            base_orientation=_xyzw(d.xquat[self._root]),
+            base_linear_velocity=velocity[3:].copy(), base_angular_velocity=velocity[:3].copy(),
+            com=d.subtree_com[self._root].copy(), com_velocity=self._com_velocity(),
+            feet=self._contacts(),
+            soles={side: d.site_xpos[s].copy() for side, s in self._sole_sites.items()})
+
+    def fallen(self) -> bool:
+        """Return True when the torso is down or tilted beyond recovery."""
+        d = self.data
+        z_axis = d.xmat[self._root].reshape(3, 3)[:, 2]
+        tilt = math.acos(min(1.0, max(-1.0, float(z_axis[2]))))
+        return float(d.xpos[self._root][2]) < FALL_HEIGHT or tilt > FALL_TILT
+
+    def _com_velocity(self) -> FloatArray:
+        # Total linear momentum over total mass, from each body's CoM velocity.
+        m, d = self.model, self.data
+        momentum = np.zeros(3)
+        velocity = np.zeros(6)
+        for body in range(1, m.nbody):
+            mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_XBODY, body, velocity, 0)
+            momentum += m.body_mass[body] * velocity[3:]
+        return momentum / m.body_subtreemass[self._root]
+
+    def _contacts(self) -> dict[str, FootContact]:
+        m, d = self.model, self.data
+        forces = {side: np.zeros(3) for side in self._feet}
+        moments = {side: np.zeros(3) for side in self._feet}
+        body_side = {body: side for side, body in self._feet.items()}
+        wrench = np.zeros(6)
+        for i in range(d.ncon):
+            contact = d.contact[i]
+            geoms = (contact.geom1, contact.geom2)
+            if self._floor not in geoms:
+                continue
+            other = geoms[1] if geoms[0] == self._floor else geoms[0]
+            side = body_side.get(int(m.geom_bodyid[other]))
+            if side is None:
+                continue
+            mujoco.mj_contactForce(m, d, i, wrench)
+            frame = contact.frame.reshape(3, 3)
+            force = frame.T @ wrench[:3]
+            if geoms[0] != self._floor:
+                force = -force   # the force is on geom2 from geom1: make it on the foot
+            forces[side] += force
+            moments[side] += force[2] * contact.pos
+        feet = {}
+        for side in self._feet:
+            fz = forces[side][2]
+            cop = moments[side] / fz if fz > 1e-6 else np.full(3, np.nan)
+            feet[side] = FootContact(forces[side], cop)
+        return feet

@@ -1,0 +1,207 @@
+"""
+The walking controller and the physics simulation in one process, without ROS.
+
+The same core objects the two nodes run, on the same schedule: the planner cycle every
+MPC sample (command filter, state feedback, MPC), the leg supervisor every servo period
+(sampling, IK, balance feedback, servo compensation, limiter), the physics at 1 kHz. The
+controller reads only what the simulator's sensors measure; the ground truth is logged
+for evaluation. Faster than real time, deterministic: what the trials and tests use (the
+ROS path is exercised by the ``mujoco_sim`` node and the demo).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import math
+from pathlib import Path
+
+from mpc_walking.core.estimation.state_feedback import ImuMeasurement, JointMeasurement
+from mpc_walking.core.legs.balance import TorsoAttitude
+from mpc_walking.core.legs.leg_controller import build_leg_supervisor, LegControllerConfig
+from mpc_walking.core.legs.robot_model import LegSpec, RobotModel
+from mpc_walking.core.planning.command_filter import CommandFilter, CommandLimits
+from mpc_walking.core.planning.config import MpcConfig
+from mpc_walking.core.planning.planner import WalkPlanner
+from mpc_walking.core.planning.walk_plan import PlanStatus
+from mpc_walking.core.walk_types import Footstep, Side, VelocityCommand
+from mpc_walking.sim.config import SimConfig
+from mpc_walking.sim.schedule import Schedule
+from mpc_walking.sim.simulator import Simulator
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+LEFT_LEG = ('l_hip_yaw', 'l_hip_roll', 'l_hip_pitch', 'l_knee', 'l_ank_pitch', 'l_ank_roll')
+RIGHT_LEG = ('r_hip_yaw', 'r_hip_roll', 'r_hip_pitch', 'r_knee', 'r_ank_pitch', 'r_ank_roll')
+DEFAULT_URDF = Path(__file__).resolve().parents[2] / 'urdf' / 'op3_like.urdf'
+
+
+@dataclass(frozen=True)
+class ControllerSetup:
+    """
+    The controller's configuration, as the nodes' parameters would give it.
+
+    :param mpc: the MPC.
+    :param limits: the command limits.
+    :param legs: the servo-side controller.
+    :param stance_width: the planner's stance at start-up [m].
+    """
+
+    mpc: MpcConfig = field(default_factory=MpcConfig)
+    limits: CommandLimits = field(default_factory=CommandLimits)
+    legs: LegControllerConfig = field(
+        default_factory=lambda: LegControllerConfig(joint_order=LEFT_LEG + RIGHT_LEG))
+    stance_width: float = 0.1
+
+
+@dataclass
+class WalkLog:
+    """
+    What a run recorded, one row per servo period (arrays after :meth:`finish`).
+
+    :param time: [s].
+    :param command: the scheduled command (forward, lateral, yaw rate).
+    :param reference: the filtered reference the MPC got.
+    :param true_com: ground-truth CoM, world [m].
+    :param planned_com: the plan's CoM (sampled), world [m].
+    :param planned_zmp: the plan's ZMP, world [m].
+    :param cop: the measured centre of pressure, world [m] (NaN in the air).
+    :param base_rpy: torso roll, pitch, yaw, ground truth [rad].
+    :param soles: left and right sole positions, ground truth (2, 3) [m].
+    :param contact_force: left and right vertical contact forces [N].
+    :param joint_error: measured minus target joints [rad].
+    :param limited: whether the limiter changed the command.
+    :param states: the supervisor's state name.
+    """
+
+    time: list[float] = field(default_factory=list)
+    command: list[tuple[float, float, float]] = field(default_factory=list)
+    reference: list[tuple[float, float, float]] = field(default_factory=list)
+    true_com: list[FloatArray] = field(default_factory=list)
+    planned_com: list[FloatArray] = field(default_factory=list)
+    planned_zmp: list[FloatArray] = field(default_factory=list)
+    cop: list[FloatArray] = field(default_factory=list)
+    base_rpy: list[FloatArray] = field(default_factory=list)
+    soles: list[FloatArray] = field(default_factory=list)
+    contact_force: list[FloatArray] = field(default_factory=list)
+    joint_error: list[FloatArray] = field(default_factory=list)
+    limited: list[bool] = field(default_factory=list)
+    states: list[str] = field(default_factory=list)
+    footsteps: list[tuple[float, Footstep]] = field(default_factory=list)
+    fell_at: float | None = None
+    fallback_plans: int = 0
+    non_finite_commands: int = 0
+    out_of_limit_commands: int = 0
+
+
+def _rpy(xyzw: FloatArray) -> FloatArray:
+    x, y, z, w = xyzw
+    roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
+    yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    return np.array([roll, pitch, yaw])
+
+
+class WalkingLoop:
+    """
+    Run the controller on the simulated robot.
+
+    :param setup: the controller's configuration.
+    :param sim_config: the simulated robot and world.
+    :param urdf: the robot description (the controller's and the simulator's).
+    """
+
+    def __init__(self, setup: ControllerSetup | None = None,
+                 sim_config: SimConfig | None = None, urdf: Path = DEFAULT_URDF) -> None:
+        self.setup = setup or ControllerSetup()
+        self.sim = Simulator(urdf, sim_config)
+        model = RobotModel(str(urdf), LegSpec(LEFT_LEG, 'l_sole'), LegSpec(RIGHT_LEG, 'r_sole'))
+        self.model = model
+        legs = self.setup.legs
+        self.supervisor = build_leg_supervisor(model, legs)
+        self.joint_order = legs.joint_order
+        half = self.setup.stance_width / 2.0
+        self.planner = WalkPlanner(self.setup.mpc, Footstep(0.0, half, 0.0, Side.LEFT),
+                                   Footstep(0.0, -half, 0.0, Side.RIGHT))
+        self.command_filter = CommandFilter(self.setup.limits)
+        self.sim.reset(dict(zip(self.joint_order, self.supervisor.standing)))
+        self._sim_index = [self.sim.joint_names.index(n) for n in self.joint_order]
+
+    def run(self, schedule: Schedule, stop_on_fall: bool = True) -> WalkLog:
+        """
+        Run a command schedule and return the log.
+
+        :param schedule: the commands.
+        :param stop_on_fall: end the run at a fall.
+        :return: the log.
+        """
+        log = WalkLog()
+        sim, supervisor = self.sim, self.supervisor
+        servo_period = supervisor.config.period
+        mpc_period = self.setup.mpc.sample_period
+        per_plan = round(mpc_period / servo_period)
+        steps = round(schedule.duration / servo_period)
+        lower, upper = supervisor.limiter.lower, supervisor.limiter.upper
+        reference = VelocityCommand(0.0, 0.0, 0.0)
+        for k in range(steps):
+            now = k * servo_period
+            reading = sim.sensors()
+            if k % round(0.1 / servo_period) == 0:
+                self.command_filter.receive(schedule.command_at(now), now)
+            if k % per_plan == 0:
+                reference = self.command_filter.update(now, mpc_period)
+                plan = self.planner.step(reference)
+                if plan.status is not PlanStatus.OPTIMAL:
+                    log.fallback_plans += 1
+                supervisor.receive(plan.trajectory)
+                if plan.trajectory.steps:
+                    step = plan.trajectory.steps[0]
+                    if not log.footsteps or log.footsteps[-1][0] != step.touchdown:
+                        log.footsteps.append((step.touchdown, step.target))
+            measured = reading.positions[self._sim_index]
+            attitude = TorsoAttitude.from_imu(reading.orientation, reading.angular_velocity)
+            command = supervisor.tick(now, measured, attitude)
+            if command is not None:
+                if not np.all(np.isfinite(command.positions)):
+                    log.non_finite_commands += 1
+                elif np.any(command.positions < lower - 1e-9) or np.any(
+                        command.positions > upper + 1e-9):
+                    log.out_of_limit_commands += 1
+                else:
+                    sim.command(self.joint_order, command.positions)
+            sim.step(servo_period)
+            self._record(log, now, schedule, reference, measured, command)
+            if sim.fallen():
+                log.fell_at = now
+                if stop_on_fall:
+                    break
+        return log
+
+    def _record(self, log: WalkLog, now: float, schedule: Schedule, reference: VelocityCommand,
+                measured: FloatArray, command: object) -> None:
+        truth = self.sim.ground_truth()
+        trajectory = self.supervisor.sampler.trajectory
+        log.time.append(now)
+        c = schedule.command_at(now)
+        log.command.append((c.forward, c.lateral, c.yaw_rate))
+        log.reference.append((reference.forward, reference.lateral, reference.yaw_rate))
+        log.true_com.append(truth.com)
+        if trajectory is not None:
+            log.planned_com.append(trajectory.com(now)[0])
+            log.planned_zmp.append(trajectory.zmp_at(now))
+        else:
+            log.planned_com.append(np.full(3, np.nan))
+            log.planned_zmp.append(np.full(2, np.nan))
+        log.cop.append(truth.cop)
+        log.base_rpy.append(_rpy(truth.base_orientation))
+        log.soles.append(np.array([truth.soles['left'], truth.soles['right']]))
+        log.contact_force.append(np.array([truth.feet['left'].normal_force,
+                                           truth.feet['right'].normal_force]))
+        positions = getattr(command, 'positions', None)
+        log.joint_error.append(measured - positions if positions is not None
+                               else np.zeros(len(measured)))
+        log.limited.append(bool(getattr(command, 'limited', False)))
+        log.states.append(self.supervisor.state.value)
+
+
+__all__ = ['ControllerSetup', 'ImuMeasurement', 'JointMeasurement', 'WalkingLoop', 'WalkLog']
