@@ -9,14 +9,14 @@ walk_planner:
     gravity: 9.81
     step_duration: 0.5
     double_support_ratio: 0.1
-    foot_length: 0.06
-    foot_width: 0.03
+    foot_length: 0.09
+    foot_width: 0.05
     foot_separation: 0.1
     max_foot_speed_x: 1.0
     max_foot_speed_y: 1.0
     jerk_weight: 1.0e-06
     velocity_weight: 1.0
-    zmp_weight: 1.0e-06
+    zmp_weight: 10.0
     mean_velocity_window: 0.0
     instant_velocity_weight: 0.0
     footstep_weight: 1000.0

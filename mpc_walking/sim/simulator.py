@@ -86,6 +86,7 @@ class GroundTruth:
     :param com_velocity: whole-body CoM velocity, world [m/s].
     :param feet: 'left' / 'right' -> contact.
     :param soles: 'left' / 'right' -> sole position, world [m].
+    :param sole_yaws: 'left' / 'right' -> sole heading, world [rad].
     """
 
     time: float
@@ -97,6 +98,7 @@ class GroundTruth:
     com_velocity: FloatArray
     feet: dict[str, FootContact]
     soles: dict[str, FloatArray]
+    sole_yaws: dict[str, float]
 
     @property
     def cop(self) -> FloatArray:
@@ -247,7 +249,9 @@ class Simulator:
             base_linear_velocity=velocity[3:].copy(), base_angular_velocity=velocity[:3].copy(),
             com=d.subtree_com[self._root].copy(), com_velocity=self._com_velocity(),
             feet=self._contacts(),
-            soles={side: d.site_xpos[s].copy() for side, s in self._sole_sites.items()})
+            soles={side: d.site_xpos[s].copy() for side, s in self._sole_sites.items()},
+            sole_yaws={side: math.atan2(d.site_xmat[s][3], d.site_xmat[s][0])
+                       for side, s in self._sole_sites.items()})
 
     def fallen(self) -> bool:
         """Return True when the torso is down or tilted beyond recovery."""

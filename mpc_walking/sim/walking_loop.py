@@ -15,12 +15,19 @@ from dataclasses import dataclass, field
 import math
 from pathlib import Path
 
-from mpc_walking.core.estimation.state_feedback import ImuMeasurement, JointMeasurement
+from mpc_walking.core.estimation.state_estimator import Contact, StateEstimate, StateEstimator
+from mpc_walking.core.estimation.state_feedback import (
+    FeedbackStatus,
+    ImuMeasurement,
+    JointMeasurement,
+    StateFeedback,
+)
+from mpc_walking.core.geometry import yaw_rotation
 from mpc_walking.core.legs.balance import TorsoAttitude
 from mpc_walking.core.legs.leg_controller import build_leg_supervisor, LegControllerConfig
 from mpc_walking.core.legs.robot_model import LegSpec, RobotModel
 from mpc_walking.core.planning.command_filter import CommandFilter, CommandLimits
-from mpc_walking.core.planning.config import MpcConfig
+from mpc_walking.core.planning.config import MpcConfig, ROBOT_GAIT
 from mpc_walking.core.planning.planner import WalkPlanner
 from mpc_walking.core.planning.walk_plan import PlanStatus
 from mpc_walking.core.walk_types import Footstep, Side, VelocityCommand
@@ -45,13 +52,21 @@ class ControllerSetup:
     :param limits: the command limits.
     :param legs: the servo-side controller.
     :param stance_width: the planner's stance at start-up [m].
+    :param feedback_gain: blend gain of the measured CoM position into the MPC state, or
+        None without state feedback [-].
+    :param feedback_velocity_gain: the same for the CoM velocity [-].
+    :param measurement_timeout: older measurements are not used [s].
     """
 
-    mpc: MpcConfig = field(default_factory=MpcConfig)
+    mpc: MpcConfig = field(default_factory=lambda: ROBOT_GAIT)
     limits: CommandLimits = field(default_factory=CommandLimits)
     legs: LegControllerConfig = field(
-        default_factory=lambda: LegControllerConfig(joint_order=LEFT_LEG + RIGHT_LEG))
+        default_factory=lambda: LegControllerConfig(joint_order=LEFT_LEG + RIGHT_LEG,
+                                                    com_height=ROBOT_GAIT.com_height))
     stance_width: float = 0.1
+    feedback_gain: float | None = 0.3
+    feedback_velocity_gain: float = 0.3
+    measurement_timeout: float = 0.2
 
 
 @dataclass
@@ -88,8 +103,14 @@ class WalkLog:
     limited: list[bool] = field(default_factory=list)
     states: list[str] = field(default_factory=list)
     footsteps: list[tuple[float, Footstep]] = field(default_factory=list)
+    modes: list[str] = field(default_factory=list)
+    estimate_time: list[float] = field(default_factory=list)
+    estimate_error: list[FloatArray] = field(default_factory=list)
+    estimate_velocity_error: list[FloatArray] = field(default_factory=list)
+    contact_agrees: list[bool] = field(default_factory=list)
     fell_at: float | None = None
     fallback_plans: int = 0
+    feedback_faults: int = 0
     non_finite_commands: int = 0
     out_of_limit_commands: int = 0
 
@@ -124,6 +145,11 @@ class WalkingLoop:
         self.planner = WalkPlanner(self.setup.mpc, Footstep(0.0, half, 0.0, Side.LEFT),
                                    Footstep(0.0, -half, 0.0, Side.RIGHT))
         self.command_filter = CommandFilter(self.setup.limits)
+        self.feedback = None
+        if self.setup.feedback_gain is not None:
+            self.feedback = StateFeedback(StateEstimator(model), self.setup.feedback_gain,
+                                          self.setup.measurement_timeout,
+                                          self.setup.feedback_velocity_gain)
         self.sim.reset(dict(zip(self.joint_order, self.supervisor.standing)))
         self._sim_index = [self.sim.joint_names.index(n) for n in self.joint_order]
 
@@ -150,6 +176,16 @@ class WalkingLoop:
                 self.command_filter.receive(schedule.command_at(now), now)
             if k % per_plan == 0:
                 reference = self.command_filter.update(now, mpc_period)
+                if self.feedback is not None:
+                    status = self.feedback.correct(
+                        self.planner, now,
+                        JointMeasurement(now, dict(zip(reading.joint_names, reading.positions)),
+                                         dict(zip(reading.joint_names, reading.velocities))),
+                        ImuMeasurement(now, reading.orientation, reading.angular_velocity))
+                    if status.is_fault:
+                        log.feedback_faults += 1
+                    elif self.feedback.estimate is not None:
+                        self._record_estimate(log, now, self.feedback.estimate)
                 plan = self.planner.step(reference)
                 if plan.status is not PlanStatus.OPTIMAL:
                     log.fallback_plans += 1
@@ -177,6 +213,21 @@ class WalkingLoop:
                     break
         return log
 
+    def _record_estimate(self, log: WalkLog, now: float, estimate: StateEstimate) -> None:
+        # The truth in the same frame: the support sole's heading, from that sole.
+        truth = self.sim.ground_truth()
+        side = 'left' if estimate.support is Side.LEFT else 'right'
+        heading = yaw_rotation(truth.sole_yaws[side])
+        com = heading.T @ (truth.com - truth.soles[side])
+        velocity = heading.T @ truth.com_velocity
+        log.estimate_time.append(now)
+        log.estimate_error.append(estimate.com - com)
+        log.estimate_velocity_error.append(estimate.com_velocity - velocity)
+        forces = {s: truth.feet[s].normal_force for s in ('left', 'right')}
+        loaded = max(forces, key=lambda s: forces[s])
+        if abs(forces['left'] - forces['right']) > 0.6 * sum(forces.values()):
+            log.contact_agrees.append(side == loaded or estimate.contact is Contact.BOTH)
+
     def _record(self, log: WalkLog, now: float, schedule: Schedule, reference: VelocityCommand,
                 measured: FloatArray, command: object) -> None:
         truth = self.sim.ground_truth()
@@ -202,6 +253,7 @@ class WalkingLoop:
                                else np.zeros(len(measured)))
         log.limited.append(bool(getattr(command, 'limited', False)))
         log.states.append(self.supervisor.state.value)
+        log.modes.append(self.planner.mode.value)
 
 
-__all__ = ['ControllerSetup', 'ImuMeasurement', 'JointMeasurement', 'WalkingLoop', 'WalkLog']
+__all__ = ['ControllerSetup', 'FeedbackStatus', 'WalkingLoop', 'WalkLog']

@@ -1,18 +1,21 @@
 """
-The walk planner's state-feedback policy: when and how a measured CoM corrects the plan.
+The walk planner's state-feedback policy: when and how the measured CoM corrects the plan.
 
-The measurement is the forward-kinematics CoM of :class:`ComEstimator`, from the latest joint
-state and IMU orientation; it is used only when both are fresh and valid, and blended into
-the planner's predicted CoM position with a fixed gain. Otherwise the planner runs on its
-prediction and the status says why.
+The measurement is :class:`~mpc_walking.core.estimation.state_estimator.StateEstimator`'s:
+the CoM position and velocity relative to the sole that really supports the robot, from
+the latest joint state (positions, velocities) and IMU (orientation, gyro). It is put in
+the plan's world at the plan's pose of that foot (so the plan's own footsteps anchor it)
+and blended into the predicted state with fixed gains. Stale, missing or invalid
+measurements leave the prediction alone, and the status says why.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 import enum
 
-from mpc_walking.core.estimation.com_estimator import ComEstimator
+from mpc_walking.core.estimation.state_estimator import Contact, StateEstimate, StateEstimator
+from mpc_walking.core.geometry import rotate_planar
 from mpc_walking.core.planning.planner import WalkPlanner
 from mpc_walking.core.validation import require_positive
 import numpy as np
@@ -43,10 +46,12 @@ class JointMeasurement:
 
     :param time: when it was received [s].
     :param positions: joint name -> position [rad]; may hold NaN (then invalid).
+    :param velocities: joint name -> velocity [rad/s] (empty when not measured).
     """
 
     time: float
     positions: dict[str, float]
+    velocities: dict[str, float] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -56,26 +61,33 @@ class ImuMeasurement:
 
     :param time: when it was received [s].
     :param orientation: torso quaternion ``(x, y, z, w)`` in the world frame.
+    :param angular_velocity: gyro, torso frame [rad/s].
     """
 
     time: float
     orientation: FloatArray
+    angular_velocity: FloatArray = field(default_factory=lambda: np.zeros(3))
 
 
 class StateFeedback:
     """
-    Correct the planner's CoM from measurements.
+    Correct the planner's CoM state from measurements.
 
-    :param estimator: the forward-kinematics CoM estimator.
-    :param gain: blend gain of the measurement into the prediction, in [0, 1] [-].
+    :param estimator: the state estimator.
+    :param gain: blend gain of the measured position into the prediction, in [0, 1] [-].
     :param timeout: measurements older than this are stale [s].
+    :param velocity_gain: blend gain of the measured velocity, in [0, 1] [-].
     """
 
-    def __init__(self, estimator: ComEstimator, gain: float, timeout: float) -> None:
+    def __init__(self, estimator: StateEstimator, gain: float, timeout: float,
+                 velocity_gain: float = 0.0) -> None:
         require_positive('measurement_timeout', timeout)
         self.estimator = estimator
         self.gain = gain
+        self.velocity_gain = velocity_gain
         self.timeout = timeout
+        self.contact: Contact | None = None
+        self.estimate: StateEstimate | None = None
 
     def correct(self, planner: WalkPlanner, now: float, joints: JointMeasurement | None,
                 imu: ImuMeasurement | None) -> FeedbackStatus:
@@ -85,16 +97,21 @@ class StateFeedback:
         :param planner: the planner, corrected in place.
         :param now: time [s].
         :param joints: the latest joint state, or None.
-        :param imu: the latest IMU orientation, or None.
+        :param imu: the latest IMU reading, or None.
         :return: what was done.
         """
         if joints is None or imu is None:
             return FeedbackStatus.NO_MEASUREMENTS
-        if now - min(joints.time, imu.time) > self.timeout:
+        age = now - min(joints.time, imu.time)
+        if not 0.0 <= age <= self.timeout:
             return FeedbackStatus.STALE
-        estimate = self.estimator.estimate(joints.positions, imu.orientation,
-                                           planner.support_foot)
+        estimate = self.estimator.estimate(joints.positions, joints.velocities,
+                                           imu.orientation, imu.angular_velocity)
         if estimate is None:
             return FeedbackStatus.INVALID
-        planner.correct_com(estimate, self.gain)
+        self.contact, self.estimate = estimate.contact, estimate
+        foot = planner.planned_foot(estimate.support)
+        position = foot.position + rotate_planar(foot.yaw, estimate.com[:2])
+        velocity = rotate_planar(foot.yaw, estimate.com_velocity[:2])
+        planner.correct_com(position, self.gain, velocity, self.velocity_gain)
         return FeedbackStatus.OK

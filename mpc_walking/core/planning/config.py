@@ -183,7 +183,8 @@ class MpcConfig:
         return replace(self, **changes)
 
 
-ROBOT_GAIT = MpcConfig(com_height=0.22, double_support_ratio=0.1, footstep_weight=1000.0)
+ROBOT_GAIT = MpcConfig(com_height=0.22, double_support_ratio=0.1, foot_length=0.09,
+                       foot_width=0.05, zmp_weight=10.0, footstep_weight=1000.0)
 """
 The gait the package ships (the nodes' defaults), for a kid-size robot on 5 rad/s servos.
 
@@ -195,5 +196,11 @@ It differs from the paper's settings (``MpcConfig()``) where a physical robot ne
   that oscillates with the cycle);
 - ``com_height`` 0.22 m and ``double_support_ratio`` 0.1: a more bent knee and a longer
   swing keep the joint speeds of a 0.2 m/s walk within 5 rad/s (the trailing leg is
-  nearly straight at 0.24 m).
+  nearly straight at 0.24 m);
+- ``foot_length`` 0.09 m and ``foot_width`` 0.05 m: the real sole (0.127 x 0.078 m) less a
+  margin; with the paper's 0.06 x 0.03 m a measured state that the real foot still
+  holds already has its capture point outside the MPC's rectangle, and the re-plan
+  diverges (footsteps metres away);
+- ``zmp_weight`` 10: the ZMP stays near the sole centres (the paper's experiment 2) rather
+  than on the rectangle's edges, which leaves the stabiliser room on the real foot.
 """

@@ -170,16 +170,32 @@ class WalkPlanner:
         return double_support_rectangle(self._support, self._swing, cfg.foot_length,
                                         cfg.foot_width)
 
-    def correct_com(self, position: FloatArray, gain: float) -> None:
+    def correct_com(self, position: FloatArray, gain: float,
+                    velocity: FloatArray | None = None, velocity_gain: float = 0.0) -> None:
         """
-        Blend a measured CoM position into the predicted state (state feedback).
+        Blend a measured CoM position (and velocity) into the predicted state.
 
         :param position: measured CoM ``[x, y]`` [m]; ignored unless finite.
         :param gain: blend gain in [0, 1]; 0 keeps the prediction, 1 takes the measurement.
+        :param velocity: measured CoM velocity ``[vx, vy]`` [m/s], or None.
+        :param velocity_gain: its blend gain in [0, 1].
         """
         if not (np.all(np.isfinite(position)) and 0.0 <= gain <= 1.0):
             return
         self._com[0] += gain * (np.asarray(position) - self._com[0])
+        if (velocity is not None and np.all(np.isfinite(velocity))
+                and 0.0 <= velocity_gain <= 1.0):
+            self._com[1] += velocity_gain * (np.asarray(velocity) - self._com[1])
+
+    def planned_foot(self, side: Side) -> Footstep:
+        """
+        Return where the plan has a foot on the ground now.
+
+        :param side: which foot.
+        :return: the support foot, or the other foot's last landing (in the air: where it
+            lifted off).
+        """
+        return self._support if side is self._support.side else self._feet[side]
 
     # The MPC cycle.
     def step(self, command: VelocityCommand) -> WalkPlan:
