@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo experiments test bench lint clean
+.PHONY: demo experiments trials test bench lint clean
 
 $(STAMP): requirements.txt constraints.txt
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -12,7 +12,10 @@ $(STAMP): requirements.txt constraints.txt
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(PY) -m mpc_walking.tools.demo --out out
+	$(PY) -m mpc_walking.sim.demo --out out
+
+trials: $(STAMP)
+	$(PY) -m mpc_walking.sim.trials --held-out
 
 experiments: $(STAMP)
 	$(PY) -m mpc_walking.tools.experiments --out out/experiments

@@ -35,8 +35,9 @@ walk_planner:
     world_frame: 'odom'
     stance_width: 0.1
     cmd_vel_stamped: false
-    state_feedback: false
+    state_feedback: true
     feedback_gain: 0.3
+    feedback_velocity_gain: 0.3
     measurement_timeout: 0.2
     publish_markers: true
     # robot (for state feedback)

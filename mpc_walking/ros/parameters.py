@@ -140,10 +140,13 @@ NODE_PARAMETERS = (
     _spec('stance_width', _MPC.foot_separation,
           'lateral distance between the feet when standing at start-up [m]', 0.0, 1.0),
     _spec('cmd_vel_stamped', False, 'subscribe to geometry_msgs/TwistStamped on cmd_vel'),
-    _spec('state_feedback', False,
-          'correct the CoM from joint states and IMU (forward kinematics) instead of '
-          'running on the prediction alone'),
-    _spec('feedback_gain', 0.3, 'blend gain of the measured CoM into the state [-]', 0.0, 1.0,
+    _spec('state_feedback', True,
+          'correct the MPC state from joint states and IMU (CoM relative to the measured '
+          'support foot) instead of running on the prediction alone'),
+    _spec('feedback_gain', 0.3, 'blend gain of the measured CoM position into the state [-]',
+          0.0, 1.0, read_only=False),
+    _spec('feedback_velocity_gain', 0.3,
+          'blend gain of the measured CoM velocity into the state [-]', 0.0, 1.0,
           read_only=False),
     _spec('measurement_timeout', 0.2,
           'joint states or IMU older than this are stale; the prediction is used [s]',
@@ -187,6 +190,8 @@ LEG_IK_PARAMETERS = (
     _spec('servo_armature', _SERVO.armature, 'reflected rotor inertia J [kg m^2]', 0.0, 10.0),
     _spec('servo_torque_limit', _SERVO.torque_limit,
           'largest torque the compensation may ask of a servo [N m]', 0.01, 1e3),
+    _spec('servo_tracking_gain', _SERVO.tracking_gain,
+          'share of the measured joint tracking error added to the command [-]', 0.0, 2.0),
     _spec('balance_feedback', True,
           'correct the torso attitude from imu/data (hip and ankle strategies)'),
     _spec('balance_tilt_gain', _BALANCE.tilt_gain,
@@ -265,7 +270,8 @@ def leg_controller_config(values: dict[str, Any]) -> LegControllerConfig:
     if values['servo_compensation']:
         servo = ServoModel(stiffness=values['servo_stiffness'], damping=values['servo_damping'],
                            armature=values['servo_armature'],
-                           torque_limit=values['servo_torque_limit'])
+                           torque_limit=values['servo_torque_limit'],
+                           tracking_gain=values['servo_tracking_gain'])
     balance = None
     if values['balance_feedback']:
         balance = BalanceConfig(tilt_gain=values['balance_tilt_gain'],

@@ -14,7 +14,7 @@ from typing import Any
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist, TwistStamped
 from mpc_walking.core.errors import ConfigError
-from mpc_walking.core.estimation.com_estimator import ComEstimator
+from mpc_walking.core.estimation.state_estimator import StateEstimator
 from mpc_walking.core.estimation.state_feedback import (
     FeedbackStatus,
     ImuMeasurement,
@@ -64,9 +64,10 @@ class WalkPlannerNode(Node):
         self._last_cycle: float | None = None
         self._joints: JointMeasurement | None = None
         self._imu: ImuMeasurement | None = None
-        self._feedback = (StateFeedback(ComEstimator(robot_model(self._values)),
+        self._feedback = (StateFeedback(StateEstimator(robot_model(self._values)),
                                         float(self._values['feedback_gain']),
-                                        float(self._values['measurement_timeout']))
+                                        float(self._values['measurement_timeout']),
+                                        float(self._values['feedback_velocity_gain']))
                           if self._values['state_feedback'] else None)
         self._feedback_status = FeedbackStatus.OFF
         self.add_on_set_parameters_callback(self._on_set_parameters)
@@ -106,12 +107,15 @@ class WalkPlannerNode(Node):
     def _on_joint_state(self, msg: JointState) -> None:
         self.counters.measurements_received += 1
         positions = dict(zip(msg.name, msg.position)) if len(msg.name) == len(msg.position) else {}
-        self._joints = JointMeasurement(self._now(), positions)
+        velocities = (dict(zip(msg.name, msg.velocity)) if len(msg.name) == len(msg.velocity)
+                      else {})
+        self._joints = JointMeasurement(self._now(), positions, velocities)
 
     def _on_imu(self, msg: Imu) -> None:
         self.counters.measurements_received += 1
-        q = msg.orientation
-        self._imu = ImuMeasurement(self._now(), np.array([q.x, q.y, q.z, q.w]))
+        q, w = msg.orientation, msg.angular_velocity
+        self._imu = ImuMeasurement(self._now(), np.array([q.x, q.y, q.z, q.w]),
+                                   np.array([w.x, w.y, w.z]))
 
     def _on_set_parameters(self, changes: list[Parameter]) -> SetParametersResult:
         candidate = {**self._values, **self._pending, **{p.name: p.value for p in changes}}
@@ -133,6 +137,7 @@ class WalkPlannerNode(Node):
         self.planner.reconfigure(parameters.mpc_config(self._values))
         if self._feedback is not None:
             self._feedback.gain = float(self._values['feedback_gain'])
+            self._feedback.velocity_gain = float(self._values['feedback_velocity_gain'])
         self._filter.limits = parameters.command_limits(self._values)
 
     def _on_timer(self) -> None:

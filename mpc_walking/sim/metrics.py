@@ -153,9 +153,11 @@ def evaluate(log: WalkLog, schedule: Schedule) -> TrialResult:
         segments.append(SegmentResult(segment.name, command, measured, still))
     after = t >= STARTUP_TIME
     tilt = float(np.degrees(np.abs(rpy[after, :2]).max())) if after.any() else 0.0
-    estimate = np.asarray(log.estimate_error)[:, :2] if log.estimate_error else np.zeros((1, 2))
+    # NaN when the run had no estimates (a ROS run: the estimator is inside the node).
+    estimate = (np.asarray(log.estimate_error)[:, :2] if log.estimate_error
+                else np.full((1, 2), np.nan))
     velocity = (np.asarray(log.estimate_velocity_error)[:, :2] if log.estimate_velocity_error
-                else np.zeros((1, 2)))
+                else np.full((1, 2), np.nan))
     return TrialResult(
         fell_at=log.fell_at, segments=tuple(segments), heading_drift=drift, max_tilt=tilt,
         max_slip=_max_slip(log), clipped_share=float(np.mean(np.asarray(log.limited)[after]))

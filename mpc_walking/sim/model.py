@@ -72,8 +72,10 @@ def build_model(urdf_path: Path, config: SimConfig) -> SimModel:
     spec = mujoco.MjSpec.from_string(urdf)
     spec.option.timestep = config.timestep
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-    # Soft contacts stiff enough for a 3 kg robot on 1 ms steps.
-    spec.option.noslip_iterations = 0
+    # Elliptic friction cones with a high impedance ratio: MuJoCo's soft contacts otherwise
+    # let a loaded foot creep a few millimetres per stance, which a rubber sole does not.
+    spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    spec.option.impratio = 10.0
     root = spec.body(ROOT_BODY)
     root.add_freejoint(name='root')
     root.add_site(name=IMU_SITE, pos=[0.0, 0.0, 0.05])
@@ -95,9 +97,18 @@ def build_model(urdf_path: Path, config: SimConfig) -> SimModel:
         geom.friction = [config.friction, 0.005, 0.0001]
         geom.condim = 4   # torsional friction: a flat foot resists twisting
     floor = spec.worldbody.add_geom(
-        name='floor', type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.0, 0.0, 0.05],
+        name='floor', type=mujoco.mjtGeom.mjGEOM_PLANE, size=[10.0, 10.0, 0.05],
         friction=[config.friction, 0.005, 0.0001], condim=4)
     floor.contype, floor.conaffinity = _FLOOR_CONTACT
+    # A checker floor (0.1 m squares) so that a video shows the motion.
+    spec.add_texture(name='grid', type=mujoco.mjtTexture.mjTEXTURE_2D,
+                     builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER, width=256, height=256,
+                     rgb1=[0.35, 0.4, 0.45], rgb2=[0.25, 0.28, 0.32])
+    material = spec.add_material(name='grid')
+    material.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = 'grid'
+    material.texrepeat = [5.0, 5.0]
+    material.texuniform = True
+    floor.material = 'grid'
     half = config.floor_tilt / 2.0
     floor.quat = [math.cos(half), 0.0, -math.sin(half), 0.0]
     spec.worldbody.add_light(pos=[0.0, 0.0, 3.0], dir=[0.0, 0.0, -1.0])

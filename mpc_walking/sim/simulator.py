@@ -148,7 +148,7 @@ class Simulator:
         """Return the simulation time [s]."""
         return float(self.data.time)
 
-    def reset(self, joints: dict[str, float], settle: float = 0.5) -> None:
+    def reset(self, joints: dict[str, float], settle: float = 1.0) -> None:
         """
         Put the robot in a joint pose with its soles on the floor, and let it settle.
 
@@ -169,6 +169,7 @@ class Simulator:
         self._yaw_error = 0.0
         self.step(settle)
         self.data.time = 0.0
+        self._yaw_error = 0.0   # the IMU's attitude filter starts now
 
     def command(self, names: tuple[str, ...] | list[str], positions: FloatArray) -> None:
         """
@@ -240,6 +241,9 @@ class Simulator:
     def ground_truth(self) -> GroundTruth:
         """Return the true state (evaluation only: a controller must not read it)."""
         d = self.data
+        # mj_step leaves the kinematics of the state before its integration: refresh them.
+        mujoco.mj_kinematics(self.model, d)
+        mujoco.mj_comPos(self.model, d)
         velocity = np.zeros(6)
         mujoco.mj_objectVelocity(self.model, d, mujoco.mjtObj.mjOBJ_BODY, self._root,
                                  velocity, 0)

@@ -115,7 +115,8 @@ class WalkLog:
     out_of_limit_commands: int = 0
 
 
-def _rpy(xyzw: FloatArray) -> FloatArray:
+def rpy_of(xyzw: FloatArray) -> FloatArray:
+    """Return roll, pitch, yaw (ZYX) of a quaternion (x, y, z, w) [rad]."""
     x, y, z, w = xyzw
     roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
     pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
@@ -244,7 +245,7 @@ class WalkingLoop:
             log.planned_com.append(np.full(3, np.nan))
             log.planned_zmp.append(np.full(2, np.nan))
         log.cop.append(truth.cop)
-        log.base_rpy.append(_rpy(truth.base_orientation))
+        log.base_rpy.append(rpy_of(truth.base_orientation))
         log.soles.append(np.array([truth.soles['left'], truth.soles['right']]))
         log.contact_force.append(np.array([truth.feet['left'].normal_force,
                                            truth.feet['right'].normal_force]))

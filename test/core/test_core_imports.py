@@ -26,3 +26,25 @@ def test_core_imports_without_rclpy():
     result = subprocess.run([sys.executable, '-c', CHECK], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
     assert int(result.stdout.split()[-1]) >= 10
+
+
+NODES_WITHOUT_MUJOCO = """
+import sys
+
+class Forbid:
+    def find_spec(self, name, path=None, target=None):
+        if name.split('.')[0] == 'mujoco' or name.startswith('mpc_walking.sim'):
+            raise ImportError(f'a walking node imported {name}')
+        return None
+
+sys.meta_path.insert(0, Forbid())
+import mpc_walking.ros.walk_planner_node, mpc_walking.ros.leg_ik_node
+print('ok')
+"""
+
+
+def test_walking_nodes_never_import_the_simulator():
+    result = subprocess.run([sys.executable, '-c', NODES_WITHOUT_MUJOCO], capture_output=True,
+                            text=True)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == 'ok'

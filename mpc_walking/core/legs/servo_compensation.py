@@ -38,6 +38,9 @@ class ServoModel:
     :param torque_limit: the torque the compensation may add at most [N m].
     :param torque_filter_time: time constant smoothing the static torques (they change
         step-wise at lift-off and touchdown) [s].
+    :param tracking_gain: share of the measured tracking error (last target minus the
+        measured joint) added to the command: an outer loop that makes the servo stiffer
+        than the model assumes, and corrects a stiffness the model gets wrong [-].
     """
 
     stiffness: float = 21.1
@@ -45,11 +48,12 @@ class ServoModel:
     armature: float = 0.045
     torque_limit: float = 5.0
     torque_filter_time: float = 0.02
+    tracking_gain: float = 0.6
 
     def __post_init__(self) -> None:
         require_positive('stiffness', self.stiffness)
         require_positive('torque_limit', self.torque_limit)
-        for name in ('damping', 'armature', 'torque_filter_time'):
+        for name in ('damping', 'armature', 'torque_filter_time', 'tracking_gain'):
             require_non_negative(name, getattr(self, name))
 
 
@@ -82,7 +86,7 @@ class ServoCompensation:
         self._torque = None
 
     def command(self, target: FloatArray, plan: FloatArray, left_share: float,
-                scale: float = 1.0) -> FloatArray:
+                scale: float = 1.0, measured: FloatArray | None = None) -> FloatArray:
         """
         Return the servo command for this period.
 
@@ -92,11 +96,14 @@ class ServoCompensation:
         :param left_share: share of the weight on the left sole [0, 1].
         :param scale: share of the compensation applied, in [0, 1] (ramped in at start-up:
             the servos' previous command is unknown).
+        :param measured: the measured joints, configured order [rad], or None.
         :return: the command [rad] (not clipped to the joint limits).
         """
         servo, dt = self.servo, self.period
         self._plan = [plan.copy(), *self._plan[:2]]
         torque = self._static_torque(target, left_share)
+        if measured is not None and self._target is not None and servo.tracking_gain > 0.0:
+            torque = torque + servo.tracking_gain * servo.stiffness * (self._target - measured)
         if self._target is not None:
             torque = torque + servo.damping * (target - self._target) / dt
         if len(self._plan) == 3:

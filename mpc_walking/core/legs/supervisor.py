@@ -185,7 +185,8 @@ class LegSupervisor:
             # gravity; the joint limits bound it too.
             plan, share = (positions, 0.5) if pose is None else (pose.plan, pose.left_share)
             command = np.clip(
-                self.compensation.command(positions, plan, share, self._ramp_progress(now)),
+                self.compensation.command(positions, plan, share, self._ramp_progress(now),
+                                          measured),
                 self.limiter.lower, self.limiter.upper)
             if self._last_command is not None:
                 # The lead lets the command outrun the joint, never by more than this.

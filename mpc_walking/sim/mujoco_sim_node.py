@@ -1,0 +1,267 @@
+"""
+The ``mujoco_sim`` node: the physics simulation of the robot as a ROS robot.
+
+It owns the clock: it publishes ``/clock`` (the walking nodes run with
+``use_sim_time: true``), ``joint_states`` and ``imu/data`` every step, and the ground truth
+on ``sim/ground_truth`` (nav_msgs/Odometry of the torso, for evaluation only). It takes
+joint commands as trajectory_msgs/JointTrajectory on ``joint_trajectory`` or
+std_msgs/Float64MultiArray on ``forward_position_controller/commands`` (in ``joint_order``),
+and pushes on ``sim/push`` (geometry_msgs/Wrench, the force applied for ``push_duration``).
+
+Pacing: in ``lockstep`` it never steps past a command that is due (it waits, up to
+``lockstep_timeout`` of wall time, for the command stamped with the current step), so the
+loop runs as fast as the nodes keep up; ``real_time_factor`` > 0 also caps it at that
+multiple of real time. Bad commands (NaN, unknown joints) are rejected with a throttled
+warning and the servos keep their last targets.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+from geometry_msgs.msg import Wrench
+from mpc_walking.ros import qos
+from mpc_walking.ros.parameters import declare, LEFT_LEG, ParameterSpec, RIGHT_LEG
+from mpc_walking.ros.robot_description import robot_description_path
+from mpc_walking.ros.run import run_node
+from mpc_walking.sim.config import SimConfig
+from mpc_walking.sim.simulator import Simulator
+from mpc_walking.sim.video import VideoRecorder
+from nav_msgs.msg import Odometry
+import numpy as np
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.time import Time
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import Imu, JointState
+from std_msgs.msg import Float64MultiArray
+from trajectory_msgs.msg import JointTrajectory
+
+_THROTTLE = 2.0
+_SIM = SimConfig()
+
+
+def _spec(name: str, default: Any, description: str, low: float | None = None,
+          high: float | None = None) -> ParameterSpec:
+    return ParameterSpec(name, default, description, low, high)
+
+
+MUJOCO_SIM_PARAMETERS = (
+    _spec('robot_description_file', '', 'URDF of the robot (empty: the package default)'),
+    _spec('joint_order', list(LEFT_LEG + RIGHT_LEG),
+          'joint order of forward_position_controller/commands'),
+    _spec('step_period', 0.005, 'simulated time per step and per published state [s]',
+          0.001, 0.1),
+    _spec('lockstep', True, 'wait for the joint command due at each step'),
+    _spec('lockstep_timeout', 0.5, 'longest wall-clock wait for a command [s]', 0.001, 10.0),
+    _spec('real_time_factor', 0.0, 'at most this multiple of real time (0: no cap) [-]',
+          0.0, 1000.0),
+    _spec('ground_truth_rate_hz', 100.0, 'sim/ground_truth rate [Hz]', 1.0, 1000.0),
+    _spec('push_duration', 0.1, 'how long a sim/push force acts [s]', 0.001, 10.0),
+    _spec('initial_pose', 'standing',
+          "'standing' (legs bent for the walking controller's CoM height) or 'zero'"),
+    _spec('initial_com_height', 0.22, 'CoM height of the standing initial pose [m]',
+          0.1, 0.3),
+    _spec('video_file', '', 'MP4 to render to (empty: none; needs MUJOCO_GL=egl)'),
+    _spec('video_fps', 30.0, 'video frame rate [Hz]', 1.0, 120.0),
+    _spec('friction', _SIM.friction, 'floor friction coefficient [-]', 0.01, 5.0),
+    _spec('floor_tilt', _SIM.floor_tilt, 'floor slope about the world y axis [rad]', -0.3, 0.3),
+    _spec('servo_gain_scale', _SIM.servo_gain_scale, 'factor on the servo stiffness [-]',
+          0.1, 10.0),
+    _spec('servo_damping_scale', _SIM.servo_damping_scale, 'factor on the joint damping [-]',
+          0.0, 10.0),
+    _spec('command_latency', _SIM.command_latency, 'command to servo delay [s]', 0.0, 0.5),
+    _spec('gyro_noise', _SIM.gyro_noise, 'gyro white noise, standard deviation [rad/s]',
+          0.0, 1.0),
+    _spec('gyro_bias', _SIM.gyro_bias, 'gyro bias on each axis [rad/s]', -1.0, 1.0),
+    _spec('accel_noise', _SIM.accel_noise,
+          'accelerometer white noise, standard deviation [m/s^2]', 0.0, 10.0),
+    _spec('accel_bias', _SIM.accel_bias, 'accelerometer bias on each axis [m/s^2]',
+          -10.0, 10.0),
+    _spec('payload_mass', _SIM.payload_mass, 'mass fixed on top of the torso [kg]', 0.0, 5.0),
+    _spec('seed', _SIM.seed, 'sensor noise seed [-]', 0, 2 ** 31 - 1),
+)
+_VARIATIONS = ('friction', 'floor_tilt', 'servo_gain_scale', 'servo_damping_scale',
+               'command_latency', 'gyro_noise', 'gyro_bias', 'accel_noise', 'accel_bias',
+               'payload_mass', 'seed')
+
+
+def standing_pose(urdf: str, com_height: float) -> dict[str, float]:
+    """
+    Return the leg joints of the standing pose for a CoM height (feet 0.1 m apart).
+
+    :param urdf: the robot description.
+    :param com_height: [m].
+    :return: joint name -> position [rad].
+    """
+    from mpc_walking.core.legs.robot_model import LegSpec, RobotModel
+    from mpc_walking.core.legs.whole_body import JointSpacePose, standing_targets, WholeBodyIk
+
+    model = RobotModel(urdf, LegSpec(LEFT_LEG, 'l_sole'), LegSpec(RIGHT_LEG, 'r_sole'))
+    pose = JointSpacePose(WholeBodyIk(model, 20), LEFT_LEG + RIGHT_LEG)
+    return dict(zip(LEFT_LEG + RIGHT_LEG, pose(standing_targets(com_height, 0.1)).tolist()))
+
+
+class MujocoSimNode(Node):
+    """
+    Simulate the robot and serve it over ROS.
+
+    :param kwargs: passed to :class:`rclpy.node.Node`.
+    """
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__('mujoco_sim', **kwargs)
+        values = declare(self, MUJOCO_SIM_PARAMETERS)
+        self.config = SimConfig(**{name: values[name] for name in _VARIATIONS})
+        urdf = robot_description_path(str(values['robot_description_file']))
+        self.sim = Simulator(urdf, self.config)
+        initial = (standing_pose(str(urdf), values['initial_com_height'])
+                   if values['initial_pose'] == 'standing' else {})
+        self.sim.reset(initial)
+        self._period = float(values['step_period'])
+        self._lockstep = bool(values['lockstep'])
+        self._timeout = float(values['lockstep_timeout'])
+        self._factor = float(values['real_time_factor'])
+        self._push_duration = float(values['push_duration'])
+        self._joint_order = tuple(values['joint_order'])
+        self._truth_every = max(1, round(1.0 / (values['ground_truth_rate_hz'] * self._period)))
+        self._known = set(self.sim.joint_names)
+        self.rejected_commands = 0
+        self.steps = 0
+        self._last_command_time: float | None = None
+        self._waiting_since: float | None = None
+        self._wall_start = time.monotonic()
+        self.video = (VideoRecorder(self.sim, str(values['video_file']), values['video_fps'])
+                      if values['video_file'] else None)
+
+        self._clock_pub = self.create_publisher(ClockMsg, '/clock', 10)
+        self._states = self.create_publisher(JointState, 'joint_states', qos.SENSOR)
+        self._imu = self.create_publisher(Imu, 'imu/data', qos.SENSOR)
+        self._truth = self.create_publisher(Odometry, 'sim/ground_truth', qos.SENSOR)
+        self.create_subscription(JointTrajectory, 'joint_trajectory', self._on_trajectory,
+                                 qos.JOINT_COMMAND)
+        self.create_subscription(Float64MultiArray, 'forward_position_controller/commands',
+                                 self._on_forward, qos.JOINT_COMMAND)
+        self.create_subscription(Wrench, 'sim/push', self._on_push, qos.COMMAND)
+        # The simulator owns simulated time: it is paced by the wall clock.
+        self._timer = self.create_timer(min(self._period, 0.001), self._on_timer,
+                                        clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self._publish_state()
+        self.get_logger().info(f'mujoco_sim: {len(self.sim.joint_names)} servos, '
+                               f'{1.0 / self._period:g} Hz steps, lockstep {self._lockstep}')
+
+    # Callbacks: validate and store (the simulator applies commands after its latency).
+    def _on_trajectory(self, msg: JointTrajectory) -> None:
+        if not msg.points:
+            return self._reject('a joint_trajectory without points')
+        self._command(list(msg.joint_names), np.asarray(msg.points[0].positions, dtype=float),
+                      Time.from_msg(msg.header.stamp).nanoseconds * 1e-9)
+
+    def _on_forward(self, msg: Float64MultiArray) -> None:
+        self._command(list(self._joint_order), np.asarray(msg.data, dtype=float), None)
+
+    def _command(self, names: list[str], positions: np.ndarray, stamp: float | None) -> None:
+        if len(names) != len(positions) or not set(names) <= self._known:
+            return self._reject('a command with unknown joints or a wrong length')
+        if not np.all(np.isfinite(positions)):
+            return self._reject('a command with NaN or infinite positions')
+        self.sim.command(names, positions)
+        self._last_command_time = self.sim.time if stamp is None or stamp <= 0.0 else stamp
+
+    def _reject(self, what: str) -> None:
+        self.rejected_commands += 1
+        self.get_logger().warning(f'{what} rejected: the servos keep their targets',
+                                  throttle_duration_sec=_THROTTLE)
+
+    def _on_push(self, msg: Wrench) -> None:
+        force = np.array([msg.force.x, msg.force.y, msg.force.z])
+        if not np.all(np.isfinite(force)) or np.linalg.norm(force) > 1000.0:
+            return self._reject('a push that is not finite or beyond 1000 N')
+        self.sim.push(force, self._push_duration)
+        self.get_logger().info(f'push {force.tolist()} N for {self._push_duration} s')
+
+    # The step.
+    def _on_timer(self) -> None:
+        now = time.monotonic()
+        if self._factor > 0.0 and self.sim.time > (now - self._wall_start) * self._factor:
+            return
+        if self._lockstep and self._last_command_time is not None:
+            due = self.sim.time - 0.5 * self._period
+            if self._last_command_time < due:
+                if self._waiting_since is None:
+                    self._waiting_since = now
+                if now - self._waiting_since < self._timeout:
+                    return
+        self._waiting_since = None
+        self.sim.step(self._period)
+        self.steps += 1
+        if self.video is not None:
+            self.video.maybe_capture()
+        self._publish_state()
+
+    def _publish_state(self) -> None:
+        t = self.sim.time
+        stamp = Time(nanoseconds=round(t * 1e9)).to_msg()
+        self._clock_pub.publish(ClockMsg(clock=stamp))
+        reading = self.sim.sensors()
+        state = JointState(name=list(reading.joint_names), position=reading.positions.tolist(),
+                           velocity=reading.velocities.tolist(),
+                           effort=reading.efforts.tolist())
+        state.header.stamp = stamp
+        self._states.publish(state)
+        imu = Imu()
+        imu.header.stamp = stamp
+        imu.header.frame_id = 'imu_link'
+        x, y, z, w = reading.orientation
+        imu.orientation.x, imu.orientation.y, imu.orientation.z, imu.orientation.w = x, y, z, w
+        gx, gy, gz = reading.angular_velocity
+        imu.angular_velocity.x, imu.angular_velocity.y, imu.angular_velocity.z = gx, gy, gz
+        ax, ay, az = reading.linear_acceleration
+        imu.linear_acceleration.x = ax
+        imu.linear_acceleration.y = ay
+        imu.linear_acceleration.z = az
+        self._imu.publish(imu)
+        if self.steps % self._truth_every == 0:
+            self._truth.publish(self._odometry(stamp))
+
+    def _odometry(self, stamp: Any) -> Odometry:
+        truth = self.sim.ground_truth()
+        msg = Odometry()
+        msg.header.stamp = stamp
+        msg.header.frame_id = 'world'
+        msg.child_frame_id = 'body_link'
+        p, q = truth.base_position, truth.base_orientation
+        msg.pose.pose.position.x, msg.pose.pose.position.y, msg.pose.pose.position.z = p
+        o = msg.pose.pose.orientation
+        o.x, o.y, o.z, o.w = q
+        v, w = truth.base_linear_velocity, truth.base_angular_velocity
+        msg.twist.twist.linear.x, msg.twist.twist.linear.y, msg.twist.twist.linear.z = v
+        msg.twist.twist.angular.x, msg.twist.twist.angular.y, msg.twist.twist.angular.z = w
+        return msg
+
+    def destroy_node(self) -> None:
+        """Close the video, then the node."""
+        if self.video is not None:
+            self.video.close()
+            self.video = None
+        super().destroy_node()
+
+    @property
+    def fallen(self) -> bool:
+        """Return True when the simulated robot has fallen."""
+        return self.sim.fallen()
+
+
+def main(args: list[str] | None = None) -> None:
+    """
+    Run the node until shutdown (``ros2 run mpc_walking mujoco_sim``).
+
+    :param args: command-line arguments (ROS arguments included).
+    """
+    run_node(MujocoSimNode, 'mujoco_sim', args)
+
+
+if __name__ == '__main__':
+    main()
+
