@@ -24,11 +24,13 @@
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <!-- Only the tools (demo, experiments, plotting) import matplotlib; the nodes do not. -->
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>pinocchio</exec_depend>
-  <!-- proxsuite, daqp and mcap come from PyPI (no rosdep key): see requirements.txt. -->
+  <!-- proxsuite, daqp, mcap and (for the simulator, never the walking nodes) mujoco and
+       imageio-ffmpeg come from PyPI (no rosdep key): see requirements.txt. -->
 
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>

@@ -30,6 +30,7 @@ setup(
             'leg_ik = mpc_walking.ros.leg_ik_node:main',
             'bag_record = mpc_walking.bag.cli:record_main',
             'bag_replay = mpc_walking.bag.cli:replay_main',
+            'mujoco_sim = mpc_walking.sim.mujoco_sim_node:main',
         ],
     },
 )

@@ -8,6 +8,9 @@ os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 os.environ['ROS_HOME'] = _ROS_HOME
 os.environ['ROS_LOG_DIR'] = os.path.join(_ROS_HOME, 'log')
 os.environ.setdefault('RCUTILS_LOGGING_BUFFERED_STREAM', '1')
+# One BLAS thread: a threaded sum's order varies, and reruns must be bitwise identical.
+os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
+os.environ.setdefault('OMP_NUM_THREADS', '1')
 
 
 def pytest_configure(config):

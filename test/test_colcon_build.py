@@ -40,7 +40,7 @@ def test_installed_layout(install_base):
     prefix = install_base / 'mpc_walking'
     scripts = _console_scripts()
     # The nodes and the bag tools; demo, experiments and benches are tools, not executables.
-    assert set(scripts) == {'walk_planner', 'leg_ik', 'bag_record', 'bag_replay'}
+    assert set(scripts) == {'walk_planner', 'leg_ik', 'bag_record', 'bag_replay', 'mujoco_sim'}
     for name in scripts:
         assert os.access(prefix / 'lib' / 'mpc_walking' / name, os.X_OK), name
     assert (prefix / 'share/ament_index/resource_index/packages/mpc_walking').is_file()
@@ -103,3 +103,25 @@ def test_invalid_parameters_stop_the_node_with_a_clear_error(install_base, tmp_p
         assert result.returncode == 2, result.stdout + result.stderr
         assert 'cannot start' in result.stderr + result.stdout
         assert words in result.stderr + result.stdout
+
+
+def test_the_simulator_starts_as_a_ros_executable(install_base, tmp_path):
+    script = install_base / 'mpc_walking' / 'lib' / 'mpc_walking' / 'mujoco_sim'
+    process = subprocess.Popen([str(script), '--ros-args', '-p', 'lockstep:=false',
+                                '-p', 'real_time_factor:=1.0'],
+                               env=_installed_env(install_base, tmp_path),
+                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        deadline = time.monotonic() + 30.0
+        lines = []
+        while time.monotonic() < deadline:
+            line = process.stdout.readline()
+            lines.append(line)
+            if 'mujoco_sim:' in line or process.poll() is not None:
+                break
+        assert 'servos' in ''.join(lines), ''.join(lines)
+        process.send_signal(signal.SIGINT)
+        assert process.wait(timeout=10) == 0
+    finally:
+        if process.poll() is None:
+            process.kill()

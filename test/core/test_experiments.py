@@ -11,6 +11,7 @@ from mpc_walking.tools.analysis import (
     simulate,
     walk_metrics,
 )
+import numpy as np
 import pytest
 
 TOLERANCE = 1e-6
@@ -83,3 +84,24 @@ def test_experiments_command_writes_figures_and_metrics(tmp_path, capsys):
 def test_experiments_command_rejects_bad_window(tmp_path):
     with pytest.raises(SystemExit):
         experiments.main(['--out', str(tmp_path), '--mean-velocity-window', '0.25'])
+
+
+def _forward_ripple(walk):
+    velocity = np.array([plan.com_velocity[0, 0] for plan in walk.plans[40:]])
+    return float(velocity.max() - velocity.min())
+
+
+def test_experiment_3_with_the_footstep_cost_tracks_sideways_without_ripple():
+    # The paper's geometry with the shipped velocity cost (footstep displacements).
+    experiment = PAPER_EXPERIMENTS[2]
+    config = MpcConfig(zmp_weight=experiment.zmp_weight, footstep_weight=1000.0)
+    walk = simulate(config, experiment.command, 100)
+    metrics = walk_metrics(walk, 3)
+    vx, vy = metrics['mean_velocity_mps']
+    assert vy == pytest.approx(-0.2, rel=0.05)
+    assert vx == pytest.approx(0.1, rel=0.05)
+    averaged = simulate(MpcConfig(zmp_weight=experiment.zmp_weight, mean_velocity_window=1.0),
+                        experiment.command, 100)
+    # The mean-velocity window's forward speed swings within each gait cycle; this does not.
+    assert _forward_ripple(walk) < 0.25 * _forward_ripple(averaged)
+    assert metrics['max_zmp_violation_m'] <= TOLERANCE

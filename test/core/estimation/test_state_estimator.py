@@ -1,0 +1,70 @@
+"""The state estimator on known configurations: contacts, CoM from the support sole."""
+
+from dataclasses import replace
+
+from mpc_walking.core.estimation.state_estimator import Contact, StateEstimator
+from mpc_walking.core.legs.robot_model import LegSpec, RobotModel
+from mpc_walking.core.legs.sampler import FootTarget
+from mpc_walking.core.legs.whole_body import JointSpacePose, standing_targets, WholeBodyIk
+from mpc_walking.core.walk_types import Side
+from mpc_walking.ros.parameters import LEFT_LEG, RIGHT_LEG
+from mpc_walking.ros.robot_description import robot_description_path
+import numpy as np
+import pinocchio as pin
+import pytest
+
+ORDER = LEFT_LEG + RIGHT_LEG
+UPRIGHT = np.array([0.0, 0.0, 0.0, 1.0])
+
+
+@pytest.fixture(scope='module')
+def model():
+    return RobotModel(str(robot_description_path('')), LegSpec(LEFT_LEG, 'l_sole'),
+                      LegSpec(RIGHT_LEG, 'r_sole'))
+
+
+def _pose(model, targets):
+    return dict(zip(ORDER, JointSpacePose(WholeBodyIk(model, 20), ORDER)(targets)))
+
+
+def test_standing_both_feet_support_and_the_com_is_between_them(model):
+    estimate = StateEstimator(model).estimate(_pose(model, standing_targets(0.22, 0.1)), {},
+                                              UPRIGHT, np.zeros(3))
+    assert estimate.contact is Contact.BOTH
+    assert estimate.com[2] == pytest.approx(0.22, abs=1e-6)
+    assert abs(estimate.com[1]) == pytest.approx(0.05, abs=1e-6)
+    assert np.linalg.norm(estimate.com_velocity) < 1e-12
+
+
+def test_a_lifted_foot_leaves_the_other_supporting(model):
+    targets = standing_targets(0.22, 0.1)
+    lifted = replace(targets, right=FootTarget(0.03, -0.05, 0.02, 0.0),
+                     com=np.array([0.0, 0.05, 0.22]))
+    estimate = StateEstimator(model).estimate(_pose(model, lifted), {}, UPRIGHT, np.zeros(3))
+    assert estimate.contact is Contact.LEFT and estimate.support is Side.LEFT
+    np.testing.assert_allclose(estimate.com, [0.0, 0.0, 0.22], atol=1e-6)
+    np.testing.assert_allclose(estimate.other_sole, [0.03, -0.1, 0.02], atol=1e-6)
+
+
+def test_the_com_velocity_comes_from_the_joint_rates(model):
+    estimator = StateEstimator(model)
+    targets = replace(standing_targets(0.22, 0.1), right=FootTarget(0.0, -0.05, 0.02, 0.0),
+                      com=np.array([0.0, 0.05, 0.22]))
+    moved = replace(targets, com=np.array([0.001, 0.05, 0.22]))
+    q0, q1 = _pose(model, targets), _pose(model, moved)
+    rates = {n: (q1[n] - q0[n]) / 0.01 for n in ORDER}     # 0.1 m/s forward over 10 ms
+    estimate = estimator.estimate(q0, rates, UPRIGHT, np.zeros(3))
+    assert estimate.com_velocity[0] == pytest.approx(0.1, rel=0.05)
+
+
+def test_bad_measurements_give_no_estimate(model):
+    estimator = StateEstimator(model)
+    joints = _pose(model, standing_targets(0.22, 0.1))
+    assert estimator.estimate({**joints, 'l_knee': float('nan')}, {}, UPRIGHT,
+                              np.zeros(3)) is None
+    assert estimator.estimate(joints, {}, np.zeros(4), np.zeros(3)) is None
+    assert estimator.estimate(joints, {'l_knee': float('inf')}, UPRIGHT, np.zeros(3)) is None
+    missing = dict(joints)
+    missing.pop('r_ank_roll')
+    assert estimator.estimate(missing, {}, UPRIGHT, np.zeros(3)) is None
+    assert pin is not None

@@ -1,0 +1,106 @@
+"""Servo compensation, IMU balance feedback and the swing path, without ROS or physics."""
+
+import math
+
+from mpc_walking.core.legs.balance import BalanceConfig, BalanceFeedback, TorsoAttitude
+from mpc_walking.core.legs.robot_model import LegSpec, RobotModel
+from mpc_walking.core.legs.servo_compensation import ServoCompensation, ServoModel
+from mpc_walking.core.legs.swing import SwingPath, trapezoid_share
+from mpc_walking.core.legs.whole_body import standing_targets
+from mpc_walking.core.walk_types import Side
+from mpc_walking.ros.parameters import LEFT_LEG, RIGHT_LEG
+from mpc_walking.ros.robot_description import robot_description_path
+import numpy as np
+import pytest
+
+ORDER = LEFT_LEG + RIGHT_LEG
+
+
+@pytest.fixture(scope='module')
+def model():
+    return RobotModel(str(robot_description_path('')), LegSpec(LEFT_LEG, 'l_sole'),
+                      LegSpec(RIGHT_LEG, 'r_sole'))
+
+
+def _bent(model):
+    from mpc_walking.core.legs.whole_body import JointSpacePose, WholeBodyIk
+    return JointSpacePose(WholeBodyIk(model, 20), ORDER)(standing_targets(0.22, 0.1))
+
+
+def test_static_torques_hold_the_body_on_the_supporting_leg(model):
+    q = model.set_joint_positions(model.neutral, ORDER, _bent(model))
+    both = model.static_torques(q, 0.5)
+    left = model.static_torques(q, 1.0)
+    knee_l, knee_r = (model.velocity_indices((name,))[0] for name in ('l_knee', 'r_knee'))
+    # The base is balanced by the soles: no residual on the floating base.
+    np.testing.assert_allclose(both[:6], 0.0, atol=1e-9)
+    # A bent knee carries the weight: about twice the torque on one leg as on two.
+    assert abs(left[knee_l]) == pytest.approx(2.0 * abs(both[knee_l]), rel=0.15)
+    assert abs(left[knee_r]) < 0.15 * abs(left[knee_l])   # the hanging leg: its own weight
+
+
+def test_compensation_leads_a_moving_target_and_holds_a_still_one_against_gravity(model):
+    servo = ServoModel(tracking_gain=0.0, torque_filter_time=0.0)
+    compensation = ServoCompensation(model, ORDER, servo, 0.005)
+    target = _bent(model)
+    still = compensation.command(target, target, 0.5)
+    q = model.set_joint_positions(model.neutral, ORDER, target)
+    sag = model.static_torques(q, 0.5)[model.velocity_indices(ORDER)] / servo.stiffness
+    np.testing.assert_allclose(still - target, sag, atol=1e-12)
+    moved = target.copy()
+    moved[0] += 0.01                    # hip yaw at 2 rad/s
+    lead = compensation.command(moved, moved, 0.5)
+    assert lead[0] - moved[0] == pytest.approx(
+        servo.damping * 2.0 / servo.stiffness + sag[0], rel=1e-6)
+    # Bounded by the torque limit, whatever the jump.
+    huge = target + 1.0
+    command = compensation.command(huge, huge, 0.5)
+    assert np.all(np.abs(command - huge) <= servo.torque_limit / servo.stiffness + 1e-12)
+
+
+def test_tracking_gain_adds_the_measured_error(model):
+    servo = ServoModel(damping=0.0, armature=0.0, tracking_gain=0.5, torque_filter_time=0.0)
+    compensation = ServoCompensation(model, ORDER, servo, 0.005)
+    target = _bent(model)
+    compensation.command(target, target, 0.5)
+    measured = target - 0.02
+    with_error = compensation.command(target, target, 0.5, measured=measured)
+    without = ServoCompensation(model, ORDER, servo, 0.005)
+    without.command(target, target, 0.5)
+    np.testing.assert_allclose(with_error - without.command(target, target, 0.5), 0.5 * 0.02,
+                               atol=1e-12)
+
+
+def test_attitude_from_the_imu_and_the_feedback_signs():
+    half = 0.05
+    pitched = TorsoAttitude.from_imu(np.array([0.0, math.sin(half), 0.0, math.cos(half)]),
+                                     np.zeros(3))
+    assert pitched.pitch == pytest.approx(0.1) and abs(pitched.roll) < 1e-12
+    assert TorsoAttitude.from_imu(np.array([np.nan, 0, 0, 1.0]), np.zeros(3)) is None
+    assert TorsoAttitude.from_imu(np.zeros(4), np.zeros(3)) is None
+    feedback = BalanceFeedback(BalanceConfig(rate_time=0.0), com_height=0.22)
+    targets = standing_targets(0.22, 0.1)
+    corrected, torso = feedback.correct(targets, pitched)
+    # Leaning forward: the CoM target goes back, the torso is commanded back.
+    assert corrected.com[0] == pytest.approx(-0.22 * 0.1)
+    assert torso[0, 2] < 0.0        # rotation about y by a negative angle
+    big = TorsoAttitude(0.0, 2.0, 0.0, 0.0, 0.0)
+    assert feedback.correct(targets, big)[0].com[0] == pytest.approx(-0.22 * 0.3)
+
+
+def test_swing_path_is_smooth_reaches_its_goal_and_follows_a_moved_goal():
+    assert trapezoid_share(0.0, 0.3) == 0.0 and trapezoid_share(1.0, 0.3) == pytest.approx(1.0)
+    phases = np.linspace(0.0, 1.0, 2001)
+    shares = np.array([trapezoid_share(p, 0.3) for p in phases])
+    speed = np.diff(shares) / np.diff(phases)
+    assert speed.max() == pytest.approx(1.0 / 0.7, rel=1e-3)      # below the quintic's 1.875
+    assert np.abs(np.diff(speed)).max() < 0.01                    # no velocity jump
+    path = SwingPath(0.0, 0.4, np.zeros(3), np.array([0.1, 0.0, 0.0]))
+    before = path.evaluate(0.2)
+    path.retarget(0.2, np.array([0.12, 0.01, 0.0]))
+    np.testing.assert_allclose(path.evaluate(0.2), before, atol=1e-12)
+    np.testing.assert_allclose(path.evaluate(0.4), [0.12, 0.01, 0.0], atol=1e-12)
+
+
+def test_joint_sides_are_the_models(model):
+    assert set(model.legs) == {Side.LEFT, Side.RIGHT}
