@@ -32,4 +32,7 @@ leg_ik:
     balance_com_gain: 1.0
     balance_rate_time: 0.05
     balance_max_tilt: 0.3
+    ground_slope: true
+    com_gain: 0.25
+    heading_gain: 1.0
     imu_timeout: 0.1

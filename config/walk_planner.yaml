@@ -23,9 +23,9 @@ walk_planner:
     solver_eps_abs: 1.0e-08
     solver_max_iter: 60
     # command limits (changeable at run time)
-    max_forward: 0.3
-    max_lateral: 0.2
-    max_yaw_rate: 0.6
+    max_forward: 0.2
+    max_lateral: 0.1
+    max_yaw_rate: 0.4
     max_linear_acceleration: 0.5
     max_yaw_acceleration: 1.0
     dead_band_linear: 0.005

@@ -202,6 +202,13 @@ LEG_IK_PARAMETERS = (
           'weight of the gyro rate in the tilt error [s]', 0.0, 1.0),
     _spec('balance_max_tilt', _BALANCE.max_tilt, 'bound on the tilt error used [rad]',
           0.01, 1.0),
+    _spec('ground_slope', _LEGS.ground_slope,
+          "land the swing foot on the floor's slope measured under the stance foot"),
+    _spec('com_gain', _LEGS.com_gain,
+          'share of the measured CoM error from the plan taken off the CoM target [-]',
+          0.0, 1.0),
+    _spec('heading_gain', _LEGS.heading_gain,
+          "share of the IMU's heading error taken off each step's landing yaw [-]", 0.0, 1.0),
     _spec('imu_timeout', _LEGS.imu_timeout,
           'an IMU reading older than this is not used: no balance feedback [s]', 0.001, 10.0),
 )
@@ -282,7 +289,8 @@ def leg_controller_config(values: dict[str, Any]) -> LegControllerConfig:
         joint_order=tuple(values['joint_order']), com_height=values['com_height'],
         stance_width=values['stance_width'], com_iterations=values['com_iterations'],
         sampler=sampler_config(values), supervisor=supervisor_config(values), servo=servo,
-        balance=balance, imu_timeout=values['imu_timeout'])
+        balance=balance, imu_timeout=values['imu_timeout'], ground_slope=values['ground_slope'],
+        com_gain=values['com_gain'], heading_gain=values['heading_gain'])
 
 
 def supervisor_config(values: dict[str, Any]) -> SupervisorConfig:

@@ -88,6 +88,9 @@ HELD_OUT = (
     Scenario('held out: random 2', random_schedule(202)),
     Scenario('held out: random, friction 0.6, gain -30 %', random_schedule(303),
              {'friction': 0.6, 'servo_gain_scale': 0.7}),
+    Scenario('held out: random 4', random_schedule(404)),
+    Scenario('held out: random 5, latency, payload', random_schedule(505),
+             {'command_latency': 0.01, 'payload_mass': 0.3}),
 )
 
 

@@ -58,6 +58,8 @@ class StateEstimate:
     :param com_velocity: CoM velocity relative to that sole, same frame [m/s].
     :param other_sole: the other sole's position in that frame [m].
     :param other_yaw: the other sole's yaw relative to the support sole [rad].
+    :param support_normal: the support sole's normal in the torso's heading frame (gravity
+        up): the floor's slope when that sole is flat on it.
     """
 
     contact: Contact
@@ -66,6 +68,7 @@ class StateEstimate:
     com_velocity: FloatArray
     other_sole: FloatArray
     other_yaw: float
+    support_normal: FloatArray
 
 
 class StateEstimator:
@@ -109,10 +112,23 @@ class StateEstimator:
         norm = float(np.linalg.norm(quaternion))
         if not 0.5 < norm < 1.5:
             return None
+        return self.estimate_from_rotation(positions, rates, quaternion_rotation(
+            quaternion / norm), gyro)
+
+    def estimate_from_rotation(self, positions: dict[str, float], rates: FloatArray,
+                               rotation: FloatArray, gyro: FloatArray) -> StateEstimate:
+        """
+        Return the estimate from validated measurements.
+
+        :param positions: joint name -> position [rad] (every leg joint, finite).
+        :param rates: the leg joints' velocities, the model's leg order [rad/s].
+        :param rotation: the torso's orientation (any heading).
+        :param gyro: torso-frame angular velocity [rad/s].
+        :return: the estimate.
+        """
         model, data = self.model.model, self.model.data
         q = self.model.set_joint_positions(
             self.model.neutral, self._names, np.array([positions[n] for n in self._names]))
-        rotation = quaternion_rotation(quaternion / norm)
         q = self.model.configuration(np.zeros(3), rotation, {}, q)
         v = np.zeros(model.nv)
         v[3:6] = gyro
@@ -141,7 +157,9 @@ class StateEstimator:
             com=heading.T @ (np.asarray(com) - sole.translation),
             com_velocity=heading.T @ ((com_jacobian - sole_jacobian) @ v),
             other_sole=heading.T @ (other.translation - sole.translation),
-            other_yaw=math.atan2(math.sin(other_yaw), math.cos(other_yaw)))
+            other_yaw=math.atan2(math.sin(other_yaw), math.cos(other_yaw)),
+            support_normal=yaw_rotation(math.atan2(rotation[1, 0], rotation[0, 0])).T
+            @ sole.rotation[:, 2])
 
     def _contact_from(self, left_z: float, right_z: float) -> Contact:
         # Hysteresis: leaving double support needs the full band, entering half of it.

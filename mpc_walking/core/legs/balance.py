@@ -16,7 +16,7 @@ IK turns them into joints for any leg:
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 import math
 
 from mpc_walking.core.errors import ConfigError
@@ -63,6 +63,8 @@ class TorsoAttitude:
     :param roll_rate: [rad/s].
     :param pitch_rate: [rad/s].
     :param yaw: the IMU's heading [rad].
+    :param tilt: the torso's orientation with the heading removed (3x3).
+    :param angular_velocity: the gyro, torso frame [rad/s].
     """
 
     roll: float
@@ -70,6 +72,8 @@ class TorsoAttitude:
     roll_rate: float
     pitch_rate: float
     yaw: float
+    tilt: FloatArray = field(default_factory=lambda: np.eye(3))
+    angular_velocity: FloatArray = field(default_factory=lambda: np.zeros(3))
 
     @classmethod
     def from_imu(cls, orientation_xyzw: FloatArray, angular_velocity: FloatArray
@@ -95,7 +99,7 @@ class TorsoAttitude:
         tilt = yaw_rotation(-yaw) @ rotation
         roll = math.atan2(tilt[2, 1], tilt[2, 2])
         pitch = -math.asin(max(-1.0, min(1.0, float(tilt[2, 0]))))
-        return cls(roll, pitch, float(gyro[0]), float(gyro[1]), yaw)
+        return cls(roll, pitch, float(gyro[0]), float(gyro[1]), yaw, tilt, gyro.copy())
 
 
 def tilt_rotation(roll: float, pitch: float) -> FloatArray:

@@ -11,6 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from mpc_walking.core.errors import ConfigError
+from mpc_walking.core.estimation.ground_slope import GroundSlope
+from mpc_walking.core.estimation.state_estimator import StateEstimator
 from mpc_walking.core.legs.balance import BalanceConfig, BalanceFeedback
 from mpc_walking.core.legs.joint_limiter import JointLimiter
 from mpc_walking.core.legs.robot_model import RobotModel
@@ -23,7 +25,7 @@ from mpc_walking.core.legs.whole_body import (
     standing_targets,
     WholeBodyIk,
 )
-from mpc_walking.core.validation import require_positive
+from mpc_walking.core.validation import require_non_negative, require_positive
 
 STANDING_ITERATIONS = 20
 """Pelvis-from-CoM iterations of the standing pose (converged to well under 1 um)."""
@@ -43,6 +45,12 @@ class LegControllerConfig:
     :param servo: the servo model to compensate, or None to command the targets.
     :param balance: the IMU balance feedback's gains, or None without it.
     :param imu_timeout: an IMU reading older than this is not used [s].
+    :param ground_slope: land the swing foot on the floor's measured slope (needs the IMU
+        and joint states), else on a flat floor.
+    :param com_gain: share of the measured CoM error from the plan (relative to the
+        supporting sole) taken off the CoM target at the servo rate [-].
+    :param heading_gain: share of the IMU's heading error taken off each step's landing
+        yaw (the swing foot turns back about the stance foot) [-].
     """
 
     joint_order: tuple[str, ...]
@@ -54,8 +62,13 @@ class LegControllerConfig:
     servo: ServoModel | None = field(default_factory=ServoModel)
     balance: BalanceConfig | None = field(default_factory=BalanceConfig)
     imu_timeout: float = 0.1
+    ground_slope: bool = True
+    com_gain: float = 0.25
+    heading_gain: float = 1.0
 
     def __post_init__(self) -> None:
+        require_non_negative('com_gain', self.com_gain)
+        require_non_negative('heading_gain', self.heading_gain)
         require_positive('com_height', self.com_height)
         require_positive('imu_timeout', self.imu_timeout)
         if not isinstance(self.com_iterations, int) or self.com_iterations < 1:
@@ -84,6 +97,10 @@ def build_leg_supervisor(model: RobotModel, config: LegControllerConfig) -> LegS
     if config.servo is not None:
         compensation = ServoCompensation(model, config.joint_order, config.servo,
                                          config.supervisor.period)
-    return LegSupervisor(config.supervisor, TrajectorySampler(config.sampler),
-                         BalancedPose(plan, balanced, balance), standing,
+    ground = GroundSlope() if config.ground_slope else None
+    needs_estimate = config.ground_slope or config.com_gain > 0.0
+    estimator = StateEstimator(model) if needs_estimate else None
+    pose = BalancedPose(plan, balanced, balance, ground, estimator, config.supervisor.period,
+                        com_gain=config.com_gain, heading_gain=config.heading_gain)
+    return LegSupervisor(config.supervisor, TrajectorySampler(config.sampler), pose, standing,
                          JointLimiter(plan.lower, plan.upper, plan.velocity), compensation)

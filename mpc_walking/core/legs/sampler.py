@@ -64,6 +64,7 @@ class BodyTargets:
     :param swing: the foot in the air, or None in double support.
     :param left_share: share of the weight the left sole carries, in [0, 1] (the planned
         ZMP's place between the soles; 1 or 0 in single support).
+    :param swing_phase: share of the swing elapsed, in [0, 1] (0 in double support).
     """
 
     com: FloatArray
@@ -73,6 +74,7 @@ class BodyTargets:
     torso_yaw: float
     swing: Side | None
     left_share: float = 0.5
+    swing_phase: float = 0.0
 
     def foot(self, side: Side) -> FootTarget:
         """
@@ -193,6 +195,7 @@ class TrajectorySampler:
             step = trajectory.next_step(t)
             self._swing = swing = None if step is None else _fresh_swing(step)
         in_air = None
+        phase = 0.0
         if swing is not None and swing.step.in_air(t):
             x = swing.path.evaluate(t)
             phase = (t - swing.step.lift_off) / swing.step.duration
@@ -206,4 +209,4 @@ class TrajectorySampler:
         else:
             left_share = _share_of(trajectory.zmp_at(t)[:2], left.position, right.position)
         return BodyTargets(com, com_velocity, targets[Side.LEFT], targets[Side.RIGHT],
-                           torso_yaw, in_air, left_share)
+                           torso_yaw, in_air, left_share, phase)

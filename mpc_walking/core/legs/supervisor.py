@@ -29,7 +29,7 @@ from numpy.typing import NDArray
 FloatArray = NDArray[np.float64]
 COMMAND_RATE_FACTOR = 2.0
 """With the servo compensation, a command moves at most this many joint speed limits."""
-PoseSolver = Callable[[BodyTargets, TorsoAttitude | None], PoseCommand]
+PoseSolver = Callable[[BodyTargets, TorsoAttitude | None, FloatArray | None], PoseCommand]
 
 
 class ServoState(enum.Enum):
@@ -172,7 +172,7 @@ class LegSupervisor:
         self._last_tick = now
         error = None
         try:
-            pose = self._target(now, attitude)
+            pose = self._target(now, attitude, measured)
             self._last_target = target = pose.positions
         except MpcWalkingError as exc:
             self.state, error = ServoState.HOLDING, str(exc)
@@ -202,7 +202,8 @@ class LegSupervisor:
             return 1.0
         return _smoothstep((now - self._ramp_from[0]) / self.config.startup_ramp_time)
 
-    def _target(self, now: float, attitude: TorsoAttitude | None) -> PoseCommand:
+    def _target(self, now: float, attitude: TorsoAttitude | None,
+                measured: FloatArray | None) -> PoseCommand:
         if self._ramp_from is not None:
             start, q0 = self._ramp_from
             ramp = self.config.startup_ramp_time
@@ -226,7 +227,7 @@ class LegSupervisor:
             targets = self.sampler.sample(now)
             if targets is not None:
                 self.state = ServoState.TRACKING if fresh else ServoState.FINISHING_STEP
-                return self._solve_pose(targets, attitude)
+                return self._solve_pose(targets, attitude, measured)
         if self._stale_from is None:
             # From the last target (the command also holds the servo compensation).
             assert self.limiter.last is not None

@@ -9,9 +9,11 @@ Joint commands then go through :class:`~mpc_walking.core.legs.joint_limiter.Join
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import math
 
+from mpc_walking.core.estimation.ground_slope import GroundSlope
+from mpc_walking.core.estimation.state_estimator import StateEstimate, StateEstimator
 from mpc_walking.core.geometry import yaw_rotation
 from mpc_walking.core.legs.balance import BalanceFeedback, TorsoAttitude
 from mpc_walking.core.legs.robot_model import IkStatus, ModelError, RobotModel
@@ -184,25 +186,113 @@ class BalancedPose:
     :param balanced: a second IK (its own warm start) for the corrected targets, or None
         without feedback.
     :param balance: the feedback law, or None.
+    :param ground: the floor-slope tracker, or None for a flat floor.
+    :param estimator: measures the stance sole's tilt for ``ground``.
     """
 
     def __init__(self, plan: JointSpacePose, balanced: JointSpacePose | None = None,
-                 balance: BalanceFeedback | None = None) -> None:
+                 balance: BalanceFeedback | None = None, ground: GroundSlope | None = None,
+                 estimator: StateEstimator | None = None, period: float = 0.005,
+                 com_gain: float = 0.0, com_rate_time: float = 0.0,
+                 heading_gain: float = 0.0) -> None:
         self.plan = plan
+        self.heading_gain = heading_gain
+        self._yaw_offset: float | None = None
+        self.com_gain = com_gain
+        self.com_rate_time = com_rate_time
+        self._com_error: FloatArray | None = None
+        self._com_error_rate = np.zeros(2)
         self.balanced = balanced
         self.balance = balance
+        self.ground = ground
+        self.estimator = estimator
+        self.period = period
+        self._leg_names = tuple(n for spec in plan.whole_body.model.legs.values()
+                                for n in spec.joints)
+        self._leg_columns = [plan.joint_order.index(n) for n in self._leg_names]
 
-    def __call__(self, targets: BodyTargets, attitude: TorsoAttitude | None) -> PoseCommand:
+    def __call__(self, targets: BodyTargets, attitude: TorsoAttitude | None,
+                 measured: FloatArray | None = None) -> PoseCommand:
         """
         Return the joint targets.
 
         :param targets: the sampled body targets.
         :param attitude: the measured torso attitude, or None (no feedback).
+        :param measured: the measured joints, configured order [rad], or None.
         :return: plan and feedback.
         """
+        estimate = None
+        if self.estimator is not None and attitude is not None and measured is not None:
+            joints = dict(zip(self._leg_names, measured[self._leg_columns]))
+            estimate = self.estimator.estimate_from_rotation(
+                joints, np.zeros(len(self._leg_names)), attitude.tilt,
+                attitude.angular_velocity)
+        if self.ground is not None:
+            if estimate is not None:
+                self.ground.update(estimate, self.period)
+            targets = self._on_the_floor(targets, self.ground)
+        if self.com_gain > 0.0:
+            targets = self._track_com(targets, estimate)
+        if self.heading_gain > 0.0 and attitude is not None:
+            targets = self._hold_heading(targets, attitude)
         planned = self.plan(targets)
         if self.balance is None or self.balanced is None or attitude is None:
             return PoseCommand(planned, np.zeros_like(planned), targets.left_share)
         corrected, torso = self.balance.correct(targets, attitude)
         feedback = self.balanced(corrected, torso) - planned
         return PoseCommand(planned, feedback, targets.left_share)
+
+    def _hold_heading(self, targets: BodyTargets, attitude: TorsoAttitude) -> BodyTargets:
+        """Land the swing foot turned back by the heading error the IMU measures."""
+        if self._yaw_offset is None:
+            # The IMU's heading reference is its own: taken when tracking starts.
+            self._yaw_offset = attitude.yaw - targets.torso_yaw
+        error = math.remainder(attitude.yaw - self._yaw_offset - targets.torso_yaw, math.tau)
+        if targets.swing is None:
+            return targets
+        phase = targets.swing_phase
+        angle = -self.heading_gain * max(-0.2, min(0.2, error)) * phase * phase * (
+            3.0 - 2.0 * phase)
+        stance, swing = targets.foot(targets.swing.other), targets.foot(targets.swing)
+        c, s = math.cos(angle), math.sin(angle)
+        dx, dy = swing.x - stance.x, swing.y - stance.y
+        turned = FootTarget(stance.x + c * dx - s * dy, stance.y + s * dx + c * dy, swing.z,
+                            swing.yaw + angle)
+        if targets.swing is Side.LEFT:
+            return replace(targets, left=turned)
+        return replace(targets, right=turned)
+
+    def _track_com(self, targets: BodyTargets, estimate: StateEstimate | None) -> BodyTargets:
+        """Move the CoM target against the measured CoM's error from the plan (and its rate)."""
+        if estimate is None:
+            self._com_error = None
+            return targets
+        foot = targets.foot(estimate.support)
+        heading = yaw_rotation(foot.yaw)[:2, :2]
+        planned = heading.T @ (targets.com[:2] - np.array([foot.x, foot.y]))
+        error = estimate.com[:2] - planned
+        if self._com_error is not None:
+            rate = (error - self._com_error) / self.period
+            # A 20 ms low-pass: the joint encoders' steps would make the rate noisy.
+            self._com_error_rate += min(1.0, self.period / 0.02) * (rate - self._com_error_rate)
+        self._com_error = error
+        correction = self.com_gain * (error + self.com_rate_time * self._com_error_rate)
+        correction = np.clip(correction, -0.03, 0.03)
+        com = targets.com.copy()
+        com[:2] -= heading @ correction
+        return replace(targets, com=com)
+
+    @staticmethod
+    def _on_the_floor(targets: BodyTargets, ground: GroundSlope) -> BodyTargets:
+        """Raise each sole by the floor's height under it, from the weight-bearing point."""
+        share = targets.left_share
+        left = np.array([targets.left.x, targets.left.y])
+        right = np.array([targets.right.x, targets.right.y])
+        reference = share * left + (1.0 - share) * right
+        heading = yaw_rotation(targets.torso_yaw)[:2, :2]
+        feet = {}
+        for side, foot, xy in ((Side.LEFT, targets.left, left), (Side.RIGHT, targets.right,
+                                                                  right)):
+            height = ground.height_at(heading.T @ (xy - reference))
+            feet[side] = FootTarget(foot.x, foot.y, foot.z + height, foot.yaw)
+        return replace(targets, left=feet[Side.LEFT], right=feet[Side.RIGHT])

@@ -21,6 +21,9 @@ class CommandLimits:
     """
     Limits on the walking command, robot frame.
 
+    The defaults are what the shipped gait was verified to follow on the simulated robot
+    (README, "Walking a physical robot"), not what the MPC could plan.
+
     :param max_forward: largest forward and backward speed [m/s].
     :param max_lateral: largest sideways speed [m/s].
     :param max_yaw_rate: largest turn rate [rad/s].
@@ -31,9 +34,9 @@ class CommandLimits:
     :param timeout: a command older than this is replaced by zero [s].
     """
 
-    max_forward: float = 0.3
-    max_lateral: float = 0.2
-    max_yaw_rate: float = 0.6
+    max_forward: float = 0.2
+    max_lateral: float = 0.1
+    max_yaw_rate: float = 0.4
     max_linear_acceleration: float = 0.5
     max_yaw_acceleration: float = 1.0
     dead_band_linear: float = 0.005

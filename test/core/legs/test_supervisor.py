@@ -16,7 +16,7 @@ STANDING = np.array([0.3, -0.3])
 SPEED = np.array([5.0, 5.0])
 
 
-def _pose(targets, attitude):
+def _pose(targets, attitude, measured):
     # A two-joint stand-in for the IK: the CoM x and the left foot x, in "radians".
     return PoseCommand.joint_space(np.array([targets.com[0], targets.left.x]))
 

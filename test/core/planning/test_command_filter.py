@@ -29,7 +29,8 @@ def test_excessive_commands_are_clamped():
 
 
 def test_reference_changes_within_acceleration_limits():
-    limits = CommandLimits(max_linear_acceleration=0.5, max_yaw_acceleration=1.0)
+    limits = CommandLimits(max_forward=0.3, max_lateral=0.2, max_yaw_rate=0.6,
+                           max_linear_acceleration=0.5, max_yaw_acceleration=1.0)
     f = CommandFilter(limits)
     f.receive(VelocityCommand(0.3, -0.2, 0.6), 0.0)
     previous = VelocityCommand()
