@@ -26,7 +26,9 @@ def zmp_violation(trajectory: WalkTrajectory, length: float, width: float) -> fl
     Return the largest distance of the planned ZMP outside its support polygon [m].
 
     The polygon at each sample is the trajectory's own (the foot that landed last, both
-    feet's hull while standing or shifting the weight), so nothing is guessed.
+    feet's hull while standing or shifting the weight), so nothing is guessed. Sample 0 is
+    not planned: it is the state the plan starts from (measured when the state feedback
+    corrects it), so the check starts at sample 1, where the QP's constraints apply.
 
     :param trajectory: the trajectory.
     :param length: foot length l [m].
@@ -34,7 +36,7 @@ def zmp_violation(trajectory: WalkTrajectory, length: float, width: float) -> fl
     :return: 0 when the ZMP is inside at every sample.
     """
     worst = 0.0
-    for at, zmp in zip(trajectory.sample_times.tolist(), trajectory.zmp):
+    for at, zmp in zip(trajectory.sample_times.tolist()[1:], trajectory.zmp[1:]):
         polygon = trajectory.support_polygon(trajectory.start + at, length, width)
         worst = max(worst, polygon.distance_outside(zmp))
     return worst

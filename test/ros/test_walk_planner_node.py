@@ -3,7 +3,8 @@
 import math
 
 from geometry_msgs.msg import Twist, Vector3
-from mpc_walking.core.planning.config import MpcConfig
+from mpc_walking.core.planning.command_filter import CommandLimits
+from mpc_walking.core.planning.config import ROBOT_GAIT
 from mpc_walking.harness.plan_checks import (
     diagnostic_values,
     lipm_residual,
@@ -17,7 +18,7 @@ import numpy as np
 import pytest
 from rclpy.parameter import Parameter
 
-CONFIG = MpcConfig()
+CONFIG = ROBOT_GAIT   # the node's defaults
 
 
 def twist(x=0.0, y=0.0, yaw=0.0):
@@ -57,7 +58,7 @@ def test_twist_yields_a_walking_plan_within_two_cycles(ros):
     assert len(trajectory.steps) >= 5
     assert len(trajectory.sample_times) == 31
     np.testing.assert_allclose(np.diff(trajectory.sample_times), 0.1, atol=1e-9)
-    assert np.all(trajectory.com_position[:, 2] == pytest.approx(0.24))
+    assert np.all(trajectory.com_position[:, 2] == pytest.approx(CONFIG.com_height))
 
 
 def test_omnidirectional_sequence_keeps_every_published_invariant(ros):
@@ -88,7 +89,7 @@ def test_omnidirectional_sequence_keeps_every_published_invariant(ros):
     last = _trajectory(ros)
     np.testing.assert_allclose(last.com_velocity, 0.0, atol=1e-6)
     first = _trajectory(ros, 0).com_position[0]
-    assert np.linalg.norm(last.com_position[0, :2] - first[:2]) > 0.3
+    assert np.linalg.norm(last.com_position[0, :2] - first[:2]) > 0.2   # it walked
 
 
 def test_stale_cmd_vel_brings_the_robot_to_rest(ros):
@@ -124,7 +125,9 @@ def test_excessive_command_is_clamped_to_the_limits(ros):
     ros.tick(3)
     values = diagnostic_values(ros.received['/diagnostics'][-1])
     assert values['clamped_commands'] == '1'
-    assert values['achievable_velocity'] == '0.300 -0.200 0.600'
+    limits = CommandLimits()
+    assert values['achievable_velocity'] == (f'{limits.max_forward:.3f} {-limits.max_lateral:.3f} '
+                                             f'{limits.max_yaw_rate:.3f}')
 
 
 def test_parameters_are_validated_and_applied_at_the_next_cycle(ros):
@@ -138,7 +141,7 @@ def test_parameters_are_validated_and_applied_at_the_next_cycle(ros):
     assert 'max_forward' in rejected[2].reason
     accepted = node.set_parameters([Parameter('zmp_weight', value=1e3)])
     assert accepted[0].successful
-    assert node.planner.config.zmp_weight == 1e-6
+    assert node.planner.config.zmp_weight == ROBOT_GAIT.zmp_weight
     ros.tick()
     assert node.planner.config.zmp_weight == 1e3
 

@@ -361,20 +361,34 @@ class RobotModel:
         """
         return np.array(pin.centerOfMass(self.model, self.data, q), dtype=np.float64)
 
-    def static_torques(self, q: FloatArray, left_share: float) -> FloatArray:
+    def static_torques(self, q: FloatArray, left_share: float,
+                       com_acceleration: FloatArray | None = None) -> FloatArray:
         """
-        Return the joint torques that hold a configuration still against gravity.
+        Return the joint torques that hold a configuration against gravity.
 
         The floor carries the weight through the soles: ``left_share`` of it through the
         left one, the rest through the right. Each sole's wrench is the one that alone
-        balances the floating base; their blend balances it too.
+        balances the floating base; their blend balances it too. With a CoM acceleration,
+        every body also feels the inertial force of that acceleration (d'Alembert: gravity
+        tilted by it), which is the ankle torque that moves the centre of pressure away from
+        under the CoM.
 
         :param q: the configuration.
         :param left_share: share of the weight on the left sole, in [0, 1].
+        :param com_acceleration: the CoM's acceleration, in the configuration's frame
+            [m/s^2], or None.
         :return: torques, one per velocity of the model (the base's six first) [N m].
         """
         model, data = self.model, self.data
-        gravity = pin.computeGeneralizedGravity(model, data, q)
+        if com_acceleration is not None:
+            standard = model.gravity.linear.copy()
+            model.gravity.linear = standard - np.asarray(com_acceleration, dtype=float)
+            try:
+                gravity = pin.computeGeneralizedGravity(model, data, q)
+            finally:
+                model.gravity.linear = standard
+        else:
+            gravity = pin.computeGeneralizedGravity(model, data, q)
         support = np.zeros(model.nv)
         for side, share in ((Side.LEFT, left_share), (Side.RIGHT, 1.0 - left_share)):
             if share <= 0.0:

@@ -11,7 +11,7 @@ trajectory's: the sampler has none of its own.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from mpc_walking.core.geometry import mean_yaw, wrap_angle
 from mpc_walking.core.legs.swing import lift_height, SwingPath
@@ -65,6 +65,7 @@ class BodyTargets:
     :param left_share: share of the weight the left sole carries, in [0, 1] (the planned
         ZMP's place between the soles; 1 or 0 in single support).
     :param swing_phase: share of the swing elapsed, in [0, 1] (0 in double support).
+    :param com_acceleration: the plan's CoM acceleration, world [m/s^2].
     """
 
     com: FloatArray
@@ -75,6 +76,7 @@ class BodyTargets:
     swing: Side | None
     left_share: float = 0.5
     swing_phase: float = 0.0
+    com_acceleration: FloatArray = field(default_factory=lambda: np.zeros(3))
 
     def foot(self, side: Side) -> FootTarget:
         """
@@ -209,4 +211,4 @@ class TrajectorySampler:
         else:
             left_share = _share_of(trajectory.zmp_at(t)[:2], left.position, right.position)
         return BodyTargets(com, com_velocity, targets[Side.LEFT], targets[Side.RIGHT],
-                           torso_yaw, in_air, left_share, phase)
+                           torso_yaw, in_air, left_share, phase, trajectory.com(t)[2])

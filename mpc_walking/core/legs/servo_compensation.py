@@ -86,7 +86,8 @@ class ServoCompensation:
         self._torque = None
 
     def command(self, target: FloatArray, plan: FloatArray, left_share: float,
-                scale: float = 1.0, measured: FloatArray | None = None) -> FloatArray:
+                scale: float = 1.0, measured: FloatArray | None = None,
+                com_acceleration: FloatArray | None = None) -> FloatArray:
         """
         Return the servo command for this period.
 
@@ -97,11 +98,13 @@ class ServoCompensation:
         :param scale: share of the compensation applied, in [0, 1] (ramped in at start-up:
             the servos' previous command is unknown).
         :param measured: the measured joints, configured order [rad], or None.
+        :param com_acceleration: the planned CoM acceleration, torso heading frame
+            [m/s^2], or None (static).
         :return: the command [rad] (not clipped to the joint limits).
         """
         servo, dt = self.servo, self.period
         self._plan = [plan.copy(), *self._plan[:2]]
-        torque = self._static_torque(target, left_share)
+        torque = self._static_torque(target, left_share, com_acceleration)
         if measured is not None and self._target is not None and servo.tracking_gain > 0.0:
             torque = torque + servo.tracking_gain * servo.stiffness * (self._target - measured)
         if self._target is not None:
@@ -113,10 +116,11 @@ class ServoCompensation:
         torque = scale * np.clip(torque, -servo.torque_limit, servo.torque_limit)
         return np.asarray(target + torque / servo.stiffness, dtype=np.float64)
 
-    def _static_torque(self, target: FloatArray, left_share: float) -> FloatArray:
+    def _static_torque(self, target: FloatArray, left_share: float,
+                       com_acceleration: FloatArray | None) -> FloatArray:
         model = self.model
         q = model.set_joint_positions(model.neutral, self.joint_order, target)
-        torque = model.static_torques(q, left_share)[self._velocity_index]
+        torque = model.static_torques(q, left_share, com_acceleration)[self._velocity_index]
         tau = self.servo.torque_filter_time
         if self._torque is not None and tau > 0.0:
             torque = self._torque + (torque - self._torque) * min(1.0, self.period / tau)

@@ -184,9 +184,10 @@ class LegSupervisor:
             # The servo's own command leads the (limited) target and holds it against
             # gravity; the joint limits bound it too.
             plan, share = (positions, 0.5) if pose is None else (pose.plan, pose.left_share)
+            acceleration = None if pose is None else pose.com_acceleration
             command = np.clip(
                 self.compensation.command(positions, plan, share, self._ramp_progress(now),
-                                          measured),
+                                          measured, acceleration),
                 self.limiter.lower, self.limiter.upper)
             if self._last_command is not None:
                 # The lead lets the command outrun the joint, never by more than this.

@@ -9,7 +9,7 @@ Joint commands then go through :class:`~mpc_walking.core.legs.joint_limiter.Join
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 import math
 
 from mpc_walking.core.estimation.ground_slope import GroundSlope
@@ -153,11 +153,13 @@ class PoseCommand:
     :param plan: joint positions realising the planned targets, configured order [rad].
     :param feedback: the balance feedback's offsets to them [rad].
     :param left_share: share of the weight on the left sole, in [0, 1].
+    :param com_acceleration: the plan's CoM acceleration, world [m/s^2].
     """
 
     plan: FloatArray
     feedback: FloatArray
     left_share: float = 0.5
+    com_acceleration: FloatArray = field(default_factory=lambda: np.zeros(3))
 
     @property
     def positions(self) -> FloatArray:
@@ -236,11 +238,14 @@ class BalancedPose:
         if self.heading_gain > 0.0 and attitude is not None:
             targets = self._hold_heading(targets, attitude)
         planned = self.plan(targets)
+        # The CoM's acceleration in the torso's heading frame (the compensation's frame).
+        acceleration = yaw_rotation(targets.torso_yaw).T @ targets.com_acceleration
         if self.balance is None or self.balanced is None or attitude is None:
-            return PoseCommand(planned, np.zeros_like(planned), targets.left_share)
+            return PoseCommand(planned, np.zeros_like(planned), targets.left_share,
+                               acceleration)
         corrected, torso = self.balance.correct(targets, attitude)
         feedback = self.balanced(corrected, torso) - planned
-        return PoseCommand(planned, feedback, targets.left_share)
+        return PoseCommand(planned, feedback, targets.left_share, acceleration)
 
     def _hold_heading(self, targets: BodyTargets, attitude: TorsoAttitude) -> BodyTargets:
         """Land the swing foot turned back by the heading error the IMU measures."""
@@ -291,8 +296,8 @@ class BalancedPose:
         reference = share * left + (1.0 - share) * right
         heading = yaw_rotation(targets.torso_yaw)[:2, :2]
         feet = {}
-        for side, foot, xy in ((Side.LEFT, targets.left, left), (Side.RIGHT, targets.right,
-                                                                  right)):
+        for side, foot, xy in ((Side.LEFT, targets.left, left),
+                               (Side.RIGHT, targets.right, right)):
             height = ground.height_at(heading.T @ (xy - reference))
             feet[side] = FootTarget(foot.x, foot.y, foot.z + height, foot.yaw)
         return replace(targets, left=feet[Side.LEFT], right=feet[Side.RIGHT])

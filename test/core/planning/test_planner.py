@@ -16,7 +16,9 @@ SEQUENCE = [(0.0, (0.0, 0.0, 0.0)), (1.0, (0.2, 0.0, 0.0)), (4.0, (0.0, 0.15, 0.
 
 
 def _drive(planner, duration):
-    command_filter = CommandFilter(CommandLimits())
+    # The planner alone: wider limits than the robot's shipped ones.
+    command_filter = CommandFilter(CommandLimits(max_forward=0.3, max_lateral=0.2,
+                                                 max_yaw_rate=0.6))
     plans = []
     for k in range(round(duration / 0.1)):
         t = 0.1 * k
@@ -88,7 +90,9 @@ def test_intermittent_commands_never_need_a_fallback():
     # when it cannot stop over both feet, and starts again, always with an optimal plan.
     config = MpcConfig()
     planner = WalkPlanner(config, *standing_feet(config))
-    command_filter = CommandFilter(CommandLimits())
+    # The planner alone: wider limits than the robot's shipped ones.
+    command_filter = CommandFilter(CommandLimits(max_forward=0.3, max_lateral=0.2,
+                                                 max_yaw_rate=0.6))
     commands = ((0.2, 0.0, 0.0), (0.0, 0.15, 0.0), (0.1, 0.0, 0.4), (-0.1, 0.0, 0.0),
                 (0.15, -0.1, -0.3), (0.0, 0.0, 0.0))
     for k in range(300):
