@@ -36,6 +36,8 @@ from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint, MultiDOFJointTrajectory
 
 _THROTTLE = 2.0
+COM_HEIGHT_TOLERANCE = 0.005
+"""A plan's CoM height this far from leg_ik's standing one is a misconfiguration [m]."""
 _COMMAND_TYPES = ('joint_trajectory', 'forward_position')
 
 
@@ -56,6 +58,7 @@ class LegIkNode(Node):
         config = parameters.leg_controller_config(values)
         self.supervisor = build_leg_supervisor(robot_model(values), config)
         self._imu_timeout = config.imu_timeout
+        self._com_height = config.com_height
         self.rejected_plans = 0
         self.rejected_imu = 0
         self._halves: dict[type, Any] = {}
@@ -97,7 +100,15 @@ class LegIkNode(Node):
         self._halves[type(half)] = half
         com, contacts = self._halves.get(ComSamples), self._halves.get(ContactSchedule)
         if com is not None and contacts is not None and com.start == contacts.start:
-            self.supervisor.receive(join_plan(com, contacts))
+            trajectory = join_plan(com, contacts)
+            height = float(trajectory.com_position[0, 2])
+            if abs(height - self._com_height) > COM_HEIGHT_TOLERANCE:
+                # The standing pose (start-up, stale plans) is built for leg_ik's own height.
+                self.get_logger().warning(
+                    f'the plan walks at a CoM height of {height:.3f} m, leg_ik stands at '
+                    f'{self._com_height:.3f} m (com_height): set both alike',
+                    throttle_duration_sec=_THROTTLE)
+            self.supervisor.receive(trajectory)
             self._halves.clear()
 
     def _on_joint_state(self, msg: JointState) -> None:

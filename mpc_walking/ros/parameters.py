@@ -233,13 +233,24 @@ def mpc_config(values: dict[str, Any]) -> MpcConfig:
     """
     Build the MPC configuration from parameter values.
 
+    The horizon holds whole steps (the number of footstep variables is constant): when
+    ``horizon_samples`` is not a multiple of the samples per step it is rounded up to the
+    next one, so any ``step_duration`` that is a multiple of ``sample_period`` works with the
+    default horizon (0.7 s steps: 35 samples).
+
     :param values: name -> value.
     :return: the validated configuration.
     :raises ConfigError: when a value or a relation between values is invalid.
     """
     solver = SolverConfig(eps_abs=values['solver_eps_abs'], max_iter=values['solver_max_iter'])
     names = [spec.name for spec in MPC_PARAMETERS if not spec.name.startswith('solver_')]
-    return MpcConfig(**{name: values[name] for name in names}, solver=solver)
+    fields = {name: values[name] for name in names}
+    period, step = float(fields['sample_period']), float(fields['step_duration'])
+    per_step = round(step / period) if period > 0.0 else 0
+    if per_step >= 1 and abs(per_step * period - step) < 1e-9 * max(1.0, step):
+        horizon = int(fields['horizon_samples'])
+        fields['horizon_samples'] = max(per_step, -(-horizon // per_step) * per_step)
+    return MpcConfig(**fields, solver=solver)
 
 
 def command_limits(values: dict[str, Any]) -> CommandLimits:

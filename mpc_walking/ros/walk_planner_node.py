@@ -84,6 +84,10 @@ class WalkPlannerNode(Node):
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                       qos.DIAGNOSTICS)
         self._timer = self.create_timer(config.sample_period, self._on_timer)
+        if config.horizon_samples != self._values['horizon_samples']:
+            self.get_logger().info(f'horizon_samples {self._values["horizon_samples"]} rounded '
+                                   f'up to {config.horizon_samples}: whole steps of '
+                                   f'{config.samples_per_step} samples')
         self.get_logger().info(
             f'walk_planner: MPC every {config.sample_period} s over {config.horizon_samples} '
             f'samples, {config.footstep_count} footsteps; standing until cmd_vel')

@@ -43,3 +43,12 @@ def test_defaults_build_valid_core_configurations():
     values = {s.name: s.default for s in parameters.WALK_PLANNER_PARAMETERS}
     assert parameters.mpc_config(values).horizon_samples == 30
     assert parameters.command_limits(values).timeout == 0.5
+
+
+def test_any_step_duration_that_is_a_multiple_of_the_sample_period_starts():
+    from mpc_walking.ros import parameters
+    values = {spec.name: spec.default for spec in parameters.WALK_PLANNER_PARAMETERS}
+    for step, horizon in ((0.7, 35), (0.8, 32), (0.5, 30), (0.3, 30)):
+        config = parameters.mpc_config({**values, 'step_duration': step})
+        assert config.horizon_samples == horizon
+        assert config.horizon_samples % config.samples_per_step == 0
