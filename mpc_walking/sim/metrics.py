@@ -68,7 +68,8 @@ class TrialResult:
     :param heading_drift: worst heading change while walking straight [deg per 10 s].
     :param max_tilt: the largest torso roll or pitch after the start-up [deg].
     :param max_slip: the largest horizontal sole displacement during one stance [m].
-    :param clipped_share: share of joint targets changed by the limiter [-].
+    :param clipped_share: share of joint targets changed by the limiter [-] (NaN when the
+        run did not log the limiter: through ROS).
     :param estimate_error: RMS of the estimator's CoM position error (x, y) [m].
     :param estimate_velocity_error: RMS of its CoM velocity error (x, y) [m/s].
     :param contact_agreement: share of single-support estimates on the loaded foot [-].
@@ -160,13 +161,19 @@ def evaluate(log: WalkLog, schedule: Schedule) -> TrialResult:
                 else np.full((1, 2), np.nan))
     return TrialResult(
         fell_at=log.fell_at, segments=tuple(segments), heading_drift=drift, max_tilt=tilt,
-        max_slip=_max_slip(log), clipped_share=float(np.mean(np.asarray(log.limited)[after]))
-        if after.any() else 0.0,
+        max_slip=_max_slip(log), clipped_share=_clipped(log, after),
         estimate_error=np.sqrt(np.mean(estimate ** 2, axis=0)),
         estimate_velocity_error=np.sqrt(np.mean(velocity ** 2, axis=0)),
         contact_agreement=float(np.mean(log.contact_agrees)) if log.contact_agrees else 1.0,
         non_finite_commands=log.non_finite_commands,
         out_of_limit_commands=log.out_of_limit_commands)
+
+
+def _clipped(log: WalkLog, after: NDArray[np.bool_]) -> float:
+    """Return the share of clipped targets after the start-up, NaN when not logged."""
+    if len(log.limited) != len(log.time) or not after.any():
+        return math.nan
+    return float(np.mean(np.asarray(log.limited)[after]))
 
 
 def _max_slip(log: WalkLog) -> float:

@@ -81,13 +81,14 @@ def plot_run(log: WalkLog, result: TrialResult, out: Path, title: str) -> list[P
     plt.close(fig)
 
     fig, axes = plt.subplots(3, 1, figsize=(13, 9), sharex=True)
+    start = int(np.argmax(np.isfinite(planned[:, 0])))   # the first plan
     for axis, name in ((0, 'x'), (1, 'y')):
-        axes[axis].plot(t, planned[:, axis] - planned[0, axis], label=f'planned CoM {name}')
-        axes[axis].plot(t, com[:, axis] - com[0, axis], label=f'true CoM {name}', lw=0.8)
+        axes[axis].plot(t, planned[:, axis] - planned[start, axis], label=f'planned CoM {name}')
+        axes[axis].plot(t, com[:, axis] - com[start, axis], label=f'true CoM {name}', lw=0.8)
         axes[axis].set_ylabel(f'{name} from start [m]')
         axes[axis].legend(loc='upper left')
-    lateral_zmp = zmp[:, 1] - planned[0, 1]
-    lateral_cop = cop[:, 1] - com[0, 1]
+    lateral_zmp = zmp[:, 1] - planned[start, 1]
+    lateral_cop = cop[:, 1] - com[start, 1]
     axes[2].plot(t, lateral_zmp, label='planned ZMP y')
     axes[2].plot(t, lateral_cop, label='measured CoP y', lw=0.8)
     axes[2].set_ylabel('y from start [m]')
@@ -140,9 +141,10 @@ def summary_lines(result: TrialResult) -> list[str]:
         f'heading drift walking straight: {result.heading_drift:.2f} deg / 10 s',
         f'max torso tilt: {result.max_tilt:.1f} deg',
         f'max foot slip in a stance: {1000 * result.max_slip:.1f} mm',
-        f'joint targets clipped: {100 * result.clipped_share:.2f} %',
         f'stops end standing still: {result.stops_end_still}',
     ]
+    if not math.isnan(result.clipped_share):
+        lines.append(f'joint targets clipped: {100 * result.clipped_share:.2f} %')
     if not math.isnan(float(result.estimate_error[0])):
         lines.append(f'estimator CoM error (rms x, y): {1000 * result.estimate_error[0]:.2f}, '
                      f'{1000 * result.estimate_error[1]:.2f} mm')

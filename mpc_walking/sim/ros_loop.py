@@ -71,7 +71,7 @@ def walk_log(run: PhysicsRun, schedule: Schedule) -> WalkLog:
     Return the run as a :class:`~mpc_walking.sim.walking_loop.WalkLog` (for the metrics).
 
     The plan at each instant is the latest one received; the joint-level fields (errors,
-    limiter) are not seen through ROS and stay empty or false.
+    limiter) are not seen through ROS and stay empty.
 
     :param run: the run.
     :param schedule: its commands.
@@ -95,7 +95,6 @@ def walk_log(run: PhysicsRun, schedule: Schedule) -> WalkLog:
         log.soles.append(np.array([truth.soles['left'], truth.soles['right']]))
         log.contact_force.append(np.array([truth.feet['left'].normal_force,
                                            truth.feet['right'].normal_force]))
-        log.limited.append(False)
         log.states.append('')
         log.modes.append('')
         if current is not None and current.steps:
