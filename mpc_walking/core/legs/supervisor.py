@@ -221,9 +221,11 @@ class LegSupervisor:
         if self._received_at is None:
             self.state = ServoState.STANDING
             return PoseCommand.joint_space(self.standing)
-        fresh = now - self._received_at <= self.config.plan_timeout
+        # A plan from the future (the clock went back) is stale as well.
+        fresh = 0.0 <= now - self._received_at <= self.config.plan_timeout
         swing_end = self.sampler.current_touchdown()
-        finishing = self._stale_from is None and swing_end is not None and now < swing_end
+        finishing = (self._stale_from is None and swing_end is not None
+                     and self._received_at <= now < swing_end)
         if fresh or finishing:
             targets = self.sampler.sample(now)
             if targets is not None:

@@ -120,10 +120,16 @@ class CommandFilter:
         """
         Return True when no command arrived within the timeout.
 
+        A command from the future (the clock went back: a simulator reset, a bag replayed
+        again) is stale too, so a backward jump cannot keep an old command alive.
+
         :param now: current time [s].
         :return: True when the target is treated as zero.
         """
-        return self._received_at is None or now - self._received_at > self.limits.timeout
+        if self._received_at is None:
+            return True
+        age = now - self._received_at
+        return not 0.0 <= age <= self.limits.timeout
 
     def update(self, now: float, dt: float) -> VelocityCommand:
         """

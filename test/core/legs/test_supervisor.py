@@ -80,3 +80,15 @@ def test_bad_timing_is_refused_at_configuration():
     for bad in ({'period': 0.0}, {'plan_timeout': float('nan')}, {'startup_wait': -1.0}):
         with pytest.raises(ConfigError):
             SupervisorConfig(**bad)
+
+
+def test_a_backward_clock_jump_makes_the_plan_stale():
+    supervisor = _supervisor(plan_timeout=0.5, startup_ramp_time=0.0, startup_wait=0.0)
+    config = MpcConfig()
+    planner = WalkPlanner(config, *standing_feet(config), start_time=100.0)
+    supervisor.receive(planner.step(VelocityCommand(0.1, 0.0, 0.0)).trajectory)
+    supervisor.tick(100.0, STANDING)
+    supervisor.tick(100.005, STANDING)
+    assert supervisor.state is ServoState.TRACKING
+    states = {supervisor.tick(1.0 + 0.005 * k, STANDING).state for k in range(300)}
+    assert states == {ServoState.RETURNING}

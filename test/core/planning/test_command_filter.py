@@ -67,3 +67,13 @@ def test_bad_limits_raise():
         CommandLimits(timeout=math.nan)
     with pytest.raises(ConfigError, match='dead_band_linear'):
         CommandLimits(dead_band_linear=1.0)
+
+
+def test_a_backward_clock_jump_does_not_keep_an_old_command_alive():
+    f = CommandFilter(CommandLimits())
+    f.receive(VelocityCommand(0.1, 0.0, 0.0), 100.0)
+    assert not f.is_stale(100.2)
+    assert f.is_stale(0.5)         # the clock went back 100 s
+    for k in range(20):
+        out = f.update(0.5 + 0.1 * k, 0.1)
+    assert out == VelocityCommand(0.0, 0.0, 0.0)
