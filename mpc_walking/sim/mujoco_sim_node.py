@@ -21,6 +21,7 @@ import time
 from typing import Any
 
 from geometry_msgs.msg import Wrench
+from mpc_walking.core.errors import ConfigError
 from mpc_walking.ros import qos
 from mpc_walking.ros.parameters import declare, LEFT_LEG, ParameterSpec, RIGHT_LEG
 from mpc_walking.ros.robot_description import robot_description_path
@@ -116,6 +117,8 @@ class MujocoSimNode(Node):
         self.config = SimConfig(**{name: values[name] for name in _VARIATIONS})
         urdf = robot_description_path(str(values['robot_description_file']))
         self.sim = Simulator(urdf, self.config)
+        if values['initial_pose'] not in ('standing', 'zero'):
+            raise ConfigError('initial_pose', values['initial_pose'], "'standing' or 'zero'")
         initial = (standing_pose(str(urdf), values['initial_com_height'])
                    if values['initial_pose'] == 'standing' else {})
         self.sim.reset(initial)
