@@ -11,6 +11,8 @@ torso's heading frame. Bounded by ``max_slope``.
 
 from __future__ import annotations
 
+import math
+
 from mpc_walking.core.estimation.state_estimator import Contact, StateEstimate
 from mpc_walking.core.validation import require_positive
 import numpy as np
@@ -49,6 +51,21 @@ class GroundSlope:
         measured = np.clip(-normal[:2] / normal[2], -self.max_slope, self.max_slope)
         blend = min(1.0, max(dt, 0.0) / self.time_constant)
         self.gradient = self.gradient + blend * (measured - self.gradient)
+
+    def tilt(self, heading: float) -> FloatArray:
+        """
+        Return the rotation that tilts a level sole onto the floor, world frame.
+
+        :param heading: the torso's heading the gradient is expressed in [rad].
+        :return: 3x3 rotation.
+        """
+        gx, gy = self.gradient
+        pitch, roll = -math.atan(gx), math.atan(gy)   # the sole's x rises with the floor
+        cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
+        local = np.array([[cp, 0.0, sp], [sr * sp, cr, -sr * cp], [-cr * sp, sr, cr * cp]])
+        c, s = math.cos(heading), math.sin(heading)
+        yaw = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        return np.asarray(yaw @ local @ yaw.T, dtype=np.float64)
 
     def height_at(self, offset: FloatArray) -> float:
         """

@@ -66,6 +66,8 @@ class BodyTargets:
         ZMP's place between the soles; 1 or 0 in single support).
     :param swing_phase: share of the swing elapsed, in [0, 1] (0 in double support).
     :param com_acceleration: the plan's CoM acceleration, world [m/s^2].
+    :param sole_tilt: the floor's tilt (world rotation) both soles are parallel to, or None
+        for a level floor.
     """
 
     com: FloatArray
@@ -77,6 +79,7 @@ class BodyTargets:
     left_share: float = 0.5
     swing_phase: float = 0.0
     com_acceleration: FloatArray = field(default_factory=lambda: np.zeros(3))
+    sole_tilt: FloatArray | None = None
 
     def foot(self, side: Side) -> FootTarget:
         """

@@ -70,6 +70,10 @@ class WholeBodyIk:
         # The torso is yaw-only, so each sole's orientation in the base frame is a yaw too.
         soles = {side: (np.array([f.x, f.y, f.z]), yaw_rotation(f.yaw - torso))
                  for side, f in ((Side.LEFT, targets.left), (Side.RIGHT, targets.right))}
+        if targets.sole_tilt is not None:
+            # Soles parallel to the floor: its tilt (world) before each sole's yaw.
+            in_torso = rotation.T @ targets.sole_tilt @ rotation
+            soles = {side: (p, in_torso @ r) for side, (p, r) in soles.items()}
         if torso_tilt is not None:
             rotation = rotation @ torso_tilt
             soles = {side: (p, torso_tilt.T @ r) for side, (p, r) in soles.items()}
@@ -300,4 +304,5 @@ class BalancedPose:
                                (Side.RIGHT, targets.right, right)):
             height = ground.height_at(heading.T @ (xy - reference))
             feet[side] = FootTarget(foot.x, foot.y, foot.z + height, foot.yaw)
-        return replace(targets, left=feet[Side.LEFT], right=feet[Side.RIGHT])
+        return replace(targets, left=feet[Side.LEFT], right=feet[Side.RIGHT],
+                       sole_tilt=ground.tilt(targets.torso_yaw))
