@@ -68,3 +68,20 @@ def test_bad_measurements_give_no_estimate(model):
     missing.pop('r_ank_roll')
     assert estimator.estimate(missing, {}, UPRIGHT, np.zeros(3)) is None
     assert pin is not None
+
+
+def test_the_floor_slope_from_a_flat_stance_sole_sets_heights_and_tilt():
+    from mpc_walking.core.estimation.ground_slope import GroundSlope
+    from mpc_walking.core.estimation.state_estimator import StateEstimate
+    slope = GroundSlope(time_constant=0.005)   # one update takes the whole measurement
+    normal = np.array([-0.035, 0.0, 1.0]) / np.linalg.norm([-0.035, 0.0, 1.0])
+    single = StateEstimate(Contact.LEFT, Side.LEFT, np.zeros(3), np.zeros(3), np.zeros(3),
+                           0.0, normal)
+    both = replace(single, contact=Contact.BOTH, support_normal=np.array([0.0, 0.3, 0.95]))
+    for _ in range(10):
+        slope.update(single, 0.005)
+        slope.update(both, 0.005)            # double support: not used
+    np.testing.assert_allclose(slope.gradient, [0.035, 0.0], atol=1e-9)
+    assert slope.height_at(np.array([0.1, 0.0])) == pytest.approx(0.0035)
+    # A level sole tilted onto the floor: its x axis rises with the floor.
+    assert (slope.tilt(0.0) @ [1.0, 0.0, 0.0])[2] == pytest.approx(0.035, abs=1e-3)
