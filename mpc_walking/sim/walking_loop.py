@@ -17,7 +17,6 @@ from pathlib import Path
 
 from mpc_walking.core.estimation.state_estimator import Contact, StateEstimate, StateEstimator
 from mpc_walking.core.estimation.state_feedback import (
-    FeedbackStatus,
     ImuMeasurement,
     JointMeasurement,
     StateFeedback,
@@ -256,5 +255,3 @@ class WalkingLoop:
         log.states.append(self.supervisor.state.value)
         log.modes.append(self.planner.mode.value)
 
-
-__all__ = ['ControllerSetup', 'FeedbackStatus', 'WalkingLoop', 'WalkLog']
