@@ -254,4 +254,3 @@ class WalkingLoop:
         log.limited.append(bool(getattr(command, 'limited', False)))
         log.states.append(self.supervisor.state.value)
         log.modes.append(self.planner.mode.value)
-
