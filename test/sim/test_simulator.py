@@ -95,9 +95,10 @@ def test_commands_wait_for_the_latency(pose):
 def test_a_push_moves_the_torso_and_ends(pose):
     sim = _standing(pose)
     sim.push(np.array([0.0, 20.0, 0.0]), 0.05)
-    sim.step(0.05)
+    sim.step(0.03)
+    assert sim.data.xfrc_applied[sim.model.body('body_link').id, 1] == 20.0
+    sim.step(0.02)
     assert sim.ground_truth().base_linear_velocity[1] > 0.1
-    assert np.all(sim.data.xfrc_applied == 0.0) or sim.time < 0.05 + 1e-9
     sim.step(0.01)
     assert np.all(sim.data.xfrc_applied == 0.0)
 
