@@ -10,7 +10,6 @@ from mpc_walking.core.walk_types import Side
 from mpc_walking.ros.parameters import LEFT_LEG, RIGHT_LEG
 from mpc_walking.ros.robot_description import robot_description_path
 import numpy as np
-import pinocchio as pin
 import pytest
 
 ORDER = LEFT_LEG + RIGHT_LEG
@@ -67,7 +66,6 @@ def test_bad_measurements_give_no_estimate(model):
     missing = dict(joints)
     missing.pop('r_ank_roll')
     assert estimator.estimate(missing, {}, UPRIGHT, np.zeros(3)) is None
-    assert pin is not None
 
 
 def test_the_floor_slope_from_a_flat_stance_sole_sets_heights_and_tilt():

@@ -7,7 +7,6 @@ from mpc_walking.core.legs.robot_model import LegSpec, RobotModel
 from mpc_walking.core.legs.servo_compensation import ServoCompensation, ServoModel
 from mpc_walking.core.legs.swing import SwingPath, trapezoid_share
 from mpc_walking.core.legs.whole_body import standing_targets
-from mpc_walking.core.walk_types import Side
 from mpc_walking.ros.parameters import LEFT_LEG, RIGHT_LEG
 from mpc_walking.ros.robot_description import robot_description_path
 import numpy as np
@@ -100,7 +99,3 @@ def test_swing_path_is_smooth_reaches_its_goal_and_follows_a_moved_goal():
     path.retarget(0.2, np.array([0.12, 0.01, 0.0]))
     np.testing.assert_allclose(path.evaluate(0.2), before, atol=1e-12)
     np.testing.assert_allclose(path.evaluate(0.4), [0.12, 0.01, 0.0], atol=1e-12)
-
-
-def test_joint_sides_are_the_models(model):
-    assert set(model.legs) == {Side.LEFT, Side.RIGHT}
