@@ -219,3 +219,15 @@ def double_support_rectangle(a: Footstep, b: Footstep, length: float,
                                     s * centre_local[0] + c * centre_local[1]])
     return SupportRectangle(float(centre[0]), float(centre[1]), a.yaw,
                             (high - low) / 2.0, (side_high - side_low) / 2.0)
+
+
+def tilt_rotation(roll: float, pitch: float) -> FloatArray:
+    """
+    Return the rotation ``R_x(roll) R_y(pitch)``.
+
+    :param roll: [rad].
+    :param pitch: [rad].
+    :return: 3x3 rotation.
+    """
+    cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
+    return np.array([[cp, 0.0, sp], [sr * sp, cr, -sr * cp], [-cr * sp, sr, cr * cp]])

@@ -111,10 +111,6 @@ class TrialResult:
         return all(s.still for s in self.segments if s.still is not None)
 
 
-def _wrap(angle: FloatArray) -> FloatArray:
-    return np.asarray(np.arctan2(np.sin(angle), np.cos(angle)), dtype=np.float64)
-
-
 def evaluate(log: WalkLog, schedule: Schedule) -> TrialResult:
     """
     Return the trial's figures.

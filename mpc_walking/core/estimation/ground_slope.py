@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 
 from mpc_walking.core.estimation.state_estimator import Contact, StateEstimate
+from mpc_walking.core.geometry import tilt_rotation, yaw_rotation
 from mpc_walking.core.validation import require_positive
 import numpy as np
 from numpy.typing import NDArray
@@ -60,11 +61,9 @@ class GroundSlope:
         :return: 3x3 rotation.
         """
         gx, gy = self.gradient
-        pitch, roll = -math.atan(gx), math.atan(gy)   # the sole's x rises with the floor
-        cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
-        local = np.array([[cp, 0.0, sp], [sr * sp, cr, -sr * cp], [-cr * sp, sr, cr * cp]])
-        c, s = math.cos(heading), math.sin(heading)
-        yaw = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        # The sole's x axis rises with the floor along x, its y axis along y.
+        local = tilt_rotation(math.atan(gy), -math.atan(gx))
+        yaw = yaw_rotation(heading)
         return np.asarray(yaw @ local @ yaw.T, dtype=np.float64)
 
     def height_at(self, offset: FloatArray) -> float:

@@ -20,7 +20,7 @@ from dataclasses import dataclass, field, replace
 import math
 
 from mpc_walking.core.errors import ConfigError
-from mpc_walking.core.geometry import quaternion_rotation, yaw_rotation
+from mpc_walking.core.geometry import quaternion_rotation, tilt_rotation, yaw_rotation
 from mpc_walking.core.legs.sampler import BodyTargets
 from mpc_walking.core.validation import require_non_negative, require_positive
 import numpy as np
@@ -100,18 +100,6 @@ class TorsoAttitude:
         roll = math.atan2(tilt[2, 1], tilt[2, 2])
         pitch = -math.asin(max(-1.0, min(1.0, float(tilt[2, 0]))))
         return cls(roll, pitch, float(gyro[0]), float(gyro[1]), yaw, tilt, gyro.copy())
-
-
-def tilt_rotation(roll: float, pitch: float) -> FloatArray:
-    """
-    Return the rotation ``R_x(roll) R_y(pitch)``.
-
-    :param roll: [rad].
-    :param pitch: [rad].
-    :return: 3x3 rotation.
-    """
-    cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
-    return np.array([[cp, 0.0, sp], [sr * sp, cr, -sr * cp], [-cr * sp, sr, cr * cp]])
 
 
 class BalanceFeedback:
