@@ -70,27 +70,33 @@ def _installed_env(install_base, tmp_path):
         PYTHONUNBUFFERED='1')
 
 
-def test_console_script_starts_the_node_and_exits_cleanly_on_sigint(install_base, tmp_path):
-    script = install_base / 'mpc_walking' / 'lib' / 'mpc_walking' / 'walk_planner'
-    params = install_base / 'mpc_walking' / 'share' / 'mpc_walking' / 'config'
-    process = subprocess.Popen(
-        [str(script), '--ros-args', '--params-file', str(params / 'walk_planner.yaml')],
-        env=_installed_env(install_base, tmp_path), stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT, text=True)
+def _start_then_interrupt(command, env, ready, timeout):
+    """Start an executable, read its output until ``ready``, SIGINT it: (output, exit code)."""
+    process = subprocess.Popen(command, env=env, stdout=subprocess.PIPE,
+                               stderr=subprocess.STDOUT, text=True)
     try:
-        deadline = time.monotonic() + 20.0
+        deadline = time.monotonic() + timeout
         lines = []
         while time.monotonic() < deadline:
             line = process.stdout.readline()
             lines.append(line)
-            if 'standing until cmd_vel' in line or process.poll() is not None:
+            if ready in line or process.poll() is not None:
                 break
-        assert 'standing until cmd_vel' in ''.join(lines), ''.join(lines)
         process.send_signal(signal.SIGINT)
-        assert process.wait(timeout=10) == 0
+        return ''.join(lines), process.wait(timeout=10)
     finally:
         if process.poll() is None:
             process.kill()
+
+
+def test_console_script_starts_the_node_and_exits_cleanly_on_sigint(install_base, tmp_path):
+    script = install_base / 'mpc_walking' / 'lib' / 'mpc_walking' / 'walk_planner'
+    params = install_base / 'mpc_walking' / 'share' / 'mpc_walking' / 'config'
+    output, code = _start_then_interrupt(
+        [str(script), '--ros-args', '--params-file', str(params / 'walk_planner.yaml')],
+        _installed_env(install_base, tmp_path), 'standing until cmd_vel', 20.0)
+    assert 'standing until cmd_vel' in output, output
+    assert code == 0
 
 
 def test_invalid_parameters_stop_the_node_with_a_clear_error(install_base, tmp_path):
@@ -107,21 +113,8 @@ def test_invalid_parameters_stop_the_node_with_a_clear_error(install_base, tmp_p
 
 def test_the_simulator_starts_as_a_ros_executable(install_base, tmp_path):
     script = install_base / 'mpc_walking' / 'lib' / 'mpc_walking' / 'mujoco_sim'
-    process = subprocess.Popen([str(script), '--ros-args', '-p', 'lockstep:=false',
-                                '-p', 'real_time_factor:=1.0'],
-                               env=_installed_env(install_base, tmp_path),
-                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    try:
-        deadline = time.monotonic() + 30.0
-        lines = []
-        while time.monotonic() < deadline:
-            line = process.stdout.readline()
-            lines.append(line)
-            if 'mujoco_sim:' in line or process.poll() is not None:
-                break
-        assert 'servos' in ''.join(lines), ''.join(lines)
-        process.send_signal(signal.SIGINT)
-        assert process.wait(timeout=10) == 0
-    finally:
-        if process.poll() is None:
-            process.kill()
+    output, code = _start_then_interrupt(
+        [str(script), '--ros-args', '-p', 'lockstep:=false', '-p', 'real_time_factor:=1.0'],
+        _installed_env(install_base, tmp_path), 'mujoco_sim:', 30.0)
+    assert 'servos' in output, output
+    assert code == 0
