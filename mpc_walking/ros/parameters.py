@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from typing import Any, Iterable
 
 from mpc_walking.core.legs.balance import BalanceConfig
-from mpc_walking.core.legs.leg_controller import LegControllerConfig
+from mpc_walking.core.legs.leg_controller import LEFT_LEG, LegControllerConfig, RIGHT_LEG
 from mpc_walking.core.legs.sampler import SamplerConfig
 from mpc_walking.core.legs.servo_compensation import ServoModel
 from mpc_walking.core.legs.supervisor import SupervisorConfig
@@ -123,8 +123,6 @@ LIMIT_PARAMETERS = (
           'a cmd_vel older than this counts as zero [s]', 0.01, 60.0, read_only=False),
 )
 
-LEFT_LEG = ('l_hip_yaw', 'l_hip_roll', 'l_hip_pitch', 'l_knee', 'l_ank_pitch', 'l_ank_roll')
-RIGHT_LEG = ('r_hip_yaw', 'r_hip_roll', 'r_hip_pitch', 'r_knee', 'r_ank_pitch', 'r_ank_roll')
 ROBOT_PARAMETERS = (
     _spec('left_leg_joints', list(LEFT_LEG),
           'left hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle roll joints'),

@@ -23,7 +23,12 @@ from mpc_walking.core.estimation.state_feedback import (
 )
 from mpc_walking.core.geometry import yaw_rotation
 from mpc_walking.core.legs.balance import TorsoAttitude
-from mpc_walking.core.legs.leg_controller import build_leg_supervisor, LegControllerConfig
+from mpc_walking.core.legs.leg_controller import (
+    build_leg_supervisor,
+    LEFT_LEG,
+    LegControllerConfig,
+    RIGHT_LEG,
+)
 from mpc_walking.core.legs.robot_model import LegSpec, RobotModel
 from mpc_walking.core.planning.command_filter import CommandFilter, CommandLimits
 from mpc_walking.core.planning.config import MpcConfig, ROBOT_GAIT
@@ -37,8 +42,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
-LEFT_LEG = ('l_hip_yaw', 'l_hip_roll', 'l_hip_pitch', 'l_knee', 'l_ank_pitch', 'l_ank_roll')
-RIGHT_LEG = ('r_hip_yaw', 'r_hip_roll', 'r_hip_pitch', 'r_knee', 'r_ank_pitch', 'r_ank_roll')
 DEFAULT_URDF = Path(__file__).resolve().parents[2] / 'urdf' / 'op3_like.urdf'
 
 

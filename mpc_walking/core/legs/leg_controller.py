@@ -27,6 +27,10 @@ from mpc_walking.core.legs.whole_body import (
 )
 from mpc_walking.core.validation import require_non_negative, require_positive
 
+LEFT_LEG = ('l_hip_yaw', 'l_hip_roll', 'l_hip_pitch', 'l_knee', 'l_ank_pitch', 'l_ank_roll')
+"""The shipped robot's left leg joints, hip to ankle (the URDF's names)."""
+RIGHT_LEG = ('r_hip_yaw', 'r_hip_roll', 'r_hip_pitch', 'r_knee', 'r_ank_pitch', 'r_ank_roll')
+"""The shipped robot's right leg joints."""
 STANDING_ITERATIONS = 20
 """Pelvis-from-CoM iterations of the standing pose (converged to well under 1 um)."""
 
