@@ -12,7 +12,7 @@ Times are absolute [s] on the planner's clock; positions in the world frame [m].
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from mpc_walking.core.geometry import double_support_rectangle, SupportRectangle
 from mpc_walking.core.walk_types import Footstep, GaitMode, Side
@@ -123,6 +123,20 @@ class WalkTrajectory:
         """
         p, _, a = self.com(t)
         return p[:2] - self.zmp_lag * a[:2]
+
+    def shifted(self, dt: float) -> WalkTrajectory:
+        """
+        Return the same trajectory ``dt`` later (onto another timeline).
+
+        :param dt: time shift [s].
+        :return: the shifted trajectory (this one when ``dt`` is 0).
+        """
+        if dt == 0.0:
+            return self
+        steps = tuple(replace(s, lift_off=s.lift_off + dt, touchdown=s.touchdown + dt)
+                      for s in self.steps)
+        shift_end = None if self.weight_shift_end is None else self.weight_shift_end + dt
+        return replace(self, start=self.start + dt, steps=steps, weight_shift_end=shift_end)
 
     @property
     def end(self) -> float:

@@ -16,6 +16,7 @@ from mpc_walking.core.errors import ConfigError
 from mpc_walking.core.legs.balance import TorsoAttitude
 from mpc_walking.core.legs.leg_controller import build_leg_supervisor
 from mpc_walking.core.legs.supervisor import ServoState
+from mpc_walking.core.timing import is_fresh
 from mpc_walking.ros import parameters, qos
 from mpc_walking.ros.conversions import (
     com_samples_from_msg,
@@ -26,6 +27,7 @@ from mpc_walking.ros.conversions import (
     join_plan,
     PlanMessageError,
 )
+from mpc_walking.ros.node_time import NodeTime
 from mpc_walking.ros.robot_description import robot_model
 from mpc_walking.ros.run import run_node
 import numpy as np
@@ -78,6 +80,7 @@ class LegIkNode(Node):
             self._publisher = self.create_publisher(
                 Float64MultiArray, 'forward_position_controller/commands', qos.JOINT_COMMAND)
         self._period = self.supervisor.config.period
+        self._time = NodeTime(self, self._period)
         self._timer = self.create_timer(self._period, self._on_timer)
         self.get_logger().info(f'leg_ik: {len(self.joint_order)} joints at '
                                f'{1.0 / self._period:g} Hz ({self.command_type})')
@@ -91,6 +94,8 @@ class LegIkNode(Node):
 
     def _receive(self, read: Callable[[MultiDOFJointTrajectory], Any],
                  msg: MultiDOFJointTrajectory) -> None:
+        if self._time.now() is None:
+            return  # (reading the clock first maps the stamp after any jump)
         try:
             half = read(msg)
         except PlanMessageError as error:
@@ -108,7 +113,8 @@ class LegIkNode(Node):
                     f'the plan walks at a CoM height of {height:.3f} m, leg_ik stands at '
                     f'{self._com_height:.3f} m (com_height): set both alike',
                     throttle_duration_sec=_THROTTLE)
-            self.supervisor.receive(trajectory)
+            # Plans are stamped on ROS time; the supervisor lives on this node's timeline.
+            self.supervisor.receive(trajectory.shifted(self._time.timeline.offset))
             self._halves.clear()
 
     def _on_joint_state(self, msg: JointState) -> None:
@@ -130,17 +136,18 @@ class LegIkNode(Node):
                                       'ignored: no balance feedback',
                                       throttle_duration_sec=_THROTTLE)
             return
-        self._attitude = (self._now(), attitude)
-
-    def _now(self) -> float:
-        return self.get_clock().now().nanoseconds * 1e-9
+        now = self._time.now()
+        if now is not None:
+            self._attitude = (now, attitude)
 
     # The servo loop.
     def _on_timer(self) -> None:
-        now = self._now()
+        now = self._time.now()
+        if now is None:
+            return  # nothing is commanded from a clock that has not started
         previous = self.supervisor.state
         attitude = None
-        if self._attitude is not None and 0.0 <= now - self._attitude[0] <= self._imu_timeout:
+        if self._attitude is not None and is_fresh(self._attitude[0], now, self._imu_timeout):
             attitude = self._attitude[1]
         command = self.supervisor.tick(now, self._measured, attitude)
         if command is None:

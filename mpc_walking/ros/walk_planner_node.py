@@ -29,6 +29,7 @@ from mpc_walking.ros import parameters, qos
 from mpc_walking.ros.conversions import com_trajectory_msg, footsteps_msg, twist_to_command
 from mpc_walking.ros.diagnostics import diagnostics_msg, PlannerCounters
 from mpc_walking.ros.markers import markers_msg
+from mpc_walking.ros.node_time import NodeTime
 from mpc_walking.ros.robot_description import robot_model
 from mpc_walking.ros.run import run_node
 import numpy as np
@@ -60,6 +61,7 @@ class WalkPlannerNode(Node):
                                    Footstep(0.0, -half, 0.0, Side.RIGHT))
         self._frame = str(self._values['world_frame'])
         self._pending: dict[str, Any] = {}
+        self._time = NodeTime(self, config.sample_period)
         self.counters = PlannerCounters()
         self._last_cycle: float | None = None
         self._joints: JointMeasurement | None = None
@@ -93,12 +95,12 @@ class WalkPlannerNode(Node):
             f'samples, {config.footstep_count} footsteps; standing until cmd_vel')
 
     # Callbacks: convert and store.
-    def _now(self) -> float:
-        return self.get_clock().now().nanoseconds * 1e-9
-
     def _on_cmd_vel(self, msg: Twist | TwistStamped) -> None:
         self.counters.commands_received += 1
-        status = self._filter.receive(twist_to_command(msg), self._now())
+        now = self._time.now()
+        if now is None:
+            return
+        status = self._filter.receive(twist_to_command(msg), now)
         if status is CommandStatus.REJECTED_NOT_FINITE:
             self.counters.rejected_commands += 1
             self.get_logger().warning('cmd_vel with NaN or infinite values rejected; keeping '
@@ -110,15 +112,21 @@ class WalkPlannerNode(Node):
 
     def _on_joint_state(self, msg: JointState) -> None:
         self.counters.measurements_received += 1
+        now = self._time.now()
+        if now is None:
+            return
         positions = dict(zip(msg.name, msg.position)) if len(msg.name) == len(msg.position) else {}
         velocities = (dict(zip(msg.name, msg.velocity)) if len(msg.name) == len(msg.velocity)
                       else {})
-        self._joints = JointMeasurement(self._now(), positions, velocities)
+        self._joints = JointMeasurement(now, positions, velocities)
 
     def _on_imu(self, msg: Imu) -> None:
         self.counters.measurements_received += 1
+        now = self._time.now()
+        if now is None:
+            return
         q, w = msg.orientation, msg.angular_velocity
-        self._imu = ImuMeasurement(self._now(), np.array([q.x, q.y, q.z, q.w]),
+        self._imu = ImuMeasurement(now, np.array([q.x, q.y, q.z, q.w]),
                                    np.array([w.x, w.y, w.z]))
 
     def _on_set_parameters(self, changes: list[Parameter]) -> SetParametersResult:
@@ -146,7 +154,9 @@ class WalkPlannerNode(Node):
 
     def _on_timer(self) -> None:
         start = time.perf_counter()
-        now = self._now()
+        now = self._time.now()
+        if now is None:
+            return
         period = self.planner.config.sample_period
         if self._last_cycle is not None and now - self._last_cycle > 1.5 * period:
             self.counters.deadline_misses += 1

@@ -3,12 +3,13 @@
 from pathlib import Path
 
 from geometry_msgs.msg import Twist, Vector3
-from mpc_walking.core.legs.supervisor import COMMAND_RATE_FACTOR
+from mpc_walking.core.legs.supervisor import COMMAND_RATE_FACTOR, ServoState
 from mpc_walking.harness.ros_graph import RosHarness, sim_time_override
 from mpc_walking.ros.leg_ik_node import LegIkNode
 from mpc_walking.ros.walk_planner_node import WalkPlannerNode
 import numpy as np
 import pytest
+from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory, MultiDOFJointTrajectory
@@ -88,6 +89,38 @@ def test_startup_ramps_from_the_measured_joint_state_without_a_jump():
         assert np.abs(first - measured).max() <= 5.0 * 0.005 + 1e-9
         last = np.array(commands[-1].data)
         np.testing.assert_allclose(last, ros.node.supervisor.standing, atol=1e-9)
+    finally:
+        ros.close()
+
+
+def test_a_switch_to_sim_time_after_start_up_still_completes_the_ramp():
+    # Started on the wall clock, then put on sim time: the clock jumps back by decades.
+    def wall_clock_leg_ik(context, parameter_overrides):
+        return LegIkNode(context=context, parameter_overrides=[
+            Parameter('startup_ramp_time', value=0.5), Parameter('startup_wait', value=0.0),
+            Parameter('command_type', value='forward_position')])
+
+    ros = RosHarness(wall_clock_leg_ik)
+    try:
+        commands = ros.listen('forward_position_controller/commands', Float64MultiArray)
+        ros.spin_until(lambda: len(commands) > 5)
+        assert ros.node.supervisor.state is ServoState.RAMPING
+        ros.node.set_parameters([Parameter('use_sim_time', value=True)])
+        ros.tick(count=150, period=0.005, topic='forward_position_controller/commands')
+        assert ros.node.supervisor.state is ServoState.STANDING
+        assert np.all(np.isfinite(commands[-1].data))
+    finally:
+        ros.close()
+
+
+def test_nothing_is_commanded_before_the_sim_clock_starts():
+    ros = RosHarness(LegIkNode, startup_wait=0.0, command_type='forward_position')
+    try:
+        commands = ros.listen('forward_position_controller/commands', Float64MultiArray)
+        ros.spin_for(0.3)   # the node's clock reads 0 until the first /clock
+        assert commands == []
+        ros.tick(count=3, period=0.005, topic='forward_position_controller/commands')
+        assert ros.node.supervisor.state is ServoState.RAMPING
     finally:
         ros.close()
 

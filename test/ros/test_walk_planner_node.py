@@ -230,3 +230,22 @@ def test_state_feedback_with_measurements_corrects_the_state():
         ros.executor.remove_node(leg_ik)
         leg_ik.destroy_node()
         ros.close()
+
+
+def test_a_backward_clock_jump_keeps_the_command_timeout(ros):
+    # A simulator reset or a bag replayed again: /clock goes back while walking.
+    for _ in range(10):
+        ros.send(twist(0.2))
+        ros.tick()
+    assert _mode(ros) == 'walking'
+    ros.sim_time -= 1.9
+    ros.publish_clock()   # the timer restarts one period after the jump
+    ros.spin_for(0.1)
+    ros.tick(2)
+    values = diagnostic_values(ros.received['/diagnostics'][-1])
+    assert values['command_stale'] == 'false'   # 0.3 s old on the node's timeline
+    ros.tick(5)
+    assert diagnostic_values(ros.received['/diagnostics'][-1])['command_stale'] == 'true'
+    ros.tick(40)
+    assert _mode(ros) == 'standing'
+

@@ -17,6 +17,7 @@ import enum
 from mpc_walking.core.estimation.state_estimator import Contact, StateEstimate, StateEstimator
 from mpc_walking.core.geometry import rotate_planar
 from mpc_walking.core.planning.planner import WalkPlanner
+from mpc_walking.core.timing import is_fresh
 from mpc_walking.core.validation import require_positive
 import numpy as np
 from numpy.typing import NDArray
@@ -102,8 +103,7 @@ class StateFeedback:
         """
         if joints is None or imu is None:
             return FeedbackStatus.NO_MEASUREMENTS
-        age = now - min(joints.time, imu.time)
-        if not 0.0 <= age <= self.timeout:
+        if not is_fresh(min(joints.time, imu.time), now, self.timeout):
             return FeedbackStatus.STALE
         estimate = self.estimator.estimate(joints.positions, joints.velocities,
                                            imu.orientation, imu.angular_velocity)

@@ -21,6 +21,7 @@ from mpc_walking.core.legs.joint_limiter import JointLimiter
 from mpc_walking.core.legs.sampler import BodyTargets, TrajectorySampler
 from mpc_walking.core.legs.servo_compensation import ServoCompensation
 from mpc_walking.core.legs.whole_body import PoseCommand
+from mpc_walking.core.timing import is_fresh
 from mpc_walking.core.trajectory import WalkTrajectory
 from mpc_walking.core.validation import require_non_negative, require_positive
 import numpy as np
@@ -222,7 +223,7 @@ class LegSupervisor:
             self.state = ServoState.STANDING
             return PoseCommand.joint_space(self.standing)
         # A plan from the future (the clock went back) is stale as well.
-        fresh = 0.0 <= now - self._received_at <= self.config.plan_timeout
+        fresh = is_fresh(self._received_at, now, self.config.plan_timeout)
         swing_end = self.sampler.current_touchdown()
         finishing = (self._stale_from is None and swing_end is not None
                      and self._received_at <= now < swing_end)

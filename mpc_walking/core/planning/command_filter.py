@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import enum
 
 from mpc_walking.core.errors import ConfigError
+from mpc_walking.core.timing import is_fresh
 from mpc_walking.core.validation import require_non_negative, require_positive
 from mpc_walking.core.walk_types import VelocityCommand
 
@@ -126,10 +127,7 @@ class CommandFilter:
         :param now: current time [s].
         :return: True when the target is treated as zero.
         """
-        if self._received_at is None:
-            return True
-        age = now - self._received_at
-        return not 0.0 <= age <= self.limits.timeout
+        return not is_fresh(self._received_at, now, self.limits.timeout)
 
     def update(self, now: float, dt: float) -> VelocityCommand:
         """
