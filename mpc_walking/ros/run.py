@@ -16,7 +16,10 @@ def run_node(make_node: Callable[[], Node], name: str, args: list[str] | None = 
     """
     Create a node, spin it until shutdown and tear it down.
 
-    A second SIGINT (a terminal's Ctrl-C reaches ``ros2 launch`` and its children, which
+    rclpy's signal handler shuts the context down on SIGINT and SIGTERM wherever the node
+    is; a callback running then (a publish, the next wait set) fails with an RCLError. Any
+    error raised once the context is no longer ok is that stop, not a fault: exit 0. A
+    second SIGINT (a terminal's Ctrl-C reaches ``ros2 launch`` and its children, which
     launch then forwards) must not interrupt the teardown, so it is swallowed there.
 
     :param make_node: builds the node (after ``rclpy.init``).
@@ -34,6 +37,9 @@ def run_node(make_node: Callable[[], Node], name: str, args: list[str] | None = 
     except (MpcWalkingError, ParameterException) as error:
         rclpy.logging.get_logger(name).fatal(f'cannot start: {error}')
         raise SystemExit(2) from error
+    except Exception:
+        if rclpy.ok():
+            raise   # a fault of the node itself
     finally:
         try:
             if node is not None:

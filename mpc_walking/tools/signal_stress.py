@@ -1,0 +1,138 @@
+"""
+Signal the nodes at random points of their cycle: every exit must be clean (code 0).
+
+Starts ``walk_planner`` or ``leg_ik`` (``python -m``, this source tree) again and again,
+waits until it runs, sends SIGINT or SIGTERM after a random delay and records the exit code
+and whether a traceback was printed::
+
+    python -m mpc_walking.tools.signal_stress --count 100
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass
+import os
+import random
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+NODES = {
+    'walk_planner': ('mpc_walking.ros.walk_planner_node', 'standing until cmd_vel',
+                     ['-p', 'horizon_samples:=100']),
+    'leg_ik': ('mpc_walking.ros.leg_ik_node', 'leg_ik:', ['-p', 'startup_wait:=0.0']),
+}
+"""node -> (module, the log line that says it runs, extra ROS arguments: a long cycle)."""
+
+
+@dataclass(frozen=True)
+class SignalRun:
+    """
+    One start-and-signal.
+
+    :param node: which node.
+    :param signal_name: SIGINT or SIGTERM.
+    :param delay: time from running to the signal [s].
+    :param exit_code: the process's exit code (None: it had to be killed).
+    :param traceback: True when it printed a Python traceback.
+    """
+
+    node: str
+    signal_name: str
+    delay: float
+    exit_code: int | None
+    traceback: bool
+
+    @property
+    def clean(self) -> bool:
+        """Return True for exit code 0 without a traceback."""
+        return self.exit_code == 0 and not self.traceback
+
+
+def signal_once(node: str, signum: int, delay: float, env: dict[str, str]) -> SignalRun:
+    """
+    Start a node, signal it ``delay`` after it runs, and wait for it.
+
+    :param node: a key of :data:`NODES`.
+    :param signum: the signal.
+    :param delay: [s].
+    :param env: the process environment.
+    :return: what happened.
+    """
+    module, ready, extra = NODES[node]
+    process = subprocess.Popen([sys.executable, '-m', module, '--ros-args', *extra], env=env,
+                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    assert process.stdout is not None
+    output = []
+    try:
+        deadline = time.monotonic() + 30.0
+        while time.monotonic() < deadline:
+            line = process.stdout.readline()
+            output.append(line)
+            if ready in line or process.poll() is not None:
+                break
+        time.sleep(delay)
+        process.send_signal(signum)
+        try:
+            code: int | None = process.wait(timeout=10.0)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            code = None
+        output.append(process.stdout.read())
+    finally:
+        if process.poll() is None:
+            process.kill()
+    text = ''.join(output)
+    return SignalRun(node, signal.Signals(signum).name, delay, code, 'Traceback' in text)
+
+
+def stress(nodes: list[str], count: int, seed: int = 0) -> list[SignalRun]:
+    """
+    Signal each node ``count`` times at random delays, alternating SIGINT and SIGTERM.
+
+    :param nodes: keys of :data:`NODES`.
+    :param count: runs per node.
+    :param seed: random seed of the delays.
+    :return: every run.
+    """
+    rng = random.Random(seed)
+    home = tempfile.mkdtemp(prefix='signal_stress_')
+    env = dict(os.environ, ROS_HOME=home, ROS_LOG_DIR=os.path.join(home, 'log'),
+               ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', PYTHONUNBUFFERED='1',
+               ROS_DOMAIN_ID=str(os.environ.get('ROS_DOMAIN_ID', 77)))
+    runs = []
+    for node in nodes:
+        for i in range(count):
+            signum = signal.SIGINT if i % 2 == 0 else signal.SIGTERM
+            runs.append(signal_once(node, signum, rng.uniform(0.0, 1.0), env))
+    return runs
+
+
+def main() -> None:
+    """Print the exit codes per node and signal."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--count', type=int, default=100, help='runs per node')
+    parser.add_argument('--nodes', nargs='+', default=list(NODES), choices=list(NODES))
+    parser.add_argument('--seed', type=int, default=0)
+    args = parser.parse_args()
+    runs = stress(args.nodes, args.count, args.seed)
+    print(f'{"node":14s} {"signal":8s} {"runs":>5s} {"exit 0":>7s} {"other":>6s} '
+          f'{"traceback":>9s}')
+    for node in args.nodes:
+        for name in ('SIGINT', 'SIGTERM'):
+            subset = [r for r in runs if r.node == node and r.signal_name == name]
+            clean = sum(r.exit_code == 0 for r in subset)
+            tracebacks = sum(r.traceback for r in subset)
+            print(f'{node:14s} {name:8s} {len(subset):5d} {clean:7d} {len(subset) - clean:6d} '
+                  f'{tracebacks:9d}')
+    failed = [r for r in runs if not r.clean]
+    for run in failed:
+        print(f'  not clean: {run}')
+    sys.exit(1 if failed else 0)
+
+
+if __name__ == '__main__':
+    main()
