@@ -157,7 +157,7 @@ def evaluate(log: WalkLog, schedule: Schedule) -> TrialResult:
                 else np.full((1, 2), np.nan))
     return TrialResult(
         fell_at=log.fell_at, segments=tuple(segments), heading_drift=drift, max_tilt=tilt,
-        max_slip=_max_slip(log), clipped_share=_clipped(log, after),
+        max_slip=max_slip(log), clipped_share=_clipped(log, after),
         estimate_error=np.sqrt(np.mean(estimate ** 2, axis=0)),
         estimate_velocity_error=np.sqrt(np.mean(velocity ** 2, axis=0)),
         contact_agreement=float(np.mean(log.contact_agrees)) if log.contact_agrees else 1.0,
@@ -172,7 +172,7 @@ def _clipped(log: WalkLog, after: NDArray[np.bool_]) -> float:
     return float(np.mean(np.asarray(log.limited)[after]))
 
 
-def _max_slip(log: WalkLog) -> float:
+def max_slip(log: WalkLog) -> float:
     """Return the largest horizontal travel of a sole within one stance [m]."""
     soles = np.asarray(log.soles)
     forces = np.asarray(log.contact_force)

@@ -156,12 +156,15 @@ class WalkingLoop:
         self.sim.reset(dict(zip(self.joint_order, self.supervisor.standing)))
         self._sim_index = [self.sim.joint_names.index(n) for n in self.joint_order]
 
-    def run(self, schedule: Schedule, stop_on_fall: bool = True) -> WalkLog:
+    def run(self, schedule: Schedule, stop_on_fall: bool = True,
+            plans_until: float | None = None) -> WalkLog:
         """
         Run a command schedule and return the log.
 
         :param schedule: the commands.
         :param stop_on_fall: end the run at a fall.
+        :param plans_until: the planner's plans stop reaching the legs from this time on (a
+            planner that died), or None [s].
         :return: the log.
         """
         log = WalkLog()
@@ -192,7 +195,8 @@ class WalkingLoop:
                 plan = self.planner.step(reference)
                 if plan.status is not PlanStatus.OPTIMAL:
                     log.fallback_plans += 1
-                supervisor.receive(plan.trajectory)
+                if plans_until is None or now < plans_until:
+                    supervisor.receive(plan.trajectory)
                 if plan.trajectory.steps:
                     step = plan.trajectory.steps[0]
                     if not log.footsteps or log.footsteps[-1][0] != step.touchdown:

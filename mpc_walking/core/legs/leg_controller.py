@@ -96,7 +96,8 @@ def build_leg_supervisor(model: RobotModel, config: LegControllerConfig) -> LegS
         balance = BalanceFeedback(config.balance, config.com_height)
     # The standing pose is held for long: converged, not one warm-started iteration.
     converged = JointSpacePose(WholeBodyIk(model, STANDING_ITERATIONS), config.joint_order)
-    standing = converged(standing_targets(config.com_height, config.stance_width))
+    stance = standing_targets(config.com_height, config.stance_width)
+    standing = converged(stance)
     compensation = None
     if config.servo is not None:
         compensation = ServoCompensation(model, config.joint_order, config.servo,
@@ -107,4 +108,5 @@ def build_leg_supervisor(model: RobotModel, config: LegControllerConfig) -> LegS
     pose = BalancedPose(plan, balanced, balance, ground, estimator, config.supervisor.period,
                         com_gain=config.com_gain, heading_gain=config.heading_gain)
     return LegSupervisor(config.supervisor, TrajectorySampler(config.sampler), pose, standing,
-                         JointLimiter(plan.lower, plan.upper, plan.velocity), compensation)
+                         stance, JointLimiter(plan.lower, plan.upper, plan.velocity),
+                         compensation)

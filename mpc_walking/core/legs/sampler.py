@@ -148,6 +148,12 @@ class TrajectorySampler:
         self._offset_time = 0.0
         self._swing: _Swing | None = None
 
+    def reset(self) -> None:
+        """Forget the trajectory: the next one starts without a blend (a new stance)."""
+        self.trajectory = None
+        self._offset = np.zeros(3)
+        self._swing = None
+
     def set_trajectory(self, trajectory: WalkTrajectory, now: float) -> None:
         """
         Switch to a new trajectory at time ``now`` without a jump.

@@ -3,7 +3,9 @@ The servo-side supervisor: what leg_ik commands in every state, at every tick.
 
 States: waiting for the first joint state; ramping from the measured joints to the standing
 pose; standing before any trajectory; tracking the latest trajectory; finishing the current
-step after the trajectories stopped; returning to the standing pose. Each tick yields one
+step after the trajectories stopped; returning to the standing pose with a closing step of
+its own (no foot slides). A plan is taken when it continues the tracked one or, standing,
+when it starts from the stance (:mod:`~mpc_walking.core.legs.stance`). Each tick yields one
 command through the joint limiter, so whatever the state, the command is finite, within the
 joint limits and one period's worth of motion from the last one. Pure: the leg_ik node feeds
 it the time, the measured joints and the trajectories it receives.
@@ -13,13 +15,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import enum
-from typing import Callable
+from typing import Protocol
 
 from mpc_walking.core.errors import MpcWalkingError
 from mpc_walking.core.legs.balance import TorsoAttitude
 from mpc_walking.core.legs.joint_limiter import JointLimiter
 from mpc_walking.core.legs.sampler import BodyTargets, TrajectorySampler
 from mpc_walking.core.legs.servo_compensation import ServoCompensation
+from mpc_walking.core.legs.stance import closing_step, continues, starts_from_stance
 from mpc_walking.core.legs.whole_body import PoseCommand
 from mpc_walking.core.timing import is_fresh
 from mpc_walking.core.trajectory import WalkTrajectory
@@ -30,7 +33,29 @@ from numpy.typing import NDArray
 FloatArray = NDArray[np.float64]
 COMMAND_RATE_FACTOR = 2.0
 """With the servo compensation, a command moves at most this many joint speed limits."""
-PoseSolver = Callable[[BodyTargets, TorsoAttitude | None, FloatArray | None], PoseCommand]
+
+
+class PoseSolver(Protocol):
+    """Body targets, the torso attitude and the measured joints to joint targets."""
+
+    def __call__(self, targets: BodyTargets, attitude: TorsoAttitude | None,
+                 measured: FloatArray | None) -> PoseCommand:
+        """Return the pose for these targets."""
+
+    def restart(self) -> None:
+        """Forget what was tied to the previous plan."""
+
+
+class PlanDecision(enum.Enum):
+    """What the supervisor did with a received plan."""
+
+    ACCEPTED = 'accepted'
+    NOT_CONTINUOUS = 'not_continuous'
+    """It does not continue the tracked plan: a second planner, or a restarted one."""
+    NOT_AT_STANCE = 'not_at_stance'
+    """Standing, and the plan does not start from the stance (e.g. mid-stride)."""
+    CLOSING_STANCE = 'closing_stance'
+    """The robot is closing its stance after the plans stopped; plans wait for the end."""
 
 
 class ServoState(enum.Enum):
@@ -47,7 +72,7 @@ class ServoState(enum.Enum):
     FINISHING_STEP = 'finishing_step'
     """Trajectories stopped mid-step: landing the swing foot on the last one."""
     RETURNING = 'returning'
-    """Trajectories stopped: blending back to the standing pose."""
+    """Trajectories stopped: closing the stance with a step of its own, then standing."""
     HOLDING = 'holding'
     """The pose could not be computed: holding the last command."""
 
@@ -62,22 +87,18 @@ class SupervisorConfig:
     :param startup_ramp_time: duration of the start-up ramp to standing [s].
     :param startup_wait: how long to wait for a joint state before starting from the
         standing pose itself [s].
-    :param stand_blend_time: duration of the blend back to standing after a stale
-        trajectory [s].
     """
 
     period: float = 0.005
     plan_timeout: float = 0.5
     startup_ramp_time: float = 2.0
     startup_wait: float = 0.5
-    stand_blend_time: float = 1.0
 
     def __post_init__(self) -> None:
         require_positive('period', self.period)
         require_positive('plan_timeout', self.plan_timeout)
         require_non_negative('startup_ramp_time', self.startup_ramp_time)
         require_non_negative('startup_wait', self.startup_wait)
-        require_positive('stand_blend_time', self.stand_blend_time)
 
 
 @dataclass(frozen=True)
@@ -114,17 +135,19 @@ class LegSupervisor:
     :param solve_pose: body targets and torso attitude -> joint targets (configured
         order).
     :param standing: the standing pose, configured order [rad].
+    :param stance: the standing pose's body targets (feet and CoM relative to each other).
     :param limiter: the joint limiter.
     :param compensation: turns joint targets into servo commands (sag and lag), or None
         to command the targets themselves.
     """
 
     def __init__(self, config: SupervisorConfig, sampler: TrajectorySampler,
-                 solve_pose: PoseSolver, standing: FloatArray, limiter: JointLimiter,
-                 compensation: ServoCompensation | None = None) -> None:
+                 solve_pose: PoseSolver, standing: FloatArray, stance: BodyTargets,
+                 limiter: JointLimiter, compensation: ServoCompensation | None = None) -> None:
         self.config = config
         self.sampler = sampler
         self.standing = standing
+        self.stance = stance
         self.limiter = limiter
         self.compensation = compensation
         self._solve_pose = solve_pose
@@ -132,9 +155,12 @@ class LegSupervisor:
         self._received_at: float | None = None
         self._started_at: float | None = None
         self._ramp_from: tuple[float, FloatArray] | None = None
-        self._stale_from: tuple[float, FloatArray] | None = None
+        self._closing: WalkTrajectory | None = None
+        self.plan_decision: PlanDecision | None = None
+        """What was done with the last plan received."""
+        self.decisions = {decision: 0 for decision in PlanDecision}
+        """How many received plans ended each way."""
         self._last_tick: float | None = None
-        self._last_target: FloatArray | None = None
         self._last_command: FloatArray | None = None
         self.state = ServoState.WAITING
 
@@ -174,7 +200,7 @@ class LegSupervisor:
         error = None
         try:
             pose = self._target(now, attitude, measured)
-            self._last_target = target = pose.positions
+            target = pose.positions
         except MpcWalkingError as exc:
             self.state, error = ServoState.HOLDING, str(exc)
             pose = None
@@ -215,29 +241,55 @@ class LegSupervisor:
                     q0 + _smoothstep((now - start) / ramp) * (self.standing - q0))
             self._ramp_from = None
         if self._pending is not None:
-            self.sampler.set_trajectory(self._pending, now)
+            self.plan_decision = self._decide(self._pending, now)
+            self.decisions[self.plan_decision] += 1
             self._pending = None
-            self._received_at = now
-            self._stale_from = None
+        if self._closing is not None:
+            targets = self.sampler.sample(now)
+            if now < self._closing.end and targets is not None:
+                self.state = ServoState.RETURNING
+                return self._solve_pose(targets, attitude, measured)
+            self._closing = None
+            self.sampler.reset()
         if self._received_at is None:
             self.state = ServoState.STANDING
             return PoseCommand.joint_space(self.standing)
-        # A plan from the future (the clock went back) is stale as well.
         fresh = is_fresh(self._received_at, now, self.config.plan_timeout)
         swing_end = self.sampler.current_touchdown()
-        finishing = (self._stale_from is None and swing_end is not None
-                     and self._received_at <= now < swing_end)
-        if fresh or finishing:
-            targets = self.sampler.sample(now)
-            if targets is not None:
-                self.state = ServoState.TRACKING if fresh else ServoState.FINISHING_STEP
-                return self._solve_pose(targets, attitude, measured)
-        if self._stale_from is None:
-            # From the last target (the command also holds the servo compensation).
-            assert self.limiter.last is not None
-            last = self.limiter.last if self._last_target is None else self._last_target
-            self._stale_from = (now, last.copy())
+        finishing = swing_end is not None and self._received_at <= now < swing_end
+        targets = self.sampler.sample(now) if fresh or finishing else None
+        if targets is not None:
+            self.state = ServoState.TRACKING if fresh else ServoState.FINISHING_STEP
+            return self._solve_pose(targets, attitude, measured)
+        # The plans stopped and the last step has landed: close the stance with a step.
+        self._received_at = None
+        last = self.sampler.sample(now)
+        if last is None or last.swing is not None:
+            self.sampler.reset()
+            self.state = ServoState.STANDING
+            return PoseCommand.joint_space(self.standing)
+        self._closing = closing_step(now, last, self.stance)
+        self.sampler.set_trajectory(self._closing, now)
         self.state = ServoState.RETURNING
-        start, q0 = self._stale_from
-        blend = _smoothstep((now - start) / self.config.stand_blend_time)
-        return PoseCommand.joint_space(q0 + blend * (self.standing - q0))
+        targets = self.sampler.sample(now)
+        assert targets is not None
+        return self._solve_pose(targets, attitude, measured)
+
+    def _decide(self, plan: WalkTrajectory, now: float) -> PlanDecision:
+        """Accept a plan that continues the tracked one, or that starts from the stance."""
+        if self._closing is not None:
+            return PlanDecision.CLOSING_STANCE
+        tracked = self.sampler.trajectory
+        if self._received_at is not None and tracked is not None:
+            if not continues(tracked, plan, now):
+                return PlanDecision.NOT_CONTINUOUS
+            self.sampler.set_trajectory(plan, now)
+        else:
+            if not starts_from_stance(plan, now, self.stance):
+                return PlanDecision.NOT_AT_STANCE
+            # A new stance: the plan's world frame is its own; nothing carries over.
+            self.sampler.reset()
+            self._solve_pose.restart()
+            self.sampler.set_trajectory(plan, now)
+        self._received_at = now
+        return PlanDecision.ACCEPTED

@@ -217,6 +217,12 @@ class BalancedPose:
                                 for n in spec.joints)
         self._leg_columns = [plan.joint_order.index(n) for n in self._leg_names]
 
+    def restart(self) -> None:
+        """Forget what was tied to the previous plan (heading reference, CoM error)."""
+        self._yaw_offset = None
+        self._com_error = None
+        self._com_error_rate = np.zeros(2)
+
     def __call__(self, targets: BodyTargets, attitude: TorsoAttitude | None,
                  measured: FloatArray | None = None) -> PoseCommand:
         """

@@ -1,9 +1,16 @@
 """The servo-side supervisor in every state, without ROS: always a safe command."""
 
+from dataclasses import replace
+
 from mpc_walking.core.legs.joint_limiter import JointLimiter
 from mpc_walking.core.legs.sampler import SamplerConfig, TrajectorySampler
-from mpc_walking.core.legs.supervisor import LegSupervisor, ServoState, SupervisorConfig
-from mpc_walking.core.legs.whole_body import PoseCommand
+from mpc_walking.core.legs.supervisor import (
+    LegSupervisor,
+    PlanDecision,
+    ServoState,
+    SupervisorConfig,
+)
+from mpc_walking.core.legs.whole_body import PoseCommand, standing_targets
 from mpc_walking.core.planning.config import MpcConfig
 from mpc_walking.core.planning.planner import WalkPlanner
 from mpc_walking.core.walk_types import VelocityCommand
@@ -12,19 +19,33 @@ import numpy as np
 import pytest
 
 PERIOD = 0.005
-STANDING = np.array([0.3, -0.3])
+STANDING = np.array([0.0, 0.0])
 SPEED = np.array([5.0, 5.0])
+STANCE = standing_targets(MpcConfig().com_height, MpcConfig().foot_separation)
 
 
-def _pose(targets, attitude, measured):
-    # A two-joint stand-in for the IK: the CoM x and the left foot x, in "radians".
-    return PoseCommand.joint_space(np.array([targets.com[0], targets.left.x]))
+class _Pose:
+    """
+    A two-joint stand-in for the IK, relative as the IK is: the CoM x from the feet's
+    middle and the left foot's x from the right one's, in "radians" (0, 0 standing).
+    """
+
+    restarts = 0
+
+    def __call__(self, targets, attitude, measured):
+        middle = (targets.left.x + targets.right.x) / 2.0
+        return PoseCommand.joint_space(np.array([targets.com[0] - middle,
+                                                 targets.left.x - targets.right.x]))
+
+    def restart(self):
+        self.restarts += 1
 
 
 def _supervisor(**timing):
     limiter = JointLimiter(np.array([-1.0, -1.0]), np.array([1.0, 1.0]), SPEED)
     config = SupervisorConfig(period=PERIOD, **timing)
-    return LegSupervisor(config, TrajectorySampler(SamplerConfig()), _pose, STANDING, limiter)
+    return LegSupervisor(config, TrajectorySampler(SamplerConfig()), _Pose(), STANDING,
+                         STANCE, limiter)
 
 
 def _run(supervisor, start, seconds, measured=None):
@@ -37,7 +58,7 @@ def _run(supervisor, start, seconds, measured=None):
 def test_waits_for_a_joint_state_then_ramps_from_it():
     supervisor = _supervisor(startup_wait=0.1, startup_ramp_time=0.5)
     assert _run(supervisor, 0.0, 0.05) == [None] * 10
-    measured = np.array([0.0, 0.0])
+    measured = np.array([0.3, -0.3])
     commands = _run(supervisor, 0.05, 1.0, measured)
     assert np.abs(commands[0].positions - measured).max() <= SPEED.max() * PERIOD
     assert commands[1].state is ServoState.RAMPING
@@ -63,11 +84,15 @@ def test_tracks_then_finishes_the_step_then_returns_to_standing():
         commands += _run(supervisor, plan.time, 0.1)
     assert commands[-1].state is ServoState.TRACKING
     last = plans[-1].time + 0.1
-    after = _run(supervisor, last, 2.0)
+    after = _run(supervisor, last, 3.0)
     states = [c.state for c in after]
     assert ServoState.RETURNING in states
     first_return = states.index(ServoState.RETURNING)
-    assert set(states[first_return:]) == {ServoState.RETURNING}
+    last_return = len(states) - 1 - states[::-1].index(ServoState.RETURNING)
+    assert set(states[first_return:last_return + 1]) == {ServoState.RETURNING}
+    assert set(states[last_return + 1:]) == {ServoState.STANDING}
+    # The closing step put the feet side by side, the CoM between them.
+    np.testing.assert_allclose(after[last_return].positions, STANDING, atol=1e-3)
     np.testing.assert_allclose(after[-1].positions, STANDING, atol=1e-9)
     every = np.array([c.positions for c in commands + after])
     assert np.all(np.isfinite(every))
@@ -90,5 +115,61 @@ def test_a_backward_clock_jump_makes_the_plan_stale():
     supervisor.tick(100.0, STANDING)
     supervisor.tick(100.005, STANDING)
     assert supervisor.state is ServoState.TRACKING
-    states = {supervisor.tick(1.0 + 0.005 * k, STANDING).state for k in range(300)}
-    assert states == {ServoState.RETURNING}
+    states = [supervisor.tick(1.0 + 0.005 * k, STANDING).state for k in range(300)]
+    assert states[0] is ServoState.RETURNING and states[-1] is ServoState.STANDING
+    assert set(states) == {ServoState.RETURNING, ServoState.STANDING}
+
+
+def _tracking(supervisor, planner, cycles, command=VelocityCommand(0.1)):
+    commands = []
+    for _ in range(cycles):
+        plan = planner.step(command)
+        supervisor.receive(plan.trajectory)
+        commands += _run(supervisor, plan.time, 0.1)
+    return commands
+
+
+def test_a_plan_that_does_not_continue_the_tracked_one_is_refused():
+    supervisor = _supervisor(startup_wait=0.0, startup_ramp_time=0.0)
+    config = MpcConfig()
+    planner = WalkPlanner(config, *standing_feet(config))
+    _tracking(supervisor, planner, 6)
+    # A second planner on the same topics, its world 4.4 m away, interleaved with the first.
+    left, right = standing_feet(config)
+    other = WalkPlanner(config, replace(left, x=4.4), replace(right, x=4.4),
+                        start_time=planner.time)
+    commands = []
+    for _ in range(6):
+        supervisor.receive(other.step(VelocityCommand(0.1)).trajectory)
+        plan = planner.step(VelocityCommand(0.1))
+        commands += _run(supervisor, plan.time, 0.05)
+        supervisor.receive(plan.trajectory)
+        commands += _run(supervisor, plan.time + 0.05, 0.05)
+    assert supervisor.decisions[PlanDecision.NOT_CONTINUOUS] == 6
+    assert {c.state for c in commands} == {ServoState.TRACKING}
+    every = np.array([c.positions for c in commands])
+    assert np.all(np.abs(np.diff(every, axis=0)) <= SPEED * PERIOD + 1e-12)
+
+
+def test_standing_only_a_plan_that_starts_from_the_stance_is_entered():
+    supervisor = _supervisor(startup_wait=0.0, startup_ramp_time=0.0)
+    _run(supervisor, 0.0, 0.1, STANDING)
+    config = MpcConfig()
+    # A planner that kept walking (leg_ik restarted mid-walk): its plan is mid-stride.
+    walking = WalkPlanner(config, *standing_feet(config), start_time=0.1)
+    for _ in range(14):
+        plan = walking.step(VelocityCommand(0.1))
+    supervisor.receive(plan.trajectory)
+    commands = _run(supervisor, plan.time, 0.1, STANDING)
+    assert supervisor.plan_decision is PlanDecision.NOT_AT_STANCE
+    assert {c.state for c in commands} == {ServoState.STANDING}
+    # A standing planner elsewhere in its own world frame (restarted): entered, no jump.
+    left, right = standing_feet(config)
+    standing = WalkPlanner(config, replace(left, x=4.4, y=left.y - 1.0), replace(right, x=4.4, y=right.y - 1.0),
+                           start_time=plan.time + 0.1)
+    restarts = supervisor._solve_pose.restarts
+    commands = _tracking(supervisor, standing, 5, VelocityCommand())
+    assert supervisor.plan_decision is PlanDecision.ACCEPTED
+    assert supervisor._solve_pose.restarts == restarts + 1
+    assert commands[-1].state is ServoState.TRACKING
+    np.testing.assert_allclose([c.positions for c in commands], 0.0, atol=1e-6)
