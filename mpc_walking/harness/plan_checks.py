@@ -9,15 +9,15 @@ from mpc_walking.core.trajectory import WalkTrajectory
 from mpc_walking.core.walk_types import Side
 
 
-def diagnostic_values(msg: Any, name: str = 'walk_planner: MPC') -> dict[str, str]:
+def diagnostic_values(msg: Any, task: str = 'MPC') -> dict[str, str]:
     """
     Return the key/values of one status in a DiagnosticArray.
 
     :param msg: the diagnostic_msgs/DiagnosticArray.
-    :param name: the status name.
+    :param task: the status name after the node's name (``/walk_planner: MPC``).
     :return: key -> value.
     """
-    (status,) = [s for s in msg.status if s.name == name]
+    (status,) = [s for s in msg.status if s.name.endswith(f': {task}')]
     return {kv.key: kv.value for kv in status.values}
 
 

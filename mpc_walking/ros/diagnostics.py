@@ -1,9 +1,19 @@
-"""The walk planner's /diagnostics status."""
+"""
+The nodes' /diagnostics statuses, with levels that mean something.
+
+OK: doing its job with nothing to report. WARN: something recent a user should look at
+(commands rejected or clamped, deadline misses, fallback plans, a second plan publisher, a
+mistyped publisher on cmd_vel, plans ignored). ERROR: the node cannot do its job (the QP or
+the deadline fails in most recent cycles; leg_ik holding a pose it cannot compute, or no
+joint states). The status name and ``hardware_id`` carry the node's full name, so two
+planners in two namespaces stay apart.
+"""
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass, field
-from typing import Sequence
+from typing import Mapping, Sequence
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -42,6 +52,64 @@ class PlannerCounters:
         del self.cycle_times[:-self.window]
 
 
+class RecentEvents:
+    """
+    Turn cumulative counters into counts over a recent window.
+
+    :param window: how many reports the window spans.
+    """
+
+    def __init__(self, window: int) -> None:
+        self._history: deque[dict[str, int]] = deque(maxlen=window + 1)
+
+    def update(self, counters: Mapping[str, int]) -> dict[str, int]:
+        """
+        Record this report's counters and return their increase over the window.
+
+        :param counters: name -> cumulative count.
+        :return: name -> count within the window.
+        """
+        self._history.append(dict(counters))
+        oldest = self._history[0]
+        return {name: value - oldest.get(name, 0) for name, value in counters.items()}
+
+
+def level_and_message(errors: Sequence[str], warnings: Sequence[str],
+                      ok: str) -> tuple[bytes, str]:
+    """
+    Return the worst level and a message naming every reason.
+
+    :param errors: why the node cannot do its job.
+    :param warnings: what a user should look at.
+    :param ok: the message when there is neither.
+    :return: level, message.
+    """
+    if errors:
+        return DiagnosticStatus.ERROR, '; '.join([*errors, *warnings])
+    if warnings:
+        return DiagnosticStatus.WARN, '; '.join(warnings)
+    return DiagnosticStatus.OK, ok
+
+
+def status_array(stamp: Time, node_name: str, task: str, level: bytes, message: str,
+                 values: Mapping[str, str]) -> DiagnosticArray:
+    """
+    Return a one-status diagnostic array.
+
+    :param stamp: the time.
+    :param node_name: the node's fully qualified name (status name and hardware_id).
+    :param task: what the status is about.
+    :param level: OK, WARN or ERROR.
+    :param message: the summary.
+    :param values: the key-value pairs.
+    :return: the array.
+    """
+    status = DiagnosticStatus(level=level, name=f'{node_name}: {task}', message=message,
+                              hardware_id=node_name,
+                              values=[KeyValue(key=k, value=v) for k, v in values.items()])
+    return DiagnosticArray(header=Header(stamp=stamp), status=[status])
+
+
 def _command(command: VelocityCommand) -> str:
     return f'{command.forward:.3f} {command.lateral:.3f} {command.yaw_rate:.3f}'
 
@@ -50,14 +118,50 @@ def _ms(values: Sequence[float], q: float) -> str:
     return f'{1e3 * float(np.percentile(values, q)):.3f}' if values else 'n/a'
 
 
-def diagnostics_msg(stamp: Time, plan: WalkPlan, counters: PlannerCounters,
+def planner_problems(plan: WalkPlan, recent: Mapping[str, int], cycles: int,
+                     feedback: str, graph: Sequence[str]) -> tuple[list[str], list[str]]:
+    """
+    Return the planner's errors and warnings.
+
+    :param plan: the last plan.
+    :param recent: counter increases over the recent window.
+    :param cycles: cycles in that window.
+    :param feedback: state feedback status.
+    :param graph: problems seen in the ROS graph (a second publisher, a wrong type).
+    :return: errors, warnings.
+    """
+    errors, warnings = [], []
+    half = max(1, cycles // 2)
+    if recent.get('fallback_plans', 0) >= half:
+        errors.append(f'QP failing: {recent["fallback_plans"]} of {cycles} recent cycles '
+                      'reuse the previous plan')
+    elif plan.status is not PlanStatus.OPTIMAL or recent.get('fallback_plans', 0):
+        warnings.append(f'QP {plan.solve_status.value}: previous plan '
+                        f'({recent.get("fallback_plans", 0)} recently)')
+    if recent.get('deadline_misses', 0) >= half:
+        errors.append(f'cannot keep its rate: {recent["deadline_misses"]} deadline misses '
+                      f'in {cycles} cycles')
+    elif recent.get('deadline_misses', 0):
+        warnings.append(f'{recent["deadline_misses"]} deadline misses recently')
+    for name, what in (('rejected_commands', 'cmd_vel rejected (NaN or infinite)'),
+                       ('clamped_commands', 'cmd_vel clamped to the limits')):
+        if recent.get(name, 0):
+            warnings.append(f'{recent[name]} {what} recently')
+    if feedback not in ('off', 'ok'):
+        warnings.append(f'state feedback: {feedback}')
+    warnings.extend(graph)
+    return errors, warnings
+
+
+def diagnostics_msg(stamp: Time, node_name: str, plan: WalkPlan, counters: PlannerCounters,
                     requested: VelocityCommand, achievable: VelocityCommand,
-                    reference: VelocityCommand, command_stale: bool,
-                    feedback: str) -> DiagnosticArray:
+                    reference: VelocityCommand, command_stale: bool, feedback: str,
+                    problems: tuple[Sequence[str], Sequence[str]]) -> DiagnosticArray:
     """
     Return the planner's diagnostic status.
 
     :param stamp: the cycle's time.
+    :param node_name: the node's fully qualified name.
     :param plan: the last plan.
     :param counters: accumulated counts and timings.
     :param requested: the last finite command as received [m/s, rad/s].
@@ -65,13 +169,10 @@ def diagnostics_msg(stamp: Time, plan: WalkPlan, counters: PlannerCounters,
     :param reference: the rate-limited reference given to the MPC.
     :param command_stale: True when the command timed out.
     :param feedback: state feedback status ('off', 'ok' or why it fell back).
+    :param problems: errors and warnings (:func:`planner_problems`).
     :return: the diagnostic array.
     """
-    level, message = DiagnosticStatus.OK, plan.mode.value
-    if plan.status is not PlanStatus.OPTIMAL:
-        level, message = DiagnosticStatus.WARN, f'QP {plan.solve_status.value}: previous plan'
-    elif feedback not in ('off', 'ok'):
-        level, message = DiagnosticStatus.WARN, f'state feedback: {feedback}'
+    level, message = level_and_message(*problems, plan.mode.value)
     values = {
         'mode': plan.mode.value,
         'plan_status': plan.status.value,
@@ -95,7 +196,4 @@ def diagnostics_msg(stamp: Time, plan: WalkPlan, counters: PlannerCounters,
         'state_feedback': feedback,
         'stale_measurements': str(counters.stale_measurements),
     }
-    status = DiagnosticStatus(level=level, name='walk_planner: MPC', message=message,
-                              hardware_id='mpc_walking',
-                              values=[KeyValue(key=k, value=v) for k, v in values.items()])
-    return DiagnosticArray(header=Header(stamp=stamp), status=[status])
+    return status_array(stamp, node_name, 'MPC', level, message, values)

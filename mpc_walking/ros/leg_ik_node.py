@@ -12,10 +12,11 @@ from __future__ import annotations
 
 from typing import Any, Callable
 
+from diagnostic_msgs.msg import DiagnosticArray
 from mpc_walking.core.errors import ConfigError
 from mpc_walking.core.legs.balance import TorsoAttitude
 from mpc_walking.core.legs.leg_controller import build_leg_supervisor
-from mpc_walking.core.legs.supervisor import ServoState
+from mpc_walking.core.legs.supervisor import PlanDecision, ServoState
 from mpc_walking.core.timing import is_fresh
 from mpc_walking.ros import parameters, qos
 from mpc_walking.ros.conversions import (
@@ -27,6 +28,7 @@ from mpc_walking.ros.conversions import (
     join_plan,
     PlanMessageError,
 )
+from mpc_walking.ros.diagnostics import level_and_message, RecentEvents, status_array
 from mpc_walking.ros.node_time import NodeTime
 from mpc_walking.ros.robot_description import robot_model
 from mpc_walking.ros.run import run_node
@@ -41,6 +43,17 @@ _THROTTLE = 2.0
 COM_HEIGHT_TOLERANCE = 0.005
 """A plan's CoM height this far from leg_ik's standing one is a misconfiguration [m]."""
 _COMMAND_TYPES = ('joint_trajectory', 'forward_position')
+DIAGNOSTIC_PERIOD = 1.0
+"""Period of leg_ik's /diagnostics status [s]."""
+DIAGNOSTIC_WINDOW = 3.0
+"""Events this recent make the status WARN [s]."""
+_DECISION_WARNINGS = {
+    PlanDecision.NOT_CONTINUOUS: 'a plan that does not continue the tracked one ignored (a '
+                                 'second walk_planner on these topics, or a restarted one)',
+    PlanDecision.NOT_AT_STANCE: 'standing: a plan that does not start from the stance '
+                                '(mid-stride) not entered; waiting for the planner to stand',
+    PlanDecision.CLOSING_STANCE: 'closing the stance after the plans stopped: plans wait',
+}
 
 
 class LegIkNode(Node):
@@ -82,6 +95,12 @@ class LegIkNode(Node):
         self._period = self.supervisor.config.period
         self._time = NodeTime(self, self._period)
         self._timer = self.create_timer(self._period, self._on_timer)
+        self._plan_topic = self.resolve_topic_name('walk/com_trajectory')
+        self._decisions_seen = sum(self.supervisor.decisions.values())
+        self._recent = RecentEvents(round(DIAGNOSTIC_WINDOW / DIAGNOSTIC_PERIOD))
+        self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics',
+                                                      qos.DIAGNOSTICS)
+        self._diagnostics_timer = self.create_timer(DIAGNOSTIC_PERIOD, self._on_diagnostics)
         self.get_logger().info(f'leg_ik: {len(self.joint_order)} joints at '
                                f'{1.0 / self._period:g} Hz ({self.command_type})')
 
@@ -156,8 +175,48 @@ class LegIkNode(Node):
             self.get_logger().error(f'holding the last command: {command.error}',
                                     throttle_duration_sec=_THROTTLE)
         elif command.state is ServoState.RETURNING and previous is not ServoState.RETURNING:
-            self.get_logger().warning('plan stale: returning to the standing pose')
+            self.get_logger().warning('plans stopped: closing the stance, then standing')
+        decisions = sum(self.supervisor.decisions.values())
+        if decisions != self._decisions_seen:
+            self._decisions_seen = decisions
+            decision = self.supervisor.plan_decision
+            warning = None if decision is None else _DECISION_WARNINGS.get(decision)
+            if warning is not None:
+                self.get_logger().warning(warning, throttle_duration_sec=_THROTTLE)
         self._publish(command.positions, command.velocities)
+
+    def _on_diagnostics(self) -> None:
+        supervisor = self.supervisor
+        counts = {d.value: n for d, n in supervisor.decisions.items()}
+        recent = self._recent.update({**counts, 'malformed': self.rejected_plans,
+                                      'imu': self.rejected_imu})
+        errors, warnings = [], []
+        if supervisor.state is ServoState.HOLDING:
+            errors.append('holding the last command: the pose cannot be computed')
+        for decision, text in _DECISION_WARNINGS.items():
+            if recent[decision.value]:
+                warnings.append(f'{recent[decision.value]} x {text}')
+        if recent['malformed']:
+            warnings.append(f'{recent["malformed"]} malformed plan messages rejected')
+        if recent['imu']:
+            warnings.append(f'{recent["imu"]} IMU readings rejected: no balance feedback')
+        planners = self.count_publishers(self._plan_topic)
+        if planners > 1:
+            warnings.append(f'{planners} publishers on {self._plan_topic}: a second '
+                            'walk_planner?')
+        if self._measured is None:
+            warnings.append('no valid joint state: open loop')
+        level, message = level_and_message(errors, warnings, supervisor.state.value)
+        values = {'state': supervisor.state.value,
+                  'last_plan': 'none' if supervisor.plan_decision is None
+                  else supervisor.plan_decision.value,
+                  'plan_publishers': str(planners),
+                  'malformed_plans': str(self.rejected_plans),
+                  'rejected_imu': str(self.rejected_imu),
+                  **{f'plans_{k}': str(v) for k, v in counts.items()}}
+        self._diagnostics_pub.publish(status_array(
+            self.get_clock().now().to_msg(), self.get_fully_qualified_name(), 'legs', level,
+            message, values))
 
     def _publish(self, positions: NDArray[np.float64], velocities: NDArray[np.float64]) -> None:
         if self.command_type == 'forward_position':

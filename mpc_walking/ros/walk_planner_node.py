@@ -27,7 +27,12 @@ from mpc_walking.core.planning.walk_plan import PlanStatus, WalkPlan
 from mpc_walking.core.walk_types import Footstep, Side
 from mpc_walking.ros import parameters, qos
 from mpc_walking.ros.conversions import com_trajectory_msg, footsteps_msg, twist_to_command
-from mpc_walking.ros.diagnostics import diagnostics_msg, PlannerCounters
+from mpc_walking.ros.diagnostics import (
+    diagnostics_msg,
+    planner_problems,
+    PlannerCounters,
+    RecentEvents,
+)
 from mpc_walking.ros.markers import markers_msg
 from mpc_walking.ros.node_time import NodeTime
 from mpc_walking.ros.robot_description import robot_model
@@ -41,6 +46,16 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory
 from visualization_msgs.msg import MarkerArray
 
 _THROTTLE = 2.0  # seconds between repeated warnings
+DIAGNOSTIC_WINDOW = 2.0
+"""Events this recent (rejected commands, deadline misses...) make the status WARN [s]."""
+GRAPH_CHECK_PERIOD = 1.0
+"""Period of the checks of who else publishes on the node's topics [s]."""
+
+
+def _type_name(msg_type: type) -> str:
+    """Return a message class's ROS type name, e.g. ``geometry_msgs/msg/Twist``."""
+    module = msg_type.__module__.split('.')[0]
+    return f'{module}/msg/{msg_type.__name__}'
 
 
 class WalkPlannerNode(Node):
@@ -75,7 +90,8 @@ class WalkPlannerNode(Node):
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
         command_type = TwistStamped if self._values['cmd_vel_stamped'] else Twist
-        self.create_subscription(command_type, 'cmd_vel', self._on_cmd_vel, qos.COMMAND)
+        self._cmd_topic = self.create_subscription(command_type, 'cmd_vel', self._on_cmd_vel,
+                                                   qos.COMMAND).topic_name
         self.create_subscription(JointState, 'joint_states', self._on_joint_state, qos.SENSOR)
         self.create_subscription(Imu, 'imu/data', self._on_imu, qos.SENSOR)
         self._com_pub = self.create_publisher(MultiDOFJointTrajectory, 'walk/com_trajectory',
@@ -86,6 +102,10 @@ class WalkPlannerNode(Node):
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                       qos.DIAGNOSTICS)
         self._timer = self.create_timer(config.sample_period, self._on_timer)
+        self._command_type = command_type
+        self._recent = RecentEvents(round(DIAGNOSTIC_WINDOW / config.sample_period))
+        self._graph_problems: list[str] = []
+        self._graph_timer = self.create_timer(GRAPH_CHECK_PERIOD, self._check_graph)
         if config.horizon_samples != self._values['horizon_samples']:
             self.get_logger().info(f'horizon_samples {self._values["horizon_samples"]} rounded '
                                    f'up to {config.horizon_samples}: whole steps of '
@@ -139,6 +159,23 @@ class WalkPlannerNode(Node):
             return SetParametersResult(successful=False, reason=str(error))
         self._pending.update({p.name: p.value for p in changes})
         return SetParametersResult(successful=True)
+
+    def _check_graph(self) -> None:
+        """Find a second plan publisher and cmd_vel publishers of another type."""
+        problems = []
+        planners = self.count_publishers(self._com_pub.topic_name)
+        if planners > 1:
+            problems.append(f'{planners} publishers on {self._com_pub.topic_name}: a second '
+                            'walk_planner?')
+        ours = _type_name(self._command_type)
+        for info in self.get_publishers_info_by_topic(self._cmd_topic):
+            if info.topic_type != ours:
+                problems.append(f'{info.node_namespace.rstrip("/")}/{info.node_name} publishes '
+                                f'{info.topic_type} on {self._cmd_topic}, this node takes '
+                                f'{ours} (cmd_vel_stamped): its commands are ignored')
+        for problem in problems:
+            self.get_logger().warning(problem, throttle_duration_sec=10.0)
+        self._graph_problems = problems
 
     # The MPC cycle.
     def _apply_pending_parameters(self) -> None:
@@ -194,10 +231,19 @@ class WalkPlannerNode(Node):
         if self._values['publish_markers']:
             self._markers_pub.publish(markers_msg(plan, stamp, self._frame, config.foot_length,
                                                   config.foot_width, config.com_height))
-        target = self._filter.achievable
+        counters = self.counters
+        recent = self._recent.update({
+            'fallback_plans': counters.fallback_plans,
+            'deadline_misses': counters.deadline_misses,
+            'rejected_commands': counters.rejected_commands,
+            'clamped_commands': counters.clamped_commands})
+        window = min(counters.cycles, round(DIAGNOSTIC_WINDOW / config.sample_period))
+        problems = planner_problems(plan, recent, window, self._feedback_status.value,
+                                    self._graph_problems)
         self._diagnostics_pub.publish(diagnostics_msg(
-            stamp, plan, self.counters, self._filter.requested, target, self._filter.output,
-            self._filter.is_stale(now), self._feedback_status.value))
+            stamp, self.get_fully_qualified_name(), plan, counters, self._filter.requested,
+            self._filter.achievable, self._filter.output, self._filter.is_stale(now),
+            self._feedback_status.value, problems))
 
 
 def main(args: list[str] | None = None) -> None:

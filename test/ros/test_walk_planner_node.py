@@ -2,7 +2,8 @@
 
 import math
 
-from geometry_msgs.msg import Twist, Vector3
+from diagnostic_msgs.msg import DiagnosticStatus
+from geometry_msgs.msg import Twist, TwistStamped, Vector3
 from mpc_walking.core.planning.command_filter import CommandLimits
 from mpc_walking.core.planning.config import ROBOT_GAIT
 from mpc_walking.harness.plan_checks import (
@@ -16,6 +17,7 @@ from mpc_walking.ros.conversions import trajectory_from_msgs
 from mpc_walking.ros.walk_planner_node import WalkPlannerNode
 import numpy as np
 import pytest
+import rclpy
 from rclpy.parameter import Parameter
 
 CONFIG = ROBOT_GAIT   # the node's defaults
@@ -158,8 +160,9 @@ def test_infeasible_problem_still_publishes_a_valid_plan():
         assert int(values['fallback_plans']) > 0
         statuses = {diagnostic_values(d)['plan_status'] for d in ros.received['/diagnostics']}
         assert 'softened' in statuses
-        statuses = [s.level for d in ros.received['/diagnostics'] for s in d.status]
-        assert max(statuses) == b'\x01'
+        # Every cycle reuses the previous plan: the node cannot do its job.
+        (status,) = ros.received['/diagnostics'][-1].status
+        assert status.level == DiagnosticStatus.ERROR and 'QP failing' in status.message
         for index in range(len(ros.received['walk/footsteps'])):
             trajectory = _trajectory(ros, index)
             assert np.all(np.isfinite(trajectory.com_position))
@@ -222,8 +225,8 @@ def test_state_feedback_with_measurements_corrects_the_state():
             msg.orientation.w = 1.0
             imu.publish(msg)
             ros.spin_for(0.02)
-        values = diagnostic_values(ros.received['/diagnostics'][-1])
-        assert values['state_feedback'] == 'ok'
+        planner = [d for d in ros.received['/diagnostics'] if d.status[0].name.endswith('MPC')]
+        assert diagnostic_values(planner[-1])['state_feedback'] == 'ok'
         # Standing over the middle of the feet, measured and predicted agree.
         assert abs(_trajectory(ros).com_position[0, 1]) < 0.01
     finally:
@@ -249,3 +252,55 @@ def test_a_backward_clock_jump_keeps_the_command_timeout(ros):
     ros.tick(40)
     assert _mode(ros) == 'standing'
 
+
+
+def _status(ros):
+    (status,) = ros.received['/diagnostics'][-1].status
+    return status
+
+
+@pytest.fixture
+def without_feedback():
+    harness = RosHarness(WalkPlannerNode, state_feedback=False)
+    harness.listen_to_plans()
+    yield harness
+    harness.close()
+
+
+def test_diagnostics_warn_on_rejected_and_clamped_commands_then_recover(without_feedback):
+    ros = without_feedback
+    ros.tick(3)
+    assert _status(ros).level == DiagnosticStatus.OK
+    assert _status(ros).name == '/walk_planner: MPC' and _status(ros).hardware_id == '/walk_planner'
+    for _ in range(5):
+        ros.send(twist(math.nan))
+        ros.tick()
+    assert _status(ros).level == DiagnosticStatus.WARN
+    assert 'rejected' in _status(ros).message
+    ros.send(twist(5.0))
+    ros.tick(2)
+    assert 'clamped' in _status(ros).message
+    ros.tick(25)   # the window has passed, the stale command is no fault
+    assert _status(ros).level == DiagnosticStatus.OK
+
+
+def test_a_second_plan_publisher_and_a_mistyped_cmd_vel_are_reported(ros):
+    from mpc_walking.ros import qos
+    from trajectory_msgs.msg import MultiDOFJointTrajectory
+
+    ros.helper.create_publisher(MultiDOFJointTrajectory, 'walk/com_trajectory', qos.PLAN)
+    # Another process (one process's nodes share a DDS participant: one type per topic).
+    other = rclpy.Context()
+    rclpy.init(context=other, domain_id=ros.context.get_domain_id())
+    try:
+        teleop = rclpy.create_node('teleop', context=other)
+        teleop.create_publisher(TwistStamped, 'cmd_vel', qos.COMMAND)
+        ros.spin_for(0.5)
+        ros.tick(12)   # the graph is checked once per second
+        message = _status(ros).message
+        assert _status(ros).level == DiagnosticStatus.WARN
+        assert '2 publishers on /walk/com_trajectory' in message
+        assert '/teleop publishes geometry_msgs/msg/TwistStamped on /cmd_vel' in message
+    finally:
+        teleop.destroy_node()
+        rclpy.try_shutdown(context=other)

@@ -103,13 +103,13 @@ def starts_from_stance(plan: WalkTrajectory, t: float, stance: BodyTargets) -> b
 def _quintic(p0: FloatArray, v0: FloatArray, a0: FloatArray, p1: FloatArray,
              duration: float, tau: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Return position, velocity, acceleration at ``tau`` of p0, v0, a0 -> p1 at rest."""
-    T = duration
-    d = p1 - p0 - v0 * T - a0 * T * T / 2.0
-    dv = -v0 - a0 * T
+    span = duration
+    d = p1 - p0 - v0 * span - a0 * span * span / 2.0
+    dv = -v0 - a0 * span
     da = -a0
-    c3 = (10.0 * d - 4.0 * dv * T + da * T * T / 2.0) / T ** 3
-    c4 = (-15.0 * d + 7.0 * dv * T - da * T * T) / T ** 4
-    c5 = (6.0 * d - 3.0 * dv * T + da * T * T / 2.0) / T ** 5
+    c3 = (10.0 * d - 4.0 * dv * span + da * span * span / 2.0) / span ** 3
+    c4 = (-15.0 * d + 7.0 * dv * span - da * span * span) / span ** 4
+    c5 = (6.0 * d - 3.0 * dv * span + da * span * span / 2.0) / span ** 5
     s = tau[:, None]
     position = p0 + v0 * s + a0 * s ** 2 / 2.0 + c3 * s ** 3 + c4 * s ** 4 + c5 * s ** 5
     velocity = v0 + a0 * s + 3.0 * c3 * s ** 2 + 4.0 * c4 * s ** 3 + 5.0 * c5 * s ** 4

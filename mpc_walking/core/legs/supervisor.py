@@ -158,7 +158,7 @@ class LegSupervisor:
         self._closing: WalkTrajectory | None = None
         self.plan_decision: PlanDecision | None = None
         """What was done with the last plan received."""
-        self.decisions = {decision: 0 for decision in PlanDecision}
+        self.decisions = dict.fromkeys(PlanDecision, 0)
         """How many received plans ended each way."""
         self._last_tick: float | None = None
         self._last_command: FloatArray | None = None
