@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Iterable
 
+from mpc_walking.core.errors import ConfigError
 from mpc_walking.core.legs.balance import BalanceConfig
 from mpc_walking.core.legs.leg_controller import LEFT_LEG, LegControllerConfig, RIGHT_LEG
 from mpc_walking.core.legs.sampler import SamplerConfig
@@ -225,6 +226,21 @@ def declare(node: Node, specs: Iterable[ParameterSpec]) -> dict[str, Any]:
         values[spec.name] = node.declare_parameter(spec.name, spec.default,
                                                    spec.descriptor()).value
     return values
+
+
+def frame_id(name: str, value: str) -> str:
+    """
+    Return a valid TF frame id, or raise.
+
+    :param name: the parameter's name, for the error.
+    :param value: the frame id.
+    :return: the frame id.
+    :raises ConfigError: when empty, with whitespace, or with tf2's forbidden leading slash.
+    """
+    if not value or value != value.strip() or any(c.isspace() for c in value) \
+            or value.startswith('/'):
+        raise ConfigError(name, value, 'a non-empty frame id without spaces or a leading /')
+    return value
 
 
 def mpc_config(values: dict[str, Any]) -> MpcConfig:

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import sys
 from typing import Callable
 
 from mpc_walking.core.errors import MpcWalkingError
+from mpc_walking.ros import parameter_report
 import rclpy
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
@@ -31,6 +33,7 @@ def run_node(make_node: Callable[[], Node], name: str, args: list[str] | None = 
     node = None
     try:
         node = make_node()
+        parameter_report.report(node, sys.argv if args is None else args)
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

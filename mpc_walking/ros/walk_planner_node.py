@@ -22,6 +22,7 @@ from mpc_walking.core.estimation.state_feedback import (
     StateFeedback,
 )
 from mpc_walking.core.planning.command_filter import CommandFilter, CommandStatus
+from mpc_walking.core.planning.cycle_budget import require_cycle_budget
 from mpc_walking.core.planning.planner import WalkPlanner
 from mpc_walking.core.planning.walk_plan import PlanStatus, WalkPlan
 from mpc_walking.core.walk_types import Footstep, Side
@@ -74,7 +75,9 @@ class WalkPlannerNode(Node):
         half = float(self._values['stance_width']) / 2.0
         self.planner = WalkPlanner(config, Footstep(0.0, half, 0.0, Side.LEFT),
                                    Footstep(0.0, -half, 0.0, Side.RIGHT))
-        self._frame = str(self._values['world_frame'])
+        self._frame = parameters.frame_id('world_frame', str(self._values['world_frame']))
+        # A horizon valid in itself may still be too long for this computer: refused here.
+        cycle = require_cycle_budget(config, 2.0 * half)
         self._pending: dict[str, Any] = {}
         self._time = NodeTime(self, config.sample_period)
         self.counters = PlannerCounters()
@@ -112,7 +115,8 @@ class WalkPlannerNode(Node):
                                    f'{config.samples_per_step} samples')
         self.get_logger().info(
             f'walk_planner: MPC every {config.sample_period} s over {config.horizon_samples} '
-            f'samples, {config.footstep_count} footsteps; standing until cmd_vel')
+            f'samples, {config.footstep_count} footsteps ({cycle * 1e3:.1f} ms a cycle here); '
+            'standing until cmd_vel')
 
     # Callbacks: convert and store.
     def _on_cmd_vel(self, msg: Twist | TwistStamped) -> None:

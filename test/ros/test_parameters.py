@@ -52,3 +52,43 @@ def test_any_step_duration_that_is_a_multiple_of_the_sample_period_starts():
         config = parameters.mpc_config({**values, 'step_duration': step})
         assert config.horizon_samples == horizon
         assert config.horizon_samples % config.samples_per_step == 0
+
+
+def test_typos_and_a_params_file_for_another_node_are_reported(tmp_path):
+    from mpc_walking.harness.ros_graph import RosHarness
+    from mpc_walking.ros.parameter_report import report
+    from mpc_walking.ros.walk_planner_node import WalkPlannerNode
+
+    wrong_key = tmp_path / 'wrong.yaml'
+    wrong_key.write_text('walk_planer:\n  ros__parameters:\n    max_forward: 0.1\n')
+    right_key = tmp_path / 'right.yaml'
+    right_key.write_text('/**:\n  ros__parameters:\n    max_forward: 0.1\n')
+    ros = RosHarness(WalkPlannerNode, max_foward=0.1)
+    try:
+        warnings = report(ros.node, ['--ros-args', '--params-file', str(wrong_key),
+                                     '--params-file', str(right_key)])
+    finally:
+        ros.close()
+    assert len(warnings) == 2
+    assert '"max_foward"' in warnings[0] and 'did you mean "max_forward"' in warnings[0]
+    assert str(wrong_key) in warnings[1] and '"walk_planer" for "walk_planner"' in warnings[1]
+
+
+@pytest.mark.parametrize('frame', ['', ' odom', '/odom', 'my frame'])
+def test_an_invalid_world_frame_is_refused(frame):
+    from mpc_walking.core.errors import ConfigError
+
+    with pytest.raises(ConfigError, match='world_frame'):
+        parameters.frame_id('world_frame', frame)
+
+
+def test_a_horizon_this_machine_cannot_plan_in_time_is_refused():
+    from mpc_walking.core.errors import ConfigError
+    from mpc_walking.core.planning.config import ROBOT_GAIT
+    from mpc_walking.core.planning.cycle_budget import median_cycle_time, require_cycle_budget
+
+    median = median_cycle_time(ROBOT_GAIT, 0.1)
+    assert require_cycle_budget(ROBOT_GAIT, 0.1, budget=1.0) > 0.0
+    # A budget below the measured time stands in for a horizon too long for the machine.
+    with pytest.raises(ConfigError, match='horizon_samples.*a cycle takes'):
+        require_cycle_budget(ROBOT_GAIT, 0.1, budget=0.01 * median / ROBOT_GAIT.sample_period)
