@@ -16,6 +16,9 @@ setup(
         (f'share/{PACKAGE}/config', glob('config/*.yaml')),
         (f'share/{PACKAGE}/launch', glob('launch/*.launch.py')),
         (f'share/{PACKAGE}/urdf', glob('urdf/*.urdf') + ['urdf/NOTICE']),
+        # The recorded scenarios, for bag_replay on an installed package.
+        *((f'share/{PACKAGE}/bags/{name}', glob(f'bags/{name}/*'))
+          for name in ('omnidirectional', 'bad_input')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,

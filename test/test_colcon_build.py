@@ -45,6 +45,8 @@ def test_installed_layout(install_base):
         assert os.access(prefix / 'lib' / 'mpc_walking' / name, os.X_OK), name
     assert (prefix / 'share/ament_index/resource_index/packages/mpc_walking').is_file()
     assert (prefix / 'share/mpc_walking/package.xml').is_file()
+    for name in ('omnidirectional', 'bad_input'):
+        assert (prefix / f'share/mpc_walking/bags/{name}/{name}.mcap').is_file()
 
 
 def test_ament_index_finds_the_package(install_base):

@@ -2,9 +2,10 @@
 ``bag_record`` and ``bag_replay``: record and play MCAP bags on machines without rosbag2.
 
 ``ros2 run mpc_walking bag_record -o walk.mcap cmd_vel joint_states`` records until Ctrl-C;
-``ros2 run mpc_walking bag_replay walk.mcap [--rate 2] [--clock] [--topics cmd_vel]``
-publishes with the recorded timing (``--clock`` also publishes /clock from the bag's time, for
-nodes on ``use_sim_time``; ``--fast`` does not wait between messages).
+``ros2 run mpc_walking bag_replay walk.mcap [--rate 2] [--clock [HZ]] [--topics /cmd_vel]``
+publishes with the recorded timing (``--clock`` also publishes /clock from the bag's time at
+1 kHz, for nodes on ``use_sim_time``; ``--fast`` does not wait between messages). Topics are
+stored with their absolute names, as rosbag2 stores them; either form selects them.
 """
 
 from __future__ import annotations
@@ -16,12 +17,22 @@ import time
 from typing import Any
 
 from builtin_interfaces.msg import Time
-from mpc_walking.bag.mcap_bag import bag_topics, BagError, BagWriter, message_class, read_bag
+from mpc_walking.bag.mcap_bag import (
+    absolute,
+    bag_topics,
+    BagError,
+    BagWriter,
+    message_class,
+    read_bag,
+)
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
+
+CLOCK_RATE = 1000.0
+"""Default rate of ``bag_replay --clock`` [Hz]: faster than leg_ik's 200 Hz servo loop."""
 
 
 def _record(node: Node, out: Path, topics: list[str], discovery: float) -> int:
@@ -80,38 +91,50 @@ def record_main(argv: list[str] | None = None) -> int:
         rclpy.try_shutdown()
 
 
-def replay(node: Node, path: Path, topics: list[str] | None, rate: float, clock: bool,
-           fast: bool) -> int:
+def _clock_msg(nanoseconds: int) -> Clock:
+    return Clock(clock=Time(sec=nanoseconds // 10**9, nanosec=nanoseconds % 10**9))
+
+
+def replay(node: Node, path: Path, topics: list[str] | None, rate: float,
+           clock_rate: float | None, fast: bool) -> int:
     """
     Publish a bag's messages with their recorded timing.
 
     :param node: the node to publish from.
     :param path: the bag.
-    :param topics: topics to play (all when None).
+    :param topics: topics to play, with or without the leading slash (all when None).
     :param rate: playback speed factor.
-    :param clock: also publish /clock with the bag's time.
+    :param clock_rate: publish /clock with the bag's time at this rate (and with every
+        message), or None [Hz]. Nodes on sim time run their timers on it, so it must be
+        faster than the fastest of them (leg_ik: 200 Hz).
     :param fast: do not wait between messages.
     :return: the number of messages published.
     """
     available = bag_topics(path)
-    chosen = list(available) if topics is None else topics
+    chosen = list(available) if topics is None else [absolute(t) for t in topics]
     publishers = {t: node.create_publisher(message_class(available[t]), t,
                                            QoSProfile(depth=100,
                                                       reliability=ReliabilityPolicy.RELIABLE))
                   for t in chosen if t in available}
-    clock_pub = node.create_publisher(Clock, '/clock', 10) if clock else None
+    clock_pub = node.create_publisher(Clock, '/clock', 10) if clock_rate else None
     time.sleep(0.5)  # let subscribers match
     start_wall, start_bag, count = time.monotonic(), None, 0
+    tick = 1.0 / clock_rate if clock_rate else None
     for item in read_bag(path, chosen):
         start_bag = item.log_time_ns if start_bag is None else start_bag
-        if not fast:
+        due = (item.log_time_ns - start_bag) * 1e-9 / rate
+        while not fast:
             elapsed = time.monotonic() - start_wall
-            delay = (item.log_time_ns - start_bag) * 1e-9 / rate - elapsed
-            if delay > 0.0:
-                time.sleep(delay)
+            if elapsed >= due:
+                break
+            if clock_pub is not None and tick is not None:
+                # The bag's time between its messages, so sim-time timers keep their rate.
+                clock_pub.publish(_clock_msg(start_bag + round(elapsed * rate * 1e9)))
+                time.sleep(min(tick, due - elapsed))
+            else:
+                time.sleep(due - elapsed)
         if clock_pub is not None:
-            clock_pub.publish(Clock(clock=Time(sec=item.log_time_ns // 10**9,
-                                               nanosec=item.log_time_ns % 10**9)))
+            clock_pub.publish(_clock_msg(item.log_time_ns))
         publishers[item.topic].publish(item.message)
         count += 1
     return count
@@ -130,11 +153,15 @@ def replay_main(argv: list[str] | None = None) -> int:
     parser.add_argument('bag', type=Path)
     parser.add_argument('--topics', nargs='+', help='only these topics')
     parser.add_argument('--rate', type=float, default=1.0, help='speed factor')
-    parser.add_argument('--clock', action='store_true', help='publish /clock (sim time)')
+    parser.add_argument('--clock', type=float, nargs='?', const=CLOCK_RATE, default=None,
+                        metavar='HZ', help='publish /clock from the bag (sim time) at this '
+                        f'rate [Hz] (default {CLOCK_RATE:g})')
     parser.add_argument('--fast', action='store_true', help='as fast as possible')
     args = parser.parse_args(ros_args)
     if not args.rate > 0.0:
         parser.error('--rate must be > 0')
+    if args.clock is not None and not 0.0 < args.clock <= 10_000.0:
+        parser.error('--clock must be in (0, 10000] Hz')
     try:
         bag_topics(args.bag)
         if args.topics:

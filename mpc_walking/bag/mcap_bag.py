@@ -180,6 +180,7 @@ class BagWriter:
         :param name: its type, ``pkg/msg/Type``.
         :param qos: the QoS it is offered with.
         """
+        topic = absolute(topic)
         if name not in self._schemas:
             text = message_definition(name)
             schema_id = self._writer.register_schema(name, 'ros2msg', text.encode())
@@ -199,6 +200,7 @@ class BagWriter:
         :param log_time_ns: receive time [ns].
         :param qos: the topic's QoS, used when the topic is new (default: reliable, 10).
         """
+        topic = absolute(topic)
         if topic not in self._channels:
             self.add_topic(topic, type_name(message), qos or QoSProfile(depth=10))
         channel, encoder = self._channels[topic]
@@ -237,6 +239,16 @@ class BagMessage:
     data: bytes
 
 
+def absolute(topic: str) -> str:
+    """
+    Return a topic name with its leading slash, as rosbag2 stores it.
+
+    :param topic: ``cmd_vel`` or ``/cmd_vel``.
+    :return: ``/cmd_vel``.
+    """
+    return '/' + topic.lstrip('/')
+
+
 def bag_topics(path: Path | str) -> dict[str, str]:
     """
     Return the topics of a bag and their types.
@@ -251,7 +263,9 @@ def bag_topics(path: Path | str) -> dict[str, str]:
         raise BagError(path, f'truncated or corrupt: {type(error).__name__} {error}') from error
     if summary is None:
         raise BagError(path, 'no summary: the file is truncated or not finished')
-    return {c.topic: summary.schemas[c.schema_id].name for c in summary.channels.values()}
+    # Absolute names, whatever the bag stores (older bags of this package stored relative ones).
+    return {absolute(c.topic): summary.schemas[c.schema_id].name
+            for c in summary.channels.values()}
 
 
 def _reader(path: Path | str) -> Any:
@@ -269,21 +283,22 @@ def read_bag(path: Path | str, topics: Iterable[str] | None = None) -> Iterator[
     Yield a bag's messages in log-time order.
 
     :param path: the bag.
-    :param topics: only these topics (all when None).
-    :return: the messages.
+    :param topics: only these topics, with or without the leading slash (all when None).
+    :return: the messages, their topics absolute.
     :raises BagError: missing or truncated file, unknown type, or a topic not in the bag.
     """
     available = bag_topics(path)
-    wanted = None if topics is None else list(topics)
+    wanted = None if topics is None else {absolute(t) for t in topics}
     if wanted is not None:
-        missing = [t for t in wanted if t not in available]
+        missing = sorted(wanted - set(available))
         if missing:
             raise BagError(path, f'topics not in the bag: {missing}; it has {sorted(available)}')
     classes = {topic: message_class(name) for topic, name in available.items()}
     try:
-        for schema, channel, record in _reader(path).iter_messages(topics=wanted,
-                                                                   log_time_order=True):
-            message = deserialize_message(record.data, classes[channel.topic])
-            yield BagMessage(channel.topic, schema.name, record.log_time, message, record.data)
+        for schema, channel, record in _reader(path).iter_messages(log_time_order=True):
+            topic = absolute(channel.topic)
+            if wanted is None or topic in wanted:
+                message = deserialize_message(record.data, classes[topic])
+                yield BagMessage(topic, schema.name, record.log_time, message, record.data)
     except McapError as error:
         raise BagError(path, f'unreadable: {error}') from error

@@ -16,6 +16,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist, Vector3
 from mpc_walking.bag.mcap_bag import BagWriter
 from mpc_walking.harness.kinematic_robot import KinematicRobot
+from mpc_walking.harness.plan_checks import diagnostic_values
 from mpc_walking.harness.ros_graph import RosHarness, sim_time_override
 from mpc_walking.ros import qos
 from mpc_walking.ros.conversions import trajectory_from_msgs
@@ -95,7 +96,9 @@ def _keepers() -> dict[str, Callable[[Any], Any]]:
         'walk/com_trajectory': feet.keep_com,
         'walk/footsteps': feet,
         'joint_trajectory': lambda msg: list(msg.points[0].positions),
-        '/diagnostics': lambda msg: {kv.key: kv.value for kv in msg.status[0].values},
+        # The planner's status (leg_ik publishes its own on the same topic).
+        '/diagnostics': lambda msg: (diagnostic_values(msg)
+                                     if msg.status[0].name.endswith(': MPC') else None),
     }
 
 
@@ -131,8 +134,9 @@ def run_closed_loop(duration: float, script: tuple[tuple[float, float, float, fl
     def recorder(topic: str) -> Callable[[Any], None]:
         def store(msg: Any) -> None:
             t = ros.sim_time - start
-            if topic in keep:
-                run.messages.setdefault(topic, []).append((t, keep[topic](msg)))
+            kept = keep[topic](msg) if topic in keep else None
+            if kept is not None:
+                run.messages.setdefault(topic, []).append((t, kept))
             if writer is not None:
                 writer.write(topic, msg, round(ros.sim_time * 1e9), RECORDED[topic][1])
         return store

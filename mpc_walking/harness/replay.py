@@ -33,8 +33,9 @@ from mpc_walking.ros.walk_planner_node import WalkPlannerNode
 from sensor_msgs.msg import Imu, JointState
 from trajectory_msgs.msg import JointTrajectory
 
-INPUTS = {'cmd_vel': (Twist, qos.COMMAND), 'joint_states': (JointState, qos.SENSOR),
-          'imu/data': (Imu, qos.SENSOR)}
+INPUTS = {'/cmd_vel': (Twist, qos.COMMAND), '/joint_states': (JointState, qos.SENSOR),
+          '/imu/data': (Imu, qos.SENSOR)}
+"""The bag's inputs, absolute names as bags store them."""
 OUTPUTS = ('walk/com_trajectory', 'walk/footsteps', '/diagnostics')
 
 
@@ -81,7 +82,7 @@ def replay_through_planner(bag: Path, duration: float | None = None,
             while index < len(inputs) and (inputs[index].log_time_ns - start) * 1e-9 <= now:
                 topic = inputs[index].topic
                 publishers[topic].publish(inputs[index].message)
-                sent[topic == 'cmd_vel'] += 1
+                sent[topic == '/cmd_vel'] += 1
                 index += 1
             # Every input must reach the node before this cycle's timer, whatever the
             # machine's load: the node counts what it received. (Best-effort sensor data
@@ -97,7 +98,11 @@ def replay_through_planner(bag: Path, duration: float | None = None,
                 ros.tick(count=round(period / servo), period=servo, topic='joint_trajectory')
         ros.spin_for(0.2)  # the last cycle's footsteps and diagnostics
         topics = OUTPUTS + (('joint_trajectory',) if leg_ik is not None else ())
-        return Replay({topic: list(ros.received[topic]) for topic in topics})
+        outputs = {topic: list(ros.received[topic]) for topic in topics}
+        # The planner's statuses (leg_ik publishes its own on the same topic).
+        outputs['/diagnostics'] = [d for d in outputs['/diagnostics']
+                                   if d.status[0].name.endswith(': MPC')]
+        return Replay(outputs)
     finally:
         if leg_ik is not None:
             ros.executor.remove_node(leg_ik)

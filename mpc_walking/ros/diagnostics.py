@@ -22,6 +22,9 @@ from mpc_walking.core.walk_types import VelocityCommand
 import numpy as np
 from std_msgs.msg import Header
 
+HISTORY = 36_000
+"""Cycle times kept for benches and soaks: one hour at 10 Hz."""
+
 
 @dataclass
 class PlannerCounters:
@@ -37,7 +40,9 @@ class PlannerCounters:
     rejected_parameters: int = 0
     stale_measurements: int = 0
     cycle_times: list[float] = field(default_factory=list)
-    all_cycle_times: list[float] = field(default_factory=list)
+    cycle_history: deque[float] = field(default_factory=lambda: deque(maxlen=HISTORY))
+    """The last :data:`HISTORY` cycle times (benches, the soak): bounded, a node runs
+    for days."""
     window: int = 100
 
     def record_cycle(self, seconds: float) -> None:
@@ -48,7 +53,7 @@ class PlannerCounters:
         """
         self.cycles += 1
         self.cycle_times.append(seconds)
-        self.all_cycle_times.append(seconds)
+        self.cycle_history.append(seconds)
         del self.cycle_times[:-self.window]
 
 

@@ -117,7 +117,7 @@ def main(argv: list[str] | None = None) -> int:
           f'{np.median(lat):.1f}, max {np.max(lat):.1f} (the timer period is 100 ms)')
     node, wall = simulated_walk(args.minutes)
     counters = node.counters
-    cycles = np.array(counters.all_cycle_times) * 1e3
+    cycles = np.array(counters.cycle_history) * 1e3
     print(f'simulated walking: {args.minutes:g} min ({counters.cycles} cycles) in {wall:.1f} s '
           f'wall, {counters.fallback_plans} fallback plans')
     print(f'node cycle time [ms]: median {np.median(cycles):.3f}, p99 '

@@ -150,7 +150,7 @@ def test_replaying_twice_gives_identical_outputs(tmp_path):
             va, vb = diagnostic_values(a.message), diagnostic_values(b.message)
             assert {k: v for k, v in va.items() if k not in TIMING_KEYS} == \
                 {k: v for k, v in vb.items() if k not in TIMING_KEYS}
-        elif a.topic == 'walk/com_trajectory':
+        elif a.topic == '/walk/com_trajectory':
             ca, cb = com_samples_from_msg(a.message), com_samples_from_msg(b.message)
             assert ca.start == cb.start and np.array_equal(ca.data[:, 0], cb.data[:, 0])
             np.testing.assert_allclose(ca.data, cb.data, rtol=0, atol=1e-6)
@@ -197,7 +197,47 @@ def test_written_bag_round_trips_with_qos_metadata(tmp_path):
             msg.linear.x = 0.1 * k
             writer.write('cmd_vel', msg, 1000 + k)
     assert [m.message.linear.x for m in read_bag(path)] == [0.0, 0.1, 0.2]
+    # Absolute names as rosbag2 stores them; either form selects a topic.
+    assert len(list(read_bag(path, ['/cmd_vel']))) == len(list(read_bag(path, ['cmd_vel']))) == 3
     summary_record = make_reader(path.open('rb')).get_summary()
     (channel,) = summary_record.channels.values()
+    assert channel.topic == '/cmd_vel'
     assert 'reliability: 1' in channel.metadata['offered_qos_profiles']
     assert summary_record.schemas[channel.schema_id].encoding == 'ros2msg'
+
+
+def test_replay_clock_keeps_ticking_between_messages(tmp_path):
+    import threading
+    import time
+
+    from geometry_msgs.msg import Twist
+    from mpc_walking.bag.cli import replay
+    from mpc_walking.tools.fault_battery import spin_quietly
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rosgraph_msgs.msg import Clock
+
+    path = tmp_path / 'sparse.mcap'
+    with BagWriter(path) as writer:
+        writer.write('cmd_vel', Twist(), 5 * 10**9)
+        writer.write('cmd_vel', Twist(), 5 * 10**9 + 400 * 10**6)   # 0.4 s later
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=97)
+    stamps = []
+    try:
+        player = rclpy.create_node('bag_replay', context=context)
+        listener = rclpy.create_node('listener', context=context)
+        listener.create_subscription(
+            Clock, '/clock', lambda m: stamps.append(m.clock.sec + m.clock.nanosec * 1e-9), 1000)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(listener)
+        thread = threading.Thread(target=spin_quietly, args=(executor,), daemon=True)
+        thread.start()
+        assert replay(player, path, ['/cmd_vel'], 1.0, 1000.0, False) == 2
+        time.sleep(0.1)
+    finally:
+        rclpy.try_shutdown(context=context)
+    # leg_ik at 200 Hz on sim time needs a clock at least that fast between bag messages.
+    assert len(stamps) >= 0.4 * 200
+    assert stamps[0] >= 5.0 and abs(stamps[-1] - 5.4) < 1e-9
+    assert np.all(np.diff(stamps) >= 0.0) and np.max(np.diff(stamps)) < 0.005

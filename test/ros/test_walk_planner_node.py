@@ -253,7 +253,6 @@ def test_a_backward_clock_jump_keeps_the_command_timeout(ros):
     assert _mode(ros) == 'standing'
 
 
-
 def _status(ros):
     (status,) = ros.received['/diagnostics'][-1].status
     return status
@@ -271,7 +270,8 @@ def test_diagnostics_warn_on_rejected_and_clamped_commands_then_recover(without_
     ros = without_feedback
     ros.tick(3)
     assert _status(ros).level == DiagnosticStatus.OK
-    assert _status(ros).name == '/walk_planner: MPC' and _status(ros).hardware_id == '/walk_planner'
+    assert _status(ros).name == '/walk_planner: MPC'
+    assert _status(ros).hardware_id == '/walk_planner'
     for _ in range(5):
         ros.send(twist(math.nan))
         ros.tick()

@@ -27,6 +27,9 @@ FloatArray = NDArray[np.float64]
 GRAVITY = 9.81
 POSITION_TOLERANCE = 0.02
 """Feet this close (and CoM this close to its stance place) are the same stance [m]."""
+COM_CONTINUITY = 0.05
+"""A new plan's CoM this close to the tracked one's continues it (state feedback moves it
+by millimetres per cycle; the sampler blends what remains) [m]."""
 YAW_TOLERANCE = 0.05
 """Feet turned this little are the same stance [rad]."""
 SHIFT_TIME = 0.8
@@ -66,14 +69,16 @@ def same_feet(a: tuple[Footstep, Footstep], b: tuple[Footstep, Footstep]) -> boo
 
 def continues(tracked: WalkTrajectory, plan: WalkTrajectory, t: float) -> bool:
     """
-    Return True when ``plan`` has the feet on the ground where ``tracked`` has them at t.
+    Return True when ``plan`` has the feet on the ground and the CoM where ``tracked`` has.
 
     :param tracked: the trajectory being followed.
     :param plan: the new one.
     :param t: time [s].
     :return: whether it continues the tracked one.
     """
-    return same_feet(tracked.feet_on_ground(t), plan.feet_on_ground(t))
+    com_offset = plan.com(t)[0][:2] - tracked.com(t)[0][:2]
+    return (same_feet(tracked.feet_on_ground(t), plan.feet_on_ground(t))
+            and bool(np.hypot(*com_offset) <= COM_CONTINUITY))
 
 
 def starts_from_stance(plan: WalkTrajectory, t: float, stance: BodyTargets) -> bool:

@@ -31,6 +31,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
+MAX_PENDING = 4
+"""Plans kept between two ticks (more only arrive when the servo loop stalls)."""
 COMMAND_RATE_FACTOR = 2.0
 """With the servo compensation, a command moves at most this many joint speed limits."""
 
@@ -151,7 +153,7 @@ class LegSupervisor:
         self.limiter = limiter
         self.compensation = compensation
         self._solve_pose = solve_pose
-        self._pending: WalkTrajectory | None = None
+        self._pending: list[WalkTrajectory] = []
         self._received_at: float | None = None
         self._started_at: float | None = None
         self._ramp_from: tuple[float, FloatArray] | None = None
@@ -170,7 +172,9 @@ class LegSupervisor:
 
         :param trajectory: a validated trajectory.
         """
-        self._pending = trajectory
+        # Every plan is decided in arrival order (a second planner's must be seen to be
+        # refused, not overwritten by the next one); a stalled servo loop keeps the last few.
+        self._pending = [*self._pending[-(MAX_PENDING - 1):], trajectory]
 
     def tick(self, now: float, measured: FloatArray | None,
              attitude: TorsoAttitude | None = None) -> ServoCommand | None:
@@ -240,10 +244,10 @@ class LegSupervisor:
                 return PoseCommand.joint_space(
                     q0 + _smoothstep((now - start) / ramp) * (self.standing - q0))
             self._ramp_from = None
-        if self._pending is not None:
-            self.plan_decision = self._decide(self._pending, now)
+        for plan in self._pending:
+            self.plan_decision = self._decide(plan, now)
             self.decisions[self.plan_decision] += 1
-            self._pending = None
+        self._pending.clear()
         if self._closing is not None:
             targets = self.sampler.sample(now)
             if now < self._closing.end and targets is not None:

@@ -26,8 +26,10 @@ STANCE = standing_targets(MpcConfig().com_height, MpcConfig().foot_separation)
 
 class _Pose:
     """
-    A two-joint stand-in for the IK, relative as the IK is: the CoM x from the feet's
-    middle and the left foot's x from the right one's, in "radians" (0, 0 standing).
+    Stand in for the IK with two joints, relative as the IK is.
+
+    The CoM x from the feet's middle and the left foot's x from the right one's, in
+    "radians" (0, 0 standing).
     """
 
     restarts = 0
@@ -165,8 +167,8 @@ def test_standing_only_a_plan_that_starts_from_the_stance_is_entered():
     assert {c.state for c in commands} == {ServoState.STANDING}
     # A standing planner elsewhere in its own world frame (restarted): entered, no jump.
     left, right = standing_feet(config)
-    standing = WalkPlanner(config, replace(left, x=4.4, y=left.y - 1.0), replace(right, x=4.4, y=right.y - 1.0),
-                           start_time=plan.time + 0.1)
+    standing = WalkPlanner(config, replace(left, x=4.4, y=left.y - 1.0),
+                           replace(right, x=4.4, y=right.y - 1.0), start_time=plan.time + 0.1)
     restarts = supervisor._solve_pose.restarts
     commands = _tracking(supervisor, standing, 5, VelocityCommand())
     assert supervisor.plan_decision is PlanDecision.ACCEPTED

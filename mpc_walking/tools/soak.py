@@ -1,0 +1,113 @@
+"""
+The soak: the nodes for a long sim-time run under changing commands, watched over time.
+
+Usage: ``python -m mpc_walking.tools.soak [--duration 3600] [--report 60]``. walk_planner,
+leg_ik and the kinematic robot (``mpc_walking.harness.node_graph``) walk on sim time under
+random commands within the limits (4-8 s each, stops among them), with a clock jump back
+and a planner restart along the way. Every ``--report`` seconds of sim time it prints the
+process's resident memory, the planner's cycle time (median, p99, max) and deadline misses
+in that window, leg_ik's state, and the joint commands that were NaN or outside the limits.
+The physical simulator has no part here: its pushes belong to the push-recovery trials.
+"""
+
+from __future__ import annotations
+
+import argparse
+import random
+import sys
+import time
+
+from mpc_walking.core.legs.supervisor import ServoState
+from mpc_walking.harness.node_graph import Graph, twist
+import numpy as np
+
+
+def resident_memory() -> float:
+    """Return this process's resident set size [MiB] (Linux)."""
+    with open('/proc/self/status') as status:
+        for line in status:
+            if line.startswith('VmRSS:'):
+                return int(line.split()[1]) / 1024.0
+    return float('nan')
+
+
+def soak(duration: float, report: float, seed: int = 0) -> bool:
+    """
+    Run the soak and print a row per report window.
+
+    :param duration: sim time [s].
+    :param report: sim time between rows [s].
+    :param seed: random seed of the commands.
+    :return: True when no joint command was NaN or outside the limits and the nodes ran on.
+    """
+    rng = random.Random(seed)
+    graph = Graph(history=False)
+    try:
+        graph.run(2.0)
+        print(f'{"sim [s]":>8s} {"wall [s]":>8s} {"RSS [MiB]":>9s} {"cycle p50":>9s} '
+              f'{"p99":>7s} {"max":>7s} {"misses":>6s} {"leg_ik":>14s} {"NaN":>4s} {"lim":>4s}')
+        print(f'{"":>8s} {"":>8s} {"":>9s} {"[ms]":>9s} {"[ms]":>7s} {"[ms]":>7s}')
+        wall_start = time.monotonic()
+        elapsed, next_report, seen, misses = 0.0, report, 0, 0
+        watched = graph.planner
+        events = {round(duration * 0.4): 'jump', round(duration * 0.7): 'restart'}
+        while elapsed < duration:
+            kind = rng.choice(('forward', 'lateral', 'turn', 'mixed', 'stop'))
+            command = twist(rng.uniform(-0.15, 0.2) if kind in ('forward', 'mixed') else 0.0,
+                            rng.uniform(-0.1, 0.1) if kind in ('lateral', 'mixed') else 0.0,
+                            rng.uniform(-0.4, 0.4) if kind in ('turn', 'mixed') else 0.0)
+            segment = min(rng.uniform(4.0, 8.0), duration - elapsed)
+            graph.run(segment, command)
+            elapsed += segment
+            for at, event in list(events.items()):
+                if elapsed >= at:
+                    del events[at]
+                    if event == 'jump':
+                        graph.jump_clock(-30.0)
+                    elif graph.planner is not None:
+                        graph.stop_planner(graph.planner)
+                        graph.run(3.0)
+                        graph.planner = graph.start_planner()
+            if elapsed >= next_report or elapsed >= duration:
+                next_report += report
+                planner = graph.planner
+                if planner is None:
+                    continue
+                if planner is not watched:   # restarted: its counters start again
+                    watched, seen, misses = planner, 0, 0
+                counters = planner.counters
+                cycles = np.array(list(counters.cycle_history)[seen:]) * 1e3
+                seen = len(counters.cycle_history)
+                window_misses = counters.deadline_misses - misses
+                misses = counters.deadline_misses
+                state = graph.leg_ik.supervisor.state.value if graph.leg_ik else '-'
+                stats = (f'{np.median(cycles):9.2f} {np.percentile(cycles, 99):7.2f} '
+                         f'{cycles.max():7.2f}' if len(cycles) else f'{"-":>9s} {"-":>7s} '
+                         f'{"-":>7s}')
+                print(f'{elapsed:8.0f} {time.monotonic() - wall_start:8.0f} '
+                      f'{resident_memory():9.1f} {stats} {window_misses:6d} {state:>14s} '
+                      f'{graph.non_finite:4d} {graph.out_of_limits:4d}', flush=True)
+        alive = graph.alive()
+        ran = graph.leg_ik is not None and graph.leg_ik.supervisor.state is not ServoState.HOLDING
+        return alive and ran and graph.non_finite == 0 and graph.out_of_limits == 0
+    finally:
+        graph.close()
+
+
+def main(argv: list[str] | None = None) -> int:
+    """
+    Run the soak.
+
+    :param argv: arguments (default: sys.argv).
+    :return: 0 when it ended clean.
+    """
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--duration', type=float, default=3600.0, help='sim time [s]')
+    parser.add_argument('--report', type=float, default=60.0, help='sim time per row [s]')
+    parser.add_argument('--seed', type=int, default=0)
+    args = parser.parse_args(argv)
+    return 0 if soak(args.duration, args.report, args.seed) else 1
+
+
+if __name__ == '__main__':
+    sys.exit(main())
