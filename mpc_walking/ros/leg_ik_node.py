@@ -76,6 +76,8 @@ class LegIkNode(Node):
         self._com_height = config.com_height
         self.rejected_plans = 0
         self.rejected_imu = 0
+        self.late_ticks = 0
+        self._last_tick: float | None = None
         self._halves: dict[type, Any] = {}
         self._measured: NDArray[np.float64] | None = None
         self._attitude: tuple[float, TorsoAttitude] | None = None
@@ -164,6 +166,10 @@ class LegIkNode(Node):
         now = self._time.now()
         if now is None:
             return  # nothing is commanded from a clock that has not started
+        if self._last_tick is not None and now - self._last_tick > 1.5 * self._period:
+            # A servo loop that runs late feeds the balance feedback stale: worth a warning.
+            self.late_ticks += 1
+        self._last_tick = now
         previous = self.supervisor.state
         attitude = None
         if self._attitude is not None and is_fresh(self._attitude[0], now, self._imu_timeout):
@@ -189,7 +195,7 @@ class LegIkNode(Node):
         supervisor = self.supervisor
         counts = {d.value: n for d, n in supervisor.decisions.items()}
         recent = self._recent.update({**counts, 'malformed': self.rejected_plans,
-                                      'imu': self.rejected_imu})
+                                      'imu': self.rejected_imu, 'late': self.late_ticks})
         errors, warnings = [], []
         if supervisor.state is ServoState.HOLDING:
             errors.append('holding the last command: the pose cannot be computed')
@@ -198,6 +204,8 @@ class LegIkNode(Node):
                 warnings.append(f'{recent[decision.value]} x {text}')
         if recent['malformed']:
             warnings.append(f'{recent["malformed"]} malformed plan messages rejected')
+        if recent['late']:
+            warnings.append(f'{recent["late"]} servo ticks late (over 1.5 periods) recently')
         if recent['imu']:
             warnings.append(f'{recent["imu"]} IMU readings rejected: no balance feedback')
         planners = self.count_publishers(self._plan_topic)
@@ -213,6 +221,7 @@ class LegIkNode(Node):
                   'plan_publishers': str(planners),
                   'malformed_plans': str(self.rejected_plans),
                   'rejected_imu': str(self.rejected_imu),
+                  'late_ticks': str(self.late_ticks),
                   **{f'plans_{k}': str(v) for k, v in counts.items()}}
         self._diagnostics_pub.publish(status_array(
             self.get_clock().now().to_msg(), self.get_fully_qualified_name(), 'legs', level,
