@@ -14,6 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 import math
 from pathlib import Path
+from typing import Sequence
 
 from mpc_walking.core.estimation.state_estimator import Contact, StateEstimate, StateEstimator
 from mpc_walking.core.estimation.state_feedback import (
@@ -43,6 +44,26 @@ from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
 DEFAULT_URDF = Path(__file__).resolve().parents[2] / 'urdf' / 'op3_like.urdf'
+
+
+@dataclass(frozen=True)
+class Push:
+    """
+    A force on the torso (at its centre of mass) for a while.
+
+    :param time: when it starts [s].
+    :param force: world force [N].
+    :param duration: how long it acts [s].
+    """
+
+    time: float
+    force: FloatArray
+    duration: float = 0.1
+
+    @property
+    def impulse(self) -> float:
+        """Return the impulse's magnitude [N s]."""
+        return float(np.linalg.norm(self.force)) * self.duration
 
 
 @dataclass(frozen=True)
@@ -157,7 +178,7 @@ class WalkingLoop:
         self._sim_index = [self.sim.joint_names.index(n) for n in self.joint_order]
 
     def run(self, schedule: Schedule, stop_on_fall: bool = True,
-            plans_until: float | None = None) -> WalkLog:
+            plans_until: float | None = None, pushes: Sequence[Push] = ()) -> WalkLog:
         """
         Run a command schedule and return the log.
 
@@ -165,6 +186,7 @@ class WalkingLoop:
         :param stop_on_fall: end the run at a fall.
         :param plans_until: the planner's plans stop reaching the legs from this time on (a
             planner that died), or None [s].
+        :param pushes: forces on the torso during the run.
         :return: the log.
         """
         log = WalkLog()
@@ -175,8 +197,12 @@ class WalkingLoop:
         steps = round(schedule.duration / servo_period)
         lower, upper = supervisor.limiter.lower, supervisor.limiter.upper
         reference = VelocityCommand(0.0, 0.0, 0.0)
+        pending = sorted(pushes, key=lambda push: push.time)
         for k in range(steps):
             now = k * servo_period
+            while pending and pending[0].time <= now + 1e-9:
+                push = pending.pop(0)
+                sim.push(push.force, push.duration)
             reading = sim.sensors()
             if k % round(0.1 / servo_period) == 0:
                 self.command_filter.receive(schedule.command_at(now), now)

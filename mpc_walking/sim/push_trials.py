@@ -1,0 +1,251 @@
+"""
+The push trials: the largest impulse the controller recovers from, by direction and phase.
+
+Usage: ``python -m mpc_walking.sim.push_trials [--quick] [--jobs N] [--out DIR]``. A force
+on the torso for 0.1 s, in 8 directions, while standing and while walking at 0.1 m/s forward
+(pushed in the middle of single support and in double support); for each, the largest
+recovered impulse found by bisection (recovered: no fall for 3 s after the push, and when
+standing, the CoM at rest again by then). Then, in the 4 main directions, the same with the
+footsteps held to their nominal places (ankle and CoM feedback only) and with the
+stabiliser alone (the MPC on its prediction, no state feedback). Prints the tables with the
+LIPM references of the issue and writes a polar plot.
+"""
+
+from __future__ import annotations
+
+import argparse
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, replace
+import math
+from pathlib import Path
+import sys
+
+from mpc_walking.core.planning.config import ROBOT_GAIT
+from mpc_walking.core.walk_types import VelocityCommand
+from mpc_walking.sim.config import SimConfig
+from mpc_walking.sim.schedule import constant
+from mpc_walking.sim.walking_loop import ControllerSetup, Push, WalkingLoop, WalkLog
+import numpy as np
+
+PUSH_DURATION = 0.1
+SETTLE = 3.0
+"""Standing before the command (and before a standing push) [s]."""
+WALK_BEFORE_PUSH = 3.0
+"""Walking before the push (the gait is periodic by then) [s]."""
+AFTER_PUSH = 3.0
+"""Time after the push to recover in [s]."""
+WALK_SPEED = 0.1
+DIRECTIONS = {
+    'forward': 0.0, 'forward-left': 45.0, 'left': 90.0, 'backward-left': 135.0,
+    'backward': 180.0, 'backward-right': 225.0, 'right': 270.0, 'forward-right': 315.0,
+}
+"""Push direction -> angle from the robot's forward axis, counter-clockwise [deg]."""
+MAIN_DIRECTIONS = ('forward', 'left', 'backward', 'right')
+PHASES = ('standing', 'single support', 'double support')
+MAX_IMPULSE = 4.0
+BISECTIONS = 6
+"""Bisection steps from [0, MAX_IMPULSE]: a resolution of 0.0625 N s."""
+AT_REST = 0.05
+"""A CoM slower than this is standing again [m/s]."""
+# LIPM capturability references of the issue (h 0.24 m, 3.15 kg, the real foot).
+LIPM_ANKLE = {'forward': 1.3, 'backward': 1.3, 'left': 1.8, 'right': 1.8}
+"""Largest impulse the ankles absorb standing, without a step [N s]."""
+
+
+@dataclass(frozen=True)
+class Controller:
+    """
+    One controller variant.
+
+    :param name: its name in the tables.
+    :param setup: its configuration.
+    """
+
+    name: str
+    setup: ControllerSetup
+
+
+FREE = Controller('footsteps free', ControllerSetup())
+FIXED = Controller('footsteps fixed', ControllerSetup(
+    mpc=replace(ROBOT_GAIT, footstep_weight=1e8)))
+"""The footstep displacement cost so high the footsteps stay at their nominal places."""
+STABILISER = Controller('stabiliser only', ControllerSetup(feedback_gain=None))
+"""The MPC on its own prediction (no state feedback): the leg-side feedback alone acts."""
+
+
+@dataclass(frozen=True)
+class PushCase:
+    """
+    Where and when to push.
+
+    :param direction: a key of :data:`DIRECTIONS`.
+    :param phase: one of :data:`PHASES`.
+    :param controller: the controller variant.
+    """
+
+    direction: str
+    phase: str
+    controller: Controller = FREE
+
+
+def push_time(phase: str, setup: ControllerSetup) -> float:
+    """
+    Return when to push for a gait phase [s].
+
+    Walking, the planner's step timing is fixed, so the phase is found from a run without a
+    push: the first touchdown after :data:`WALK_BEFORE_PUSH` of walking, then the middle of
+    the double support that follows, or of the single support after it.
+
+    :param phase: one of :data:`PHASES`.
+    :param setup: the controller (its step timing).
+    :return: the time.
+    """
+    if phase == 'standing':
+        return SETTLE
+    loop = WalkingLoop(setup, SimConfig())
+    log = loop.run(constant(VelocityCommand(WALK_SPEED, 0.0, 0.0),
+                            SETTLE + WALK_BEFORE_PUSH + 1.0, settle=SETTLE))
+    touchdown = next(t for t, _ in log.footsteps if t >= SETTLE + WALK_BEFORE_PUSH)
+    mpc = setup.mpc
+    double = mpc.double_support_ratio * mpc.step_duration
+    if phase == 'double support':
+        return touchdown + double / 2.0
+    return touchdown + double + (mpc.step_duration - double) / 2.0
+
+
+def recovered(log: WalkLog, at: float, standing: bool) -> bool:
+    """
+    Return True when the robot did not fall and, standing, is at rest again.
+
+    :param log: the run (to the push plus :data:`AFTER_PUSH`).
+    :param at: when the push started [s].
+    :param standing: the robot stood when pushed.
+    :return: whether it recovered.
+    """
+    if log.fell_at is not None:
+        return False
+    if not standing:
+        return True
+    times = np.asarray(log.time)
+    com = np.asarray(log.true_com)
+    last = times > times[-1] - 0.2
+    speed = np.linalg.norm(com[last][-1, :2] - com[last][0, :2]) / (
+        times[last][-1] - times[last][0])
+    return bool(speed < AT_REST)
+
+
+def push_run(case: PushCase, impulse: float, at: float) -> tuple[bool, WalkLog]:
+    """
+    Push once and report whether the robot recovered.
+
+    :param case: where and when.
+    :param impulse: the push's impulse [N s].
+    :param at: when [s].
+    :return: recovered, and the run's log.
+    """
+    angle = math.radians(DIRECTIONS[case.direction])
+    force = impulse / PUSH_DURATION * np.array([math.cos(angle), math.sin(angle), 0.0])
+    standing = case.phase == 'standing'
+    command = VelocityCommand() if standing else VelocityCommand(WALK_SPEED, 0.0, 0.0)
+    loop = WalkingLoop(case.controller.setup, SimConfig())
+    log = loop.run(constant(command, at + AFTER_PUSH, settle=SETTLE),
+                   pushes=[Push(at, force, PUSH_DURATION)])
+    return recovered(log, at, standing), log
+
+
+def largest_recovered(case: PushCase) -> tuple[PushCase, float, int]:
+    """
+    Bisect the largest recovered impulse.
+
+    :param case: where and when.
+    :return: the case, the largest impulse recovered [N s], and the runs with a NaN or an
+        out-of-limit joint command (must be 0).
+    """
+    at = push_time(case.phase, case.controller.setup)
+    low, high, faults = 0.0, MAX_IMPULSE, 0
+    ok, log = push_run(case, high, at)
+    faults += log.non_finite_commands + log.out_of_limit_commands
+    if ok:
+        return case, high, faults
+    for _ in range(BISECTIONS):
+        middle = (low + high) / 2.0
+        ok, log = push_run(case, middle, at)
+        faults += log.non_finite_commands + log.out_of_limit_commands
+        low, high = (middle, high) if ok else (low, middle)
+    return case, low, faults
+
+
+def polar_plot(results: dict[tuple[str, str, str], float], path: Path) -> None:
+    """
+    Plot the recovered impulse per direction, one curve per phase, the LIPM ankle limits.
+
+    :param results: (controller, direction, phase) -> impulse [N s].
+    :param path: the PNG to write.
+    """
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    names = list(DIRECTIONS)
+    angles = np.radians([DIRECTIONS[n] for n in names] + [DIRECTIONS[names[0]]])
+    figure = plt.figure(figsize=(6, 6))
+    axes = figure.add_subplot(projection='polar')
+    for phase in PHASES:
+        values = [results.get((FREE.name, n, phase), math.nan) for n in names]
+        axes.plot(angles, values + values[:1], marker='o', label=f'{phase}')
+    # The ankle limit standing (an ellipse through the issue's four figures).
+    theta = np.linspace(0.0, 2.0 * math.pi, 200)
+    ankle = 1.0 / np.sqrt((np.cos(theta) / LIPM_ANKLE['forward']) ** 2
+                          + (np.sin(theta) / LIPM_ANKLE['left']) ** 2)
+    axes.plot(theta, ankle, 'k--', label='LIPM ankles alone, standing')
+    axes.set_title('largest recovered push impulse [N s], 0.1 s pushes\n(0 deg: forward)')
+    axes.legend(loc='lower left', bbox_to_anchor=(-0.1, -0.15), fontsize=8)
+    figure.savefig(path, dpi=100, bbox_inches='tight')
+    plt.close(figure)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """
+    Run the trials and print the tables.
+
+    :param argv: arguments (default: sys.argv).
+    :return: 0 when no run produced a NaN or out-of-limit joint command.
+    """
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--quick', action='store_true',
+                        help='the 4 main directions, the package only')
+    parser.add_argument('--jobs', type=int, default=2, help='parallel processes')
+    parser.add_argument('--out', type=Path, default=Path('out'), help='where the plot goes')
+    args = parser.parse_args(argv)
+    directions = MAIN_DIRECTIONS if args.quick else tuple(DIRECTIONS)
+    cases = [PushCase(d, p) for d in directions for p in PHASES]
+    if not args.quick:
+        cases += [PushCase(d, p, c) for c in (FIXED, STABILISER) for d in MAIN_DIRECTIONS
+                  for p in PHASES]
+    with ProcessPoolExecutor(max(1, args.jobs)) as pool:
+        rows = list(pool.map(largest_recovered, cases))
+    results = {(c.controller.name, c.direction, c.phase): j for c, j, _ in rows}
+    faults = sum(f for _, _, f in rows)
+    print(f'largest recovered impulse [N s] (0.1 s pushes; walking at {WALK_SPEED} m/s; '
+          f'bisection to {MAX_IMPULSE / 2 ** BISECTIONS:.3f} N s)')
+    controllers = [FREE] + ([] if args.quick else [FIXED, STABILISER])
+    for controller in controllers:
+        print(f'\n{controller.name}')
+        print(f'{"direction":16s}' + ''.join(f'{p:>16s}' for p in PHASES)
+              + f'{"LIPM ankles":>13s}')
+        for d in directions:
+            values = [results.get((controller.name, d, p)) for p in PHASES]
+            if all(v is None for v in values):
+                continue
+            cells = ''.join(f'{"-" if v is None else f"{v:.2f}":>16s}' for v in values)
+            reference = LIPM_ANKLE.get(d)
+            print(f'{d:16s}{cells}{"" if reference is None else f"{reference:.1f}":>13s}')
+    print(f'\nruns with a NaN or out-of-limit joint command: {faults}')
+    args.out.mkdir(parents=True, exist_ok=True)
+    polar_plot(results, args.out / 'push_polar.png')
+    print(f'polar plot: {args.out / "push_polar.png"}')
+    return 0 if faults == 0 else 1
+
+
+if __name__ == '__main__':
+    sys.exit(main())
