@@ -20,6 +20,8 @@ walk_planner:
     mean_velocity_window: 0.0
     instant_velocity_weight: 0.0
     footstep_weight: 1000.0
+    recovery_footstep_weight: 10.0
+    recovery_time: 1.0
     solver_eps_abs: 1.0e-08
     solver_max_iter: 60
     # command limits (changeable at run time)
@@ -38,6 +40,7 @@ walk_planner:
     state_feedback: true
     feedback_gain: 0.3
     feedback_velocity_gain: 0.3
+    push_threshold: 0.04
     measurement_timeout: 0.2
     publish_markers: true
     # robot (for state feedback)

@@ -124,7 +124,8 @@ def _ms(values: Sequence[float], q: float) -> str:
 
 
 def planner_problems(plan: WalkPlan, recent: Mapping[str, int], cycles: int,
-                     feedback: str, graph: Sequence[str]) -> tuple[list[str], list[str]]:
+                     feedback: str, graph: Sequence[str],
+                     recovering: bool = False) -> tuple[list[str], list[str]]:
     """
     Return the planner's errors and warnings.
 
@@ -133,9 +134,13 @@ def planner_problems(plan: WalkPlan, recent: Mapping[str, int], cycles: int,
     :param cycles: cycles in that window.
     :param feedback: state feedback status.
     :param graph: problems seen in the ROS graph (a second publisher, a wrong type).
+    :param recovering: a push was detected: the footsteps recover from it.
     :return: errors, warnings.
     """
     errors, warnings = [], []
+    if recent.get('pushes', 0) or recovering:
+        warnings.append(f'push detected ({recent.get("pushes", 0)} cycles recently): '
+                        'recovery steps')
     half = max(1, cycles // 2)
     if recent.get('fallback_plans', 0) >= half:
         errors.append(f'QP failing: {recent["fallback_plans"]} of {cycles} recent cycles '
@@ -161,7 +166,8 @@ def planner_problems(plan: WalkPlan, recent: Mapping[str, int], cycles: int,
 def diagnostics_msg(stamp: Time, node_name: str, plan: WalkPlan, counters: PlannerCounters,
                     requested: VelocityCommand, achievable: VelocityCommand,
                     reference: VelocityCommand, command_stale: bool, feedback: str,
-                    problems: tuple[Sequence[str], Sequence[str]]) -> DiagnosticArray:
+                    problems: tuple[Sequence[str], Sequence[str]],
+                    extra: Mapping[str, str] | None = None) -> DiagnosticArray:
     """
     Return the planner's diagnostic status.
 
@@ -175,6 +181,7 @@ def diagnostics_msg(stamp: Time, node_name: str, plan: WalkPlan, counters: Plann
     :param command_stale: True when the command timed out.
     :param feedback: state feedback status ('off', 'ok' or why it fell back).
     :param problems: errors and warnings (:func:`planner_problems`).
+    :param extra: more key-value pairs (push recovery).
     :return: the diagnostic array.
     """
     level, message = level_and_message(*problems, plan.mode.value)
@@ -200,5 +207,6 @@ def diagnostics_msg(stamp: Time, node_name: str, plan: WalkPlan, counters: Plann
         'rejected_parameters': str(counters.rejected_parameters),
         'state_feedback': feedback,
         'stale_measurements': str(counters.stale_measurements),
+        **(extra or {}),
     }
     return status_array(stamp, node_name, 'MPC', level, message, values)

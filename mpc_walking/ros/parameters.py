@@ -101,6 +101,12 @@ MPC_PARAMETERS = (
     _spec('footstep_weight', _MPC.footstep_weight,
           'weight of the footstep displacement error against the command [1/m^2]',
           0.0, 1e9, read_only=False),
+    _spec('recovery_footstep_weight', _MPC.recovery_footstep_weight,
+          'footstep weight while recovering from a push: the footsteps go where the state '
+          'needs them [1/m^2]', 0.0, 1e9, read_only=False),
+    _spec('recovery_time', _MPC.recovery_time,
+          'a push recovery lasts this long after the last push detected [s]', 0.0, 10.0,
+          read_only=False),
     _spec('solver_eps_abs', _SOLVER.eps_abs, 'QP absolute tolerance [-]', 1e-14, 1e-2),
     _spec('solver_max_iter', _SOLVER.max_iter, 'QP iteration limit [-]', 1, 100_000),
 )
@@ -147,6 +153,9 @@ NODE_PARAMETERS = (
     _spec('feedback_velocity_gain', 0.3,
           'blend gain of the measured CoM velocity into the state [-]', 0.0, 1.0,
           read_only=False),
+    _spec('push_threshold', 0.04,
+          'a measured capture point this far from the predicted one is a push: recover '
+          '(0: never) [m]', 0.0, 1.0),
     _spec('measurement_timeout', 0.2,
           'joint states or IMU older than this are stale; the prediction is used [s]',
           0.01, 10.0),

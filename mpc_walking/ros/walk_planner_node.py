@@ -87,7 +87,8 @@ class WalkPlannerNode(Node):
         self._feedback = (StateFeedback(StateEstimator(robot_model(self._values)),
                                         float(self._values['feedback_gain']),
                                         float(self._values['measurement_timeout']),
-                                        float(self._values['feedback_velocity_gain']))
+                                        float(self._values['feedback_velocity_gain']),
+                                        float(self._values['push_threshold']) or None)
                           if self._values['state_feedback'] else None)
         self._feedback_status = FeedbackStatus.OFF
         self.add_on_set_parameters_callback(self._on_set_parameters)
@@ -240,14 +241,19 @@ class WalkPlannerNode(Node):
             'fallback_plans': counters.fallback_plans,
             'deadline_misses': counters.deadline_misses,
             'rejected_commands': counters.rejected_commands,
-            'clamped_commands': counters.clamped_commands})
+            'clamped_commands': counters.clamped_commands,
+            'pushes': 0 if self._feedback is None else self._feedback.pushes})
         window = min(counters.cycles, round(DIAGNOSTIC_WINDOW / config.sample_period))
         problems = planner_problems(plan, recent, window, self._feedback_status.value,
-                                    self._graph_problems)
+                                    self._graph_problems, self.planner.recovering)
         self._diagnostics_pub.publish(diagnostics_msg(
             stamp, self.get_fully_qualified_name(), plan, counters, self._filter.requested,
             self._filter.achievable, self._filter.output, self._filter.is_stale(now),
-            self._feedback_status.value, problems))
+            self._feedback_status.value, problems, {
+                'recovering': str(self.planner.recovering).lower(),
+                'pushes_detected': str(0 if self._feedback is None else self._feedback.pushes),
+                'capture_error_mm': ('n/a' if self._feedback is None
+                                     else f'{1e3 * self._feedback.capture_error:.1f}')}))
 
 
 def main(args: list[str] | None = None) -> None:

@@ -79,6 +79,7 @@ class ControllerSetup:
         None without state feedback [-].
     :param feedback_velocity_gain: the same for the CoM velocity [-].
     :param measurement_timeout: older measurements are not used [s].
+    :param push_threshold: capture point error that starts a push recovery, or None [m].
     """
 
     mpc: MpcConfig = field(default_factory=lambda: ROBOT_GAIT)
@@ -90,6 +91,7 @@ class ControllerSetup:
     feedback_gain: float | None = 0.3
     feedback_velocity_gain: float = 0.3
     measurement_timeout: float = 0.2
+    push_threshold: float | None = 0.04
 
 
 @dataclass
@@ -173,7 +175,8 @@ class WalkingLoop:
         if self.setup.feedback_gain is not None:
             self.feedback = StateFeedback(StateEstimator(model), self.setup.feedback_gain,
                                           self.setup.measurement_timeout,
-                                          self.setup.feedback_velocity_gain)
+                                          self.setup.feedback_velocity_gain,
+                                          self.setup.push_threshold)
         self.sim.reset(dict(zip(self.joint_order, self.supervisor.standing)))
         self._sim_index = [self.sim.joint_names.index(n) for n in self.joint_order]
 

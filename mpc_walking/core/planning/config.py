@@ -90,6 +90,10 @@ class MpcConfig:
         displacement from the previous one and the displacement the command asks for
         (``T_step v`` plus ``y_sep`` to the side of the stepping foot) [1/m^2]; tracks the
         mean velocity through the footsteps, blind to the lateral sway (0: off, the paper).
+    :param recovery_footstep_weight: the footstep weight while recovering from a push
+        (:meth:`WalkPlanner.begin_recovery`): low, so the footsteps go where the state
+        needs them rather than where the command puts them [1/m^2].
+    :param recovery_time: how long a recovery lasts after the last push detected [s].
     :param solver: QP solver settings.
     """
 
@@ -110,6 +114,8 @@ class MpcConfig:
     mean_velocity_window: float = 0.0
     instant_velocity_weight: float = 0.0
     footstep_weight: float = 0.0
+    recovery_footstep_weight: float = 0.0
+    recovery_time: float = 1.0
     solver: SolverConfig = field(default_factory=SolverConfig)
 
     def __post_init__(self) -> None:
@@ -117,7 +123,8 @@ class MpcConfig:
                      'foot_length', 'foot_width', 'max_foot_speed_x', 'max_foot_speed_y'):
             require_positive(name, getattr(self, name))
         for name in ('foot_separation', 'velocity_weight', 'mean_velocity_window',
-                     'instant_velocity_weight', 'footstep_weight'):
+                     'instant_velocity_weight', 'footstep_weight',
+                     'recovery_footstep_weight', 'recovery_time'):
             require_non_negative(name, getattr(self, name))
         # Both must be strictly positive: alpha pins the jerks and gamma the footsteps,
         # otherwise the Hessian is singular and the footsteps are not unique.
@@ -184,7 +191,8 @@ class MpcConfig:
 
 
 ROBOT_GAIT = MpcConfig(com_height=0.22, double_support_ratio=0.1, foot_length=0.09,
-                       foot_width=0.05, zmp_weight=10.0, footstep_weight=1000.0)
+                       foot_width=0.05, zmp_weight=10.0, footstep_weight=1000.0,
+                       recovery_footstep_weight=10.0)
 """
 The gait the package ships (the nodes' defaults), for a kid-size robot on 5 rad/s servos.
 

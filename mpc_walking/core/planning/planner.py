@@ -94,6 +94,7 @@ class WalkPlanner:
         self._history: deque[FloatArray] = deque(
             [midpoint.copy() for _ in range(max(window - 1, 0))], maxlen=max(window - 1, 1))
         self._previous: _Previous | None = None
+        self._recover_until = -math.inf
 
     def _build_problems(self, config: MpcConfig) -> None:
         self._walking_qp = WalkingQpBuilder(config)
@@ -102,6 +103,12 @@ class WalkPlanner:
         self._idle_qp = (WalkingQpBuilder(config.with_changes(mean_velocity_window=0.0))
                          if config.mean_velocity_samples else self._walking_qp)
         self._standing_qp = StandingQpBuilder(config)
+        # Pushed, the footsteps go where the state needs them (a low footstep weight).
+        self._recovery_qp = (
+            WalkingQpBuilder(config.with_changes(footstep_weight=config.recovery_footstep_weight,
+                                                 mean_velocity_window=0.0))
+            if config.recovery_footstep_weight != config.footstep_weight
+            or config.mean_velocity_samples else self._idle_qp)
 
     def reconfigure(self, config: MpcConfig) -> None:
         """
@@ -187,6 +194,29 @@ class WalkPlanner:
                 and 0.0 <= velocity_gain <= 1.0):
             self._com[1] += velocity_gain * (np.asarray(velocity) - self._com[1])
 
+    def begin_recovery(self, toward: FloatArray | None = None) -> None:
+        """
+        Plan the next ``recovery_time`` with the recovery footstep weight (a push).
+
+        Standing, the robot starts stepping at once (the footsteps are its way to catch the
+        CoM), with the foot on the side the CoM is pushed to.
+
+        :param toward: where the push sends the CoM, world ``[x, y]``, or None.
+        """
+        self._recover_until = self._time + self.config.recovery_time
+        if self._mode is not GaitMode.STANDING:
+            return
+        lateral = 0.0 if toward is None else float(rotate_planar(-self._heading, toward)[1])
+        stepping = Side.LEFT if lateral >= 0.0 else Side.RIGHT
+        self._support = self._feet[stepping.other]
+        self._swing = self._lift_off = self._feet[stepping]
+        self._resume_walking()
+
+    @property
+    def recovering(self) -> bool:
+        """Return True while planning a recovery from a push."""
+        return self._time < self._recover_until
+
     def planned_foot(self, side: Side) -> Footstep:
         """
         Return where the plan has a foot on the ground now.
@@ -233,12 +263,16 @@ class WalkPlanner:
         """
         schedule = GaitSchedule(self._samples_into_step, self.config.samples_per_step,
                                 self.config.horizon_samples)
-        builder = self._idle_qp if command.is_zero else self._walking_qp
-        qp = builder.build(self._inputs(schedule, command))
+        qp = self._builder(command).build(self._inputs(schedule, command))
         previous = self._previous
         guess, dual = self._shifted_previous(qp)
         self._previous = previous
         return qp, guess, dual
+
+    def _builder(self, command: VelocityCommand) -> WalkingQpBuilder:
+        if self.recovering:
+            return self._recovery_qp
+        return self._idle_qp if command.is_zero else self._walking_qp
 
     def _start_walking(self, command: VelocityCommand) -> None:
         # Stepping right first with the right foot (left otherwise) never crosses the feet.
@@ -273,7 +307,7 @@ class WalkPlanner:
         schedule = GaitSchedule(self._samples_into_step, self.config.samples_per_step,
                                 self.config.horizon_samples)
         inputs = self._inputs(schedule, command)
-        builder = self._idle_qp if command.is_zero else self._walking_qp
+        builder = self._builder(command)
         qp = builder.build(inputs)
         setup_time = time.perf_counter() - setup_start
         guess, dual_guess = self._shifted_previous(qp)

@@ -1,0 +1,49 @@
+"""Push recovery in the planner: a push detected frees the footsteps; standing, it steps."""
+
+import math
+
+from mpc_walking.core.planning.config import ROBOT_GAIT
+from mpc_walking.core.planning.planner import WalkPlanner
+from mpc_walking.core.walk_types import Footstep, GaitMode, Side, VelocityCommand
+import numpy as np
+
+LEFT, RIGHT = Footstep(0.0, 0.05, 0.0, Side.LEFT), Footstep(0.0, -0.05, 0.0, Side.RIGHT)
+
+
+def test_a_recovery_lasts_its_time_and_frees_the_footsteps():
+    planner = WalkPlanner(ROBOT_GAIT, LEFT, RIGHT)
+    for _ in range(20):
+        planner.step(VelocityCommand(0.1))
+    twin = WalkPlanner(ROBOT_GAIT, LEFT, RIGHT)
+    for _ in range(20):
+        twin.step(VelocityCommand(0.1))
+    # The same push (a CoM moving sideways) on both; only one recovers with free footsteps.
+    for p in (planner, twin):
+        state = p.com_state
+        p.correct_com(state[0], 1.0, state[1] + np.array([0.0, -0.05]), 1.0)
+    planner.begin_recovery(np.array([0.0, -0.04]))
+    assert planner.recovering
+    free, pinned = planner.step(VelocityCommand(0.1)), twin.step(VelocityCommand(0.1))
+    # Freed, the next footstep (the right foot) goes further out to catch the CoM.
+    assert free.trajectory.steps[0].side is Side.RIGHT
+    assert free.trajectory.steps[0].target.y < pinned.trajectory.steps[0].target.y - 0.01
+    for _ in range(round(ROBOT_GAIT.recovery_time / ROBOT_GAIT.sample_period)):
+        planner.step(VelocityCommand(0.1))
+    assert not planner.recovering
+
+
+def test_a_standing_robot_pushed_steps_with_the_foot_on_the_push_side():
+    for toward, first in ((np.array([0.0, 0.05]), Side.LEFT),
+                          (np.array([0.0, -0.05]), Side.RIGHT)):
+        planner = WalkPlanner(ROBOT_GAIT, LEFT, RIGHT)
+        planner.step(VelocityCommand())
+        assert planner.mode is GaitMode.STANDING
+        state = planner.com_state
+        planner.correct_com(state[0], 1.0, 6.0 * toward, 1.0)
+        planner.begin_recovery(toward)
+        plan = planner.step(VelocityCommand())
+        assert planner.mode is GaitMode.WALKING
+        step = plan.trajectory.steps[0]
+        assert step.side is first
+        assert math.copysign(1.0, step.target.y) == math.copysign(1.0, toward[1])
+        assert np.all(np.isfinite(plan.trajectory.com_position))
