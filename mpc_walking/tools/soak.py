@@ -6,7 +6,9 @@ leg_ik and the kinematic robot (``mpc_walking.harness.node_graph``) walk on sim 
 random commands within the limits (4-8 s each, stops among them), with a clock jump back
 and a planner restart along the way. Every ``--report`` seconds of sim time it prints the
 process's resident memory, the planner's cycle time (median, p99, max) and deadline misses
-in that window, leg_ik's state, and the joint commands that were NaN or outside the limits.
+in that window, leg_ik's state and the plans it refused so far (not continuing the tracked
+one, not starting from the stance), the planner's mode, and the joint commands that were NaN
+or outside the limits.
 The physical simulator has no part here: its pushes belong to the push-recovery trials.
 """
 
@@ -17,7 +19,7 @@ import random
 import sys
 import time
 
-from mpc_walking.core.legs.supervisor import ServoState
+from mpc_walking.core.legs.supervisor import PlanDecision, ServoState
 from mpc_walking.harness.node_graph import Graph, twist
 import numpy as np
 
@@ -45,7 +47,8 @@ def soak(duration: float, report: float, seed: int = 0) -> bool:
     try:
         graph.run(2.0)
         print(f'{"sim [s]":>8s} {"wall [s]":>8s} {"RSS [MiB]":>9s} {"cycle p50":>9s} '
-              f'{"p99":>7s} {"max":>7s} {"misses":>6s} {"leg_ik":>14s} {"NaN":>4s} {"lim":>4s}')
+              f'{"p99":>7s} {"max":>7s} {"misses":>6s} {"leg_ik":>14s} {"refused":>7s} '
+              f'{"planner":>9s} {"NaN":>4s} {"lim":>4s}')
         print(f'{"":>8s} {"":>8s} {"":>9s} {"[ms]":>9s} {"[ms]":>7s} {"[ms]":>7s}')
         wall_start = time.monotonic()
         elapsed, next_report, seen, misses = 0.0, report, 0, 0
@@ -81,11 +84,14 @@ def soak(duration: float, report: float, seed: int = 0) -> bool:
                 window_misses = counters.deadline_misses - misses
                 misses = counters.deadline_misses
                 state = graph.leg_ik.supervisor.state.value if graph.leg_ik else '-'
+                decisions = graph.leg_ik.supervisor.decisions if graph.leg_ik else {}
+                refused = sum(n for d, n in decisions.items() if d is not PlanDecision.ACCEPTED)
                 stats = (f'{np.median(cycles):9.2f} {np.percentile(cycles, 99):7.2f} '
                          f'{cycles.max():7.2f}' if len(cycles) else f'{"-":>9s} {"-":>7s} '
                          f'{"-":>7s}')
                 print(f'{elapsed:8.0f} {time.monotonic() - wall_start:8.0f} '
                       f'{resident_memory():9.1f} {stats} {window_misses:6d} {state:>14s} '
+                      f'{refused:7d} {planner.planner.mode.value:>9s} '
                       f'{graph.non_finite:4d} {graph.out_of_limits:4d}', flush=True)
         alive = graph.alive()
         ran = graph.leg_ik is not None and graph.leg_ik.supervisor.state is not ServoState.HOLDING
