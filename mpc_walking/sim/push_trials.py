@@ -204,6 +204,55 @@ def polar_plot(results: dict[tuple[str, str, str], float], path: Path) -> None:
     plt.close(figure)
 
 
+def push_picture(path: Path, direction: str = 'left', impulse: float = 1.0,
+                 phase: str = 'single support') -> Path:
+    """
+    Plot one recovered push from above: CoM, capture point, footsteps planned and landed.
+
+    :param path: the PNG to write.
+    :param direction: the push's direction.
+    :param impulse: its impulse [N s].
+    :param phase: one of :data:`PHASES`.
+    :return: the path.
+    """
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    from mpc_walking.sim.plots import landed_feet
+
+    case = PushCase(direction, phase)
+    at = push_time(case.phase, case.controller.setup)
+    ok, log = push_run(case, impulse, at)
+    times = np.asarray(log.time)
+    window = (times > at - 1.0) & (times < at + AFTER_PUSH)
+    com = np.asarray(log.true_com)[window]
+    velocity = np.gradient(com[:, :2], times[window], axis=0)
+    omega = math.sqrt(9.81 / case.controller.setup.mpc.com_height)
+    capture = com[:, :2] + velocity / omega
+    figure, axes = plt.subplots(figsize=(7, 5))
+    planned = [(t, f) for t, f in log.footsteps if at - 1.0 < t < at + AFTER_PUSH]
+    axes.plot([f.x for _, f in planned], [f.y for _, f in planned], 'o', mfc='none',
+              color='grey', label='footsteps planned (at touchdown)')
+    landed = [(t, foot, p) for t, foot, p in landed_feet(log) if at - 1.0 < t < at + AFTER_PUSH]
+    for foot, colour, name in ((0, 'tab:blue', 'left'), (1, 'tab:red', 'right')):
+        points = np.array([p[:2] for _, f, p in landed if f == foot]).reshape(-1, 2)
+        axes.plot(points[:, 0], points[:, 1], 's', color=colour, label=f'{name} sole landed')
+    axes.plot(com[:, 0], com[:, 1], 'k-', label='CoM (true)')
+    axes.plot(capture[:, 0], capture[:, 1], 'g-', lw=0.8, label='capture point (true)')
+    pushed = np.argmin(np.abs(times[window] - at))
+    axes.annotate('push', com[pushed, :2], xytext=(-40, -30), textcoords='offset points',
+                  arrowprops={'arrowstyle': '->'})
+    axes.set_aspect('equal')
+    axes.set_xlabel('x [m]')
+    axes.set_ylabel('y [m]')
+    doing = 'standing' if phase == 'standing' else f'{phase}, walking {WALK_SPEED} m/s'
+    axes.set_title(f'{impulse} N s {direction}, {doing}: {"recovered" if ok else "fell"}')
+    axes.legend(fontsize=7)
+    figure.savefig(path, dpi=100, bbox_inches='tight')
+    plt.close(figure)
+    return path
+
+
 def main(argv: list[str] | None = None) -> int:
     """
     Run the trials and print the tables.
@@ -216,7 +265,13 @@ def main(argv: list[str] | None = None) -> int:
                         help='the 4 main directions, the package only')
     parser.add_argument('--jobs', type=int, default=2, help='parallel processes')
     parser.add_argument('--out', type=Path, default=Path('out'), help='where the plot goes')
+    parser.add_argument('--picture', action='store_true',
+                        help='only plot one recovered push (push_recovery.png)')
     args = parser.parse_args(argv)
+    if args.picture:
+        args.out.mkdir(parents=True, exist_ok=True)
+        print(push_picture(args.out / 'push_recovery.png'))
+        return 0
     directions = MAIN_DIRECTIONS if args.quick else tuple(DIRECTIONS)
     cases = [PushCase(d, p) for d in directions for p in PHASES]
     if not args.quick:

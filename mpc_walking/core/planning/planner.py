@@ -95,6 +95,7 @@ class WalkPlanner:
             [midpoint.copy() for _ in range(max(window - 1, 0))], maxlen=max(window - 1, 1))
         self._previous: _Previous | None = None
         self._recover_until = -math.inf
+        self._push_toward: FloatArray | None = None
 
     def _build_problems(self, config: MpcConfig) -> None:
         self._walking_qp = WalkingQpBuilder(config)
@@ -198,19 +199,15 @@ class WalkPlanner:
         """
         Plan the next ``recovery_time`` with the recovery footstep weight (a push).
 
-        Standing, the robot starts stepping at once (the footsteps are its way to catch the
-        CoM), with the foot on the side the CoM is pushed to.
+        Standing, the ankles hold what they can: the robot steps only when the standing QP
+        cannot keep the ZMP in the feet, then with the foot on the side the push sends the
+        CoM to.
 
         :param toward: where the push sends the CoM, world ``[x, y]``, or None.
         """
         self._recover_until = self._time + self.config.recovery_time
-        if self._mode is not GaitMode.STANDING:
-            return
-        lateral = 0.0 if toward is None else float(rotate_planar(-self._heading, toward)[1])
-        stepping = Side.LEFT if lateral >= 0.0 else Side.RIGHT
-        self._support = self._feet[stepping.other]
-        self._swing = self._lift_off = self._feet[stepping]
-        self._resume_walking()
+        if toward is not None and np.all(np.isfinite(toward)):
+            self._push_toward = np.asarray(toward, dtype=float)
 
     @property
     def recovering(self) -> bool:
@@ -287,8 +284,15 @@ class WalkPlanner:
         self._previous = None
 
     def _resume_walking(self) -> None:
-        # The state was advanced by the failed standing plan's first jerk; the last landed
-        # foot supports, the other one swings next.
+        # The state was advanced by the failed standing plan's first jerk. Pushed, the foot
+        # on the side the CoM goes steps; otherwise the last landed foot supports, the other
+        # one swings next.
+        if self.recovering and self._push_toward is not None:
+            lateral = float(rotate_planar(-self._heading, self._push_toward)[1])
+            if lateral != 0.0:
+                stepping = Side.LEFT if lateral > 0.0 else Side.RIGHT
+                self._support = self._feet[stepping.other]
+                self._swing = self._lift_off = self._feet[stepping]
         self._mode = GaitMode.WALKING
         self._samples_into_step = 0
         self._previous = None

@@ -32,14 +32,15 @@ def test_a_recovery_lasts_its_time_and_frees_the_footsteps():
     assert not planner.recovering
 
 
-def test_a_standing_robot_pushed_steps_with_the_foot_on_the_push_side():
+def test_a_standing_robot_pushed_beyond_its_ankles_steps_with_the_foot_on_the_push_side():
     for toward, first in ((np.array([0.0, 0.05]), Side.LEFT),
                           (np.array([0.0, -0.05]), Side.RIGHT)):
         planner = WalkPlanner(ROBOT_GAIT, LEFT, RIGHT)
         planner.step(VelocityCommand())
         assert planner.mode is GaitMode.STANDING
         state = planner.com_state
-        planner.correct_com(state[0], 1.0, 6.0 * toward, 1.0)
+        # 0.6 m/s sideways: more than the ankles can stop over the feet.
+        planner.correct_com(state[0], 1.0, 12.0 * toward, 1.0)
         planner.begin_recovery(toward)
         plan = planner.step(VelocityCommand())
         assert planner.mode is GaitMode.WALKING
@@ -47,3 +48,13 @@ def test_a_standing_robot_pushed_steps_with_the_foot_on_the_push_side():
         assert step.side is first
         assert math.copysign(1.0, step.target.y) == math.copysign(1.0, toward[1])
         assert np.all(np.isfinite(plan.trajectory.com_position))
+
+
+def test_a_small_push_standing_is_held_by_the_ankles():
+    planner = WalkPlanner(ROBOT_GAIT, LEFT, RIGHT)
+    planner.step(VelocityCommand())
+    state = planner.com_state
+    planner.correct_com(state[0], 1.0, np.array([0.05, 0.0]), 1.0)
+    planner.begin_recovery(np.array([0.01, 0.0]))
+    planner.step(VelocityCommand())
+    assert planner.mode is GaitMode.STANDING
