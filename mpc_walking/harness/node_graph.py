@@ -124,6 +124,10 @@ class Graph:
             self.ros.sim_time += SERVO_PERIOD
             self.ros.publish_clock()
             self.ros.spin_until(lambda n=before: self.command_count > n, timeout=0.3)
+            # The other nodes' callbacks due at this instant run before the clock moves on
+            # (waiting for leg_ik alone could starve the planner on a loaded machine).
+            for _ in range(8):
+                self.ros.executor.spin_once(timeout_sec=0.0)
         if not self._history:
             self.ros.received['walk/com_trajectory'].clear()
 

@@ -157,7 +157,9 @@ def planner_problems(plan: WalkPlan, recent: Mapping[str, int], cycles: int,
                        ('clamped_commands', 'cmd_vel clamped to the limits')):
         if recent.get(name, 0):
             warnings.append(f'{recent[name]} {what} recently')
-    if feedback not in ('off', 'ok'):
+    if feedback == 'the robot does not follow the plan':
+        errors.append(f'state feedback: {feedback} (for longer than a push recovery)')
+    elif feedback not in ('off', 'ok'):
         warnings.append(f'state feedback: {feedback}')
     warnings.extend(graph)
     return errors, warnings

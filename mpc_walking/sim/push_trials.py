@@ -67,8 +67,9 @@ class Controller:
 
 FREE = Controller('footsteps free', ControllerSetup())
 FIXED = Controller('footsteps fixed', ControllerSetup(
-    mpc=replace(ROBOT_GAIT, footstep_weight=1e8)))
-"""The footstep displacement cost so high the footsteps stay at their nominal places."""
+    mpc=replace(ROBOT_GAIT, footstep_weight=1e8, recovery_footstep_weight=1e8)))
+"""The footstep displacement cost so high (recovering too) the footsteps stay at their
+nominal places."""
 STABILISER = Controller('stabiliser only', ControllerSetup(feedback_gain=None))
 """The MPC on its own prediction (no state feedback): the leg-side feedback alone acts."""
 
@@ -263,6 +264,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--quick', action='store_true',
                         help='the 4 main directions, the package only')
+    parser.add_argument('--free-only', action='store_true',
+                        help='all 8 directions, the package only (no comparison)')
     parser.add_argument('--jobs', type=int, default=2, help='parallel processes')
     parser.add_argument('--out', type=Path, default=Path('out'), help='where the plot goes')
     parser.add_argument('--picture', action='store_true',
@@ -274,7 +277,8 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     directions = MAIN_DIRECTIONS if args.quick else tuple(DIRECTIONS)
     cases = [PushCase(d, p) for d in directions for p in PHASES]
-    if not args.quick:
+    compare = not (args.quick or args.free_only)
+    if compare:
         cases += [PushCase(d, p, c) for c in (FIXED, STABILISER) for d in MAIN_DIRECTIONS
                   for p in PHASES]
     with ProcessPoolExecutor(max(1, args.jobs)) as pool:
@@ -283,7 +287,7 @@ def main(argv: list[str] | None = None) -> int:
     faults = sum(f for _, _, f in rows)
     print(f'largest recovered impulse [N s] (0.1 s pushes; walking at {WALK_SPEED} m/s; '
           f'bisection to {MAX_IMPULSE / 2 ** BISECTIONS:.3f} N s)')
-    controllers = [FREE] + ([] if args.quick else [FIXED, STABILISER])
+    controllers = [FREE] + ([FIXED, STABILISER] if compare else [])
     for controller in controllers:
         print(f'\n{controller.name}')
         print(f'{"direction":16s}' + ''.join(f'{p:>16s}' for p in PHASES)

@@ -34,6 +34,8 @@ class FeedbackStatus(enum.Enum):
     NO_MEASUREMENTS = 'no measurements: prediction only'
     STALE = 'stale measurements: prediction only'
     INVALID = 'invalid measurements: prediction only'
+    NOT_FOLLOWING = 'the robot does not follow the plan'
+    """The capture point error lasted longer than a push: not a push, no recovery."""
 
     @property
     def is_fault(self) -> bool:
@@ -98,6 +100,7 @@ class StateFeedback:
         """The last distance between the measured and the predicted capture point [m]."""
         self.pushes = 0
         """Cycles a push was detected in."""
+        self._pushed_cycles = 0.0
         self.contact: Contact | None = None
         self.estimate: StateEstimate | None = None
 
@@ -128,8 +131,20 @@ class StateFeedback:
         omega = math.sqrt(planner.config.gravity / planner.config.com_height)
         error = (position - predicted[0]) + (velocity - predicted[1]) / omega
         self.capture_error = float(np.hypot(*error))
-        if self.push_threshold is not None and self.capture_error > self.push_threshold:
-            self.pushes += 1
-            planner.begin_recovery(error)
+        status = FeedbackStatus.OK
+        pushed = self.push_threshold is not None and self.capture_error > self.push_threshold
+        # Cycles with the error, fading at half the rate without it (a push's error dips as
+        # the robot sways back, and rises again).
+        self._pushed_cycles = (self._pushed_cycles + 1.0 if pushed
+                               else max(0.0, self._pushed_cycles - 0.5))
+        if pushed:
+            # A push is over within the recovery; an error that outlasts it is a robot that
+            # does not follow the plan (legs standing while the plan walks): recovering from
+            # it would only free the footsteps for ever.
+            if self._pushed_cycles * planner.config.sample_period <= planner.config.recovery_time:
+                self.pushes += 1
+                planner.begin_recovery(error)
+            else:
+                status = FeedbackStatus.NOT_FOLLOWING
         planner.correct_com(position, self.gain, velocity, self.velocity_gain)
-        return FeedbackStatus.OK
+        return status

@@ -1,7 +1,14 @@
 """Push recovery in the planner: a push detected frees the footsteps; standing, it steps."""
 
 import math
+from types import SimpleNamespace
 
+from mpc_walking.core.estimation.state_feedback import (
+    FeedbackStatus,
+    ImuMeasurement,
+    JointMeasurement,
+    StateFeedback,
+)
 from mpc_walking.core.planning.config import ROBOT_GAIT
 from mpc_walking.core.planning.planner import WalkPlanner
 from mpc_walking.core.walk_types import Footstep, GaitMode, Side, VelocityCommand
@@ -58,3 +65,34 @@ def test_a_small_push_standing_is_held_by_the_ankles():
     planner.begin_recovery(np.array([0.01, 0.0]))
     planner.step(VelocityCommand())
     assert planner.mode is GaitMode.STANDING
+
+
+class _StandingRobot:
+    """A state estimator stand-in: a robot that stands still, its CoM 8 cm behind the start."""
+
+    def __init__(self, planner):
+        self.planner = planner
+
+    def estimate(self, positions, velocities, orientation, angular_velocity):
+        support = Side.LEFT
+        foot = self.planner.planned_foot(support)
+        com = np.array([-0.08, 0.0]) - foot.position
+        return SimpleNamespace(contact=None, support=support, com=np.array([*com, 0.22]),
+                               com_velocity=np.zeros(3))
+
+
+def test_an_error_that_outlasts_a_push_is_a_robot_not_following_the_plan():
+    planner = WalkPlanner(ROBOT_GAIT, LEFT, RIGHT)
+    feedback = StateFeedback(_StandingRobot(planner), 0.3, 1.0, 0.3, push_threshold=0.04)
+    statuses = []
+    for k in range(30):
+        now = 0.1 * k
+        statuses.append(feedback.correct(planner, now, JointMeasurement(now, {}, {}),
+                                         ImuMeasurement(now, np.array([0.0, 0.0, 0.0, 1.0]))))
+        planner.step(VelocityCommand(0.1))
+    per_recovery = round(ROBOT_GAIT.recovery_time / ROBOT_GAIT.sample_period)
+    assert statuses[:4] == [FeedbackStatus.OK] * 4
+    # The first recovery's worth of cycles are pushes; the error outlasting it is not.
+    assert per_recovery <= feedback.pushes < 2 * per_recovery
+    assert statuses[-1] is FeedbackStatus.NOT_FOLLOWING and statuses[-1].is_fault
+    assert FeedbackStatus.NOT_FOLLOWING in statuses[-10:]
