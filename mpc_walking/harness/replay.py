@@ -88,8 +88,9 @@ def replay_through_planner(bag: Path, duration: float | None = None,
             # machine's load: the node counts what it received. (Best-effort sensor data
             # is not waited for beyond a short spin: it may be dropped, as on a robot.)
             counters = ros.node.counters
-            ros.spin_until(lambda: counters.commands_received >= sent[True], timeout=2.0)
-            ros.spin_until(lambda: counters.measurements_received >= sent[False],
+            ros.spin_until(lambda c=counters, n=sent[True]: c.commands_received >= n,
+                           timeout=2.0)
+            ros.spin_until(lambda c=counters, n=sent[False]: c.measurements_received >= n,
                            timeout=0.05)
             if leg_ik is None:
                 ros.tick()

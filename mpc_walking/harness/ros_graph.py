@@ -166,7 +166,7 @@ class RosHarness:
             before = len(messages)
             self.sim_time += period
             self.publish_clock()
-            if not self.spin_until(lambda: len(messages) > before):
+            if not self.spin_until(lambda n=before: len(messages) > n):
                 raise TimeoutError(f'no message on {topic} at sim time {self.sim_time:.2f} s')
 
     def trajectory(self, index: int = -1) -> WalkTrajectory:

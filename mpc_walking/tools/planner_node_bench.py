@@ -55,7 +55,8 @@ def latency(trials: int) -> list[float]:
         executor.add_node(helper)
         arrivals: list[tuple[float, MultiDOFJointTrajectory]] = []
         helper.create_subscription(MultiDOFJointTrajectory, 'walk/footsteps',
-                                   lambda m: arrivals.append((time.perf_counter(), m)), qos.PLAN)
+                                   lambda m, into=arrivals: into.append((time.perf_counter(), m)),
+                                   qos.PLAN)
         publisher = helper.create_publisher(Twist, 'cmd_vel', qos.COMMAND)
         end = time.perf_counter() + 0.5 + random.random() * 0.1
         while time.perf_counter() < end:

@@ -8,8 +8,10 @@ from mpc_walking.tools.analysis import standing_feet
 import numpy as np
 import pytest
 
+WALK = VelocityCommand(0.2, 0.1, 0.3)
 
-def _plans(cycles=40, command=VelocityCommand(0.2, 0.1, 0.3)):
+
+def _plans(cycles=40, command=WALK):
     config = MpcConfig()
     planner = WalkPlanner(config, *standing_feet(config))
     return [planner.step(command) for _ in range(cycles)]

@@ -18,6 +18,8 @@ from mpc_walking.tools.analysis import standing_feet
 import numpy as np
 import pytest
 
+WALK = VelocityCommand(0.1)
+
 PERIOD = 0.005
 STANDING = np.array([0.0, 0.0])
 SPEED = np.array([5.0, 5.0])
@@ -122,7 +124,7 @@ def test_a_backward_clock_jump_makes_the_plan_stale():
     assert set(states) == {ServoState.RETURNING, ServoState.STANDING}
 
 
-def _tracking(supervisor, planner, cycles, command=VelocityCommand(0.1)):
+def _tracking(supervisor, planner, cycles, command=WALK):
     commands = []
     for _ in range(cycles):
         plan = planner.step(command)

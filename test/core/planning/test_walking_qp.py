@@ -10,6 +10,8 @@ from mpc_walking.tools.analysis import standing_feet
 import numpy as np
 import pytest
 
+WALK = VelocityCommand(0.2, 0.0, 0.2)
+
 
 @pytest.mark.parametrize('p', range(5))
 def test_schedule_has_six_footsteps_in_every_phase(p):
@@ -23,7 +25,7 @@ def test_schedule_has_six_footsteps_in_every_phase(p):
                                   np.ones(30))
 
 
-def _planner_after(cycles, command=VelocityCommand(0.2, 0.0, 0.2), **changes):
+def _planner_after(cycles, command=WALK, **changes):
     config = MpcConfig(**changes)
     planner = WalkPlanner(config, *standing_feet(config))
     for _ in range(cycles):
