@@ -101,6 +101,8 @@ class StateFeedback:
         self.pushes = 0
         """Cycles a push was detected in."""
         self._pushed_cycles = 0.0
+        self.restarts = 0
+        """Times the plan started over standing (the robot did not follow it)."""
         self.contact: Contact | None = None
         self.estimate: StateEstimate | None = None
 
@@ -141,10 +143,19 @@ class StateFeedback:
             # A push is over within the recovery; an error that outlasts it is a robot that
             # does not follow the plan (legs standing while the plan walks): recovering from
             # it would only free the footsteps for ever.
-            if self._pushed_cycles * planner.config.sample_period <= planner.config.recovery_time:
+            lasted = self._pushed_cycles * planner.config.sample_period
+            if lasted <= planner.config.recovery_time:
                 self.pushes += 1
                 planner.begin_recovery(error)
             else:
                 status = FeedbackStatus.NOT_FOLLOWING
+                if lasted > 2.0 * planner.config.recovery_time:
+                    # The legs stand while the plan walks on: start over from a stance
+                    # about the measured CoM, which the legs will take.
+                    planner.correct_com(position, 1.0, velocity, 1.0)
+                    planner.stand_again()
+                    self.restarts += 1
+                    self._pushed_cycles = 0.0
+                    return status
         planner.correct_com(position, self.gain, velocity, self.velocity_gain)
         return status

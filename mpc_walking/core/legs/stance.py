@@ -27,9 +27,10 @@ FloatArray = NDArray[np.float64]
 GRAVITY = 9.81
 POSITION_TOLERANCE = 0.02
 """Feet this close (and CoM this close to its stance place) are the same stance [m]."""
-COM_CONTINUITY = 0.05
-"""A new plan's CoM this close to the tracked one's continues it (state feedback moves it
-by millimetres per cycle; the sampler blends what remains) [m]."""
+COM_CONTINUITY = 0.25
+"""A new plan's CoM this close to the tracked one's continues it [m]. Loose: the state
+feedback may move it by centimetres in a cycle after a push (the sampler blends it); it only
+keeps the halves of two planners' plans, metres apart, from being taken as one."""
 YAW_TOLERANCE = 0.05
 """Feet turned this little are the same stance [rad]."""
 SHIFT_TIME = 0.8

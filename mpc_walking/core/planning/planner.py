@@ -77,13 +77,19 @@ class WalkPlanner:
         self._build_problems(config)
         self._solver = ProxQpSolver(config.solver)
         self._axis = LipmAxis(config.sample_period, config.com_height, config.gravity)
+        self._stance_width = float(np.hypot(*(left_foot.position - right_foot.position)))
+        self._stand_on(left_foot, right_foot, start_time)
+
+    def _stand_on(self, left_foot: Footstep, right_foot: Footstep, at: float) -> None:
+        """Set the state: standing at rest over these feet at this time."""
+        config = self.config
         midpoint = (left_foot.position + right_foot.position) / 2.0
         self._com = np.zeros((3, 2))
         self._com[0] = midpoint
         self._heading = math.atan2(math.sin(left_foot.yaw) + math.sin(right_foot.yaw),
                                    math.cos(left_foot.yaw) + math.cos(right_foot.yaw))
         self._feet = {Side.LEFT: left_foot, Side.RIGHT: right_foot}
-        self._time = start_time
+        self._time = at
         self._mode = GaitMode.STANDING
         self._samples_into_step = 0
         self._idle_samples = 0
@@ -96,6 +102,21 @@ class WalkPlanner:
         self._previous: _Previous | None = None
         self._recover_until = -math.inf
         self._push_toward: FloatArray | None = None
+
+    def stand_again(self) -> None:
+        """
+        Start over standing, at rest, about the current CoM: feet side by side at the first
+        stance width, facing the current heading.
+
+        For a robot whose legs stopped following the plan (they closed their stance while
+        the plan walked on): its legs take only a plan that starts from a stance.
+        """
+        lateral = rotate_planar(self._heading, np.array([0.0, self._stance_width / 2.0]))
+        centre = self._com[0]
+        self._stand_on(Footstep(float(centre[0] + lateral[0]), float(centre[1] + lateral[1]),
+                                self._heading, Side.LEFT),
+                       Footstep(float(centre[0] - lateral[0]), float(centre[1] - lateral[1]),
+                                self._heading, Side.RIGHT), self._time)
 
     def _build_problems(self, config: MpcConfig) -> None:
         self._walking_qp = WalkingQpBuilder(config)

@@ -85,14 +85,21 @@ def test_an_error_that_outlasts_a_push_is_a_robot_not_following_the_plan():
     planner = WalkPlanner(ROBOT_GAIT, LEFT, RIGHT)
     feedback = StateFeedback(_StandingRobot(planner), 0.3, 1.0, 0.3, push_threshold=0.04)
     statuses = []
-    for k in range(30):
+    for k in range(40):
         now = 0.1 * k
         statuses.append(feedback.correct(planner, now, JointMeasurement(now, {}, {}),
                                          ImuMeasurement(now, np.array([0.0, 0.0, 0.0, 1.0]))))
-        planner.step(VelocityCommand(0.1))
+        planner.step(VelocityCommand(0.1) if feedback.restarts == 0 else VelocityCommand())
     per_recovery = round(ROBOT_GAIT.recovery_time / ROBOT_GAIT.sample_period)
     assert statuses[:4] == [FeedbackStatus.OK] * 4
     # The first recovery's worth of cycles are pushes; the error outlasting it is not.
     assert per_recovery <= feedback.pushes < 2 * per_recovery
-    assert statuses[-1] is FeedbackStatus.NOT_FOLLOWING and statuses[-1].is_fault
-    assert FeedbackStatus.NOT_FOLLOWING in statuses[-10:]
+    assert FeedbackStatus.NOT_FOLLOWING in statuses
+    assert all(s.is_fault for s in statuses if s is FeedbackStatus.NOT_FOLLOWING)
+    # Not followed for long, the plan starts over standing about the measured CoM, feet
+    # side by side: a stance the legs take.
+    assert feedback.restarts >= 1
+    assert planner.mode is GaitMode.STANDING
+    left, right = planner.planned_foot(Side.LEFT), planner.planned_foot(Side.RIGHT)
+    np.testing.assert_allclose((left.position + right.position) / 2.0, [-0.08, 0.0], atol=0.02)
+    assert abs(np.hypot(*(left.position - right.position)) - 0.1) < 1e-9
