@@ -40,7 +40,7 @@ walk_planner:
     state_feedback: true
     feedback_gain: 0.3
     feedback_velocity_gain: 0.3
-    push_threshold: 0.04
+    push_threshold: 0.0
     measurement_timeout: 0.2
     publish_markers: true
     # robot (for state feedback)

@@ -153,9 +153,9 @@ NODE_PARAMETERS = (
     _spec('feedback_velocity_gain', 0.3,
           'blend gain of the measured CoM velocity into the state [-]', 0.0, 1.0,
           read_only=False),
-    _spec('push_threshold', 0.04,
+    _spec('push_threshold', 0.0,
           'a measured capture point this far from the predicted one is a push: recover '
-          '(0: never) [m]', 0.0, 1.0),
+          '(0: never; the push trials use 0.04) [m]', 0.0, 1.0),
     _spec('measurement_timeout', 0.2,
           'joint states or IMU older than this are stale; the prediction is used [s]',
           0.01, 10.0),

@@ -65,9 +65,13 @@ class Controller:
     setup: ControllerSetup
 
 
-FREE = Controller('footsteps free', ControllerSetup())
+PUSH_THRESHOLD = 0.04
+"""Push detection of the trials (off in the nodes' defaults until it is validated against
+measurement noise) [m]."""
+FREE = Controller('footsteps free', ControllerSetup(push_threshold=PUSH_THRESHOLD))
 FIXED = Controller('footsteps fixed', ControllerSetup(
-    mpc=replace(ROBOT_GAIT, footstep_weight=1e8, recovery_footstep_weight=1e8)))
+    mpc=replace(ROBOT_GAIT, footstep_weight=1e8, recovery_footstep_weight=1e8),
+    push_threshold=PUSH_THRESHOLD))
 """The footstep displacement cost so high (recovering too) the footsteps stay at their
 nominal places."""
 STABILISER = Controller('stabiliser only', ControllerSetup(feedback_gain=None))

@@ -91,7 +91,7 @@ class ControllerSetup:
     feedback_gain: float | None = 0.3
     feedback_velocity_gain: float = 0.3
     measurement_timeout: float = 0.2
-    push_threshold: float | None = 0.04
+    push_threshold: float | None = None
 
 
 @dataclass
