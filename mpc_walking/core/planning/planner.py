@@ -105,10 +105,10 @@ class WalkPlanner:
 
     def stand_again(self) -> None:
         """
-        Start over standing, at rest, about the current CoM: feet side by side at the first
-        stance width, facing the current heading.
+        Start over standing at rest about the current CoM.
 
-        For a robot whose legs stopped following the plan (they closed their stance while
+        The feet side by side at the first stance width, facing the current heading. For a
+        robot whose legs stopped following the plan (they closed their stance while
         the plan walked on): its legs take only a plan that starts from a stance.
         """
         lateral = rotate_planar(self._heading, np.array([0.0, self._stance_width / 2.0]))
