@@ -148,7 +148,8 @@ def run_physics_loop(schedule: Schedule, bag: Path | None = None,
         def store(msg: Any) -> None:
             if writer is not None:
                 writer.write(topic, msg, round(sim.sim.time * 1e9), RECORDED[topic][1])
-            if topic == '/diagnostics' and msg.status:
+            # The planner's status (leg_ik publishes its own on the same topic).
+            if topic == '/diagnostics' and msg.status and msg.status[0].name.endswith(': MPC'):
                 run.diagnostics.append((sim.sim.time, {kv.key: kv.value
                                                        for kv in msg.status[0].values}))
         return store
