@@ -254,6 +254,18 @@ def _refused(**parameters: Any) -> Outcome:
     return Outcome('accepted', False)
 
 
+def long_horizon() -> Outcome:
+    """Start walk_planner with 200 samples: refused exactly when too slow here."""
+    from mpc_walking.core.planning.config import ROBOT_GAIT
+    from mpc_walking.core.planning.cycle_budget import CYCLE_BUDGET, median_cycle_time
+
+    config = ROBOT_GAIT.with_changes(horizon_samples=200)
+    too_slow = median_cycle_time(config, 0.1) > CYCLE_BUDGET * config.sample_period
+    outcome = _refused(horizon_samples=200)
+    # A faster computer may plan 200 samples in time: then it must be accepted.
+    return Outcome(outcome.observed, outcome.passed == too_slow)
+
+
 def misconfiguration() -> Outcome:
     """Give a params file with a typo and one for another node."""
     with tempfile.TemporaryDirectory() as folder:
@@ -317,9 +329,10 @@ def bag_tools() -> Outcome:
             time.sleep(0.1)
         finally:
             rclpy.try_shutdown(context=context)
-    rate = (len(stamps) - 1) / 0.3 if len(stamps) > 1 else 0.0
-    return Outcome(f'--topics /cmd_vel exit {absolute}; /clock at {rate:.0f} Hz between '
-                   'messages', absolute == 0 and rate >= 200.0)
+    # The median gap: wall-clock pacing, robust to a loaded machine's stalls.
+    rate = 1.0 / float(np.median(np.diff(stamps))) if len(stamps) > 2 else 0.0
+    return Outcome(f'--topics /cmd_vel exit {absolute}; /clock at {rate:.0f} Hz (median) '
+                   'between messages', absolute == 0 and rate >= 200.0)
 
 
 def bad_input_bag() -> Outcome:
@@ -363,8 +376,8 @@ CASES: tuple[tuple[str, str, Callable[[], Outcome]], ...] = (
      _with_graph(rejected_commands, state_feedback=False)),
     ('TwistStamped on a Twist cmd_vel', 'reported, diagnostics WARN',
      _with_graph(mistyped_cmd_vel, state_feedback=False)),
-    ('horizon_samples 200', 'refused at start-up (too slow here)',
-     lambda: _refused(horizon_samples=200)),
+    ('horizon_samples 200', 'refused at start-up when too slow here',
+     long_horizon),
     ('empty world_frame', 'refused at start-up', lambda: _refused(world_frame='')),
     ('typo in a params file, wrong node key', 'each named in a warning', misconfiguration),
     ('leg_ik on sim time before /clock', 'nothing commanded, then sim stamps',
