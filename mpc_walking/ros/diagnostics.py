@@ -17,6 +17,7 @@ from typing import Mapping, Sequence
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from mpc_walking.core.estimation.state_feedback import FeedbackStatus
 from mpc_walking.core.planning.walk_plan import PlanStatus, WalkPlan
 from mpc_walking.core.walk_types import VelocityCommand
 import numpy as np
@@ -157,7 +158,7 @@ def planner_problems(plan: WalkPlan, recent: Mapping[str, int], cycles: int,
                        ('clamped_commands', 'cmd_vel clamped to the limits')):
         if recent.get(name, 0):
             warnings.append(f'{recent[name]} {what} recently')
-    if feedback == 'the robot does not follow the plan':
+    if feedback == FeedbackStatus.NOT_FOLLOWING.value:
         errors.append(f'state feedback: {feedback} (for longer than a push recovery)')
     elif feedback not in ('off', 'ok'):
         warnings.append(f'state feedback: {feedback}')

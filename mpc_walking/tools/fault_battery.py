@@ -305,6 +305,35 @@ def spin_quietly(executor: SingleThreadedExecutor) -> None:
         pass
 
 
+def replayed_clock(path: Path, domain_id: int,
+                   topics: list[str] | None = None) -> tuple[int, list[float]]:
+    """
+    Replay a bag with ``--clock`` at 1 kHz and return the /clock stamps a listener got.
+
+    :param path: the bag.
+    :param domain_id: a private ROS domain.
+    :param topics: the topics to play (all when None).
+    :return: the messages published, and the stamps [s] in arrival order.
+    """
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=domain_id)
+    stamps: list[float] = []
+    try:
+        player = rclpy.create_node('bag_replay', context=context)
+        listener = rclpy.create_node('listener', context=context)
+        listener.create_subscription(Clock, '/clock', lambda m: stamps.append(
+            m.clock.sec + m.clock.nanosec * 1e-9), 1000)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(listener)
+        thread = threading.Thread(target=spin_quietly, args=(executor,), daemon=True)
+        thread.start()
+        published = replay(player, path, topics, 1.0, 1000.0, False)
+        time.sleep(0.1)
+    finally:
+        rclpy.try_shutdown(context=context)
+    return published, stamps
+
+
 def bag_tools() -> Outcome:
     """Replay with --topics /cmd_vel, and with --clock between sparse messages."""
     with tempfile.TemporaryDirectory() as folder:
@@ -313,22 +342,7 @@ def bag_tools() -> Outcome:
             writer.write('cmd_vel', twist(), 10**9)
             writer.write('cmd_vel', twist(), 10**9 + 300 * 10**6)
         absolute = replay_main([str(path), '--topics', '/cmd_vel', '--fast'])
-        context = rclpy.Context()
-        rclpy.init(context=context, domain_id=98)
-        stamps: list[float] = []
-        try:
-            player = rclpy.create_node('bag_replay', context=context)
-            listener = rclpy.create_node('listener', context=context)
-            listener.create_subscription(Clock, '/clock', lambda m: stamps.append(
-                m.clock.sec + m.clock.nanosec * 1e-9), 1000)
-            executor = SingleThreadedExecutor(context=context)
-            executor.add_node(listener)
-            thread = threading.Thread(target=spin_quietly, args=(executor,), daemon=True)
-            thread.start()
-            replay(player, path, None, 1.0, 1000.0, False)
-            time.sleep(0.1)
-        finally:
-            rclpy.try_shutdown(context=context)
+        _, stamps = replayed_clock(path, domain_id=98)
     # The median gap: wall-clock pacing, robust to a loaded machine's stalls.
     rate = 1.0 / float(np.median(np.diff(stamps))) if len(stamps) > 2 else 0.0
     return Outcome(f'--topics /cmd_vel exit {absolute}; /clock at {rate:.0f} Hz (median) '

@@ -207,36 +207,15 @@ def test_written_bag_round_trips_with_qos_metadata(tmp_path):
 
 
 def test_replay_clock_keeps_ticking_between_messages(tmp_path):
-    import threading
-    import time
-
     from geometry_msgs.msg import Twist
-    from mpc_walking.bag.cli import replay
-    from mpc_walking.tools.fault_battery import spin_quietly
-    import rclpy
-    from rclpy.executors import SingleThreadedExecutor
-    from rosgraph_msgs.msg import Clock
+    from mpc_walking.tools.fault_battery import replayed_clock
 
     path = tmp_path / 'sparse.mcap'
     with BagWriter(path) as writer:
         writer.write('cmd_vel', Twist(), 5 * 10**9)
         writer.write('cmd_vel', Twist(), 5 * 10**9 + 400 * 10**6)   # 0.4 s later
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=97)
-    stamps = []
-    try:
-        player = rclpy.create_node('bag_replay', context=context)
-        listener = rclpy.create_node('listener', context=context)
-        listener.create_subscription(
-            Clock, '/clock', lambda m: stamps.append(m.clock.sec + m.clock.nanosec * 1e-9), 1000)
-        executor = SingleThreadedExecutor(context=context)
-        executor.add_node(listener)
-        thread = threading.Thread(target=spin_quietly, args=(executor,), daemon=True)
-        thread.start()
-        assert replay(player, path, ['/cmd_vel'], 1.0, 1000.0, False) == 2
-        time.sleep(0.1)
-    finally:
-        rclpy.try_shutdown(context=context)
+    published, stamps = replayed_clock(path, domain_id=97, topics=['/cmd_vel'])
+    assert published == 2
     # leg_ik at 200 Hz on sim time needs a clock at least that fast between bag messages.
     # (Wall-clock pacing: the median gap, robust to a loaded machine's stalls.)
     assert len(stamps) >= 0.4 * 100
