@@ -41,6 +41,8 @@ walk_planner:
     feedback_gain: 0.3
     feedback_velocity_gain: 0.3
     push_threshold: 0.0
+    push_gain: 0.0
+    replan_rate: 0.0
     measurement_timeout: 0.2
     publish_markers: true
     # robot (for state feedback)

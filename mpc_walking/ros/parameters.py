@@ -156,6 +156,13 @@ NODE_PARAMETERS = (
     _spec('push_threshold', 0.0,
           'a measured capture point this far from the predicted one is a push: recover '
           '(0: never; the push trials use 0.04) [m]', 0.0, 1.0),
+    _spec('push_gain', 0.0,
+          'blend gain of the measured CoM state when a push is detected, if higher than '
+          'the gains above [-]', 0.0, 1.0, read_only=False),
+    _spec('replan_rate', 0.0,
+          'how often between the MPC samples a push is looked for, re-planning at once '
+          'with the first interval shortened; a multiple of 1 / sample_period (0: only at '
+          'the samples) [Hz]', 0.0, 500.0),
     _spec('measurement_timeout', 0.2,
           'joint states or IMU older than this are stale; the prediction is used [s]',
           0.01, 10.0),

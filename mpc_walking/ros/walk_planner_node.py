@@ -25,7 +25,7 @@ from mpc_walking.core.planning.command_filter import CommandFilter, CommandStatu
 from mpc_walking.core.planning.cycle_budget import require_cycle_budget
 from mpc_walking.core.planning.planner import WalkPlanner
 from mpc_walking.core.planning.walk_plan import PlanStatus, WalkPlan
-from mpc_walking.core.walk_types import Footstep, Side
+from mpc_walking.core.walk_types import Footstep, Side, VelocityCommand
 from mpc_walking.ros import parameters, qos
 from mpc_walking.ros.conversions import com_trajectory_msg, footsteps_msg, twist_to_command
 from mpc_walking.ros.diagnostics import (
@@ -88,7 +88,8 @@ class WalkPlannerNode(Node):
                                         float(self._values['feedback_gain']),
                                         float(self._values['measurement_timeout']),
                                         float(self._values['feedback_velocity_gain']),
-                                        float(self._values['push_threshold']) or None)
+                                        float(self._values['push_threshold']) or None,
+                                        float(self._values['push_gain']))
                           if self._values['state_feedback'] else None)
         self._feedback_status = FeedbackStatus.OFF
         self.add_on_set_parameters_callback(self._on_set_parameters)
@@ -105,11 +106,22 @@ class WalkPlannerNode(Node):
         self._markers_pub = self.create_publisher(MarkerArray, 'walk/markers', qos.PLAN)
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                       qos.DIAGNOSTICS)
-        self._timer = self.create_timer(config.sample_period, self._on_timer)
+        # Every tick between two samples only looks for a push (and re-plans if found).
+        self._ticks_per_sample = max(1, round(float(self._values['replan_rate'])
+                                              * config.sample_period))
+        self._tick = self._ticks_per_sample - 1
+        self._reference = VelocityCommand()
+        self._timer = self.create_timer(config.sample_period / self._ticks_per_sample,
+                                        self._on_timer)
         self._command_type = command_type
         self._recent = RecentEvents(round(DIAGNOSTIC_WINDOW / config.sample_period))
         self._graph_problems: list[str] = []
         self._graph_timer = self.create_timer(GRAPH_CHECK_PERIOD, self._check_graph)
+        rate = float(self._values['replan_rate'])
+        if rate and abs(rate - self._ticks_per_sample / config.sample_period) > 1e-6:
+            self.get_logger().info(f'replan_rate {rate} Hz rounded to '
+                                   f'{self._ticks_per_sample / config.sample_period:g} Hz: '
+                                   'whole ticks per MPC sample')
         if config.horizon_samples != self._values['horizon_samples']:
             self.get_logger().info(f'horizon_samples {self._values["horizon_samples"]} rounded '
                                    f'up to {config.horizon_samples}: whole steps of '
@@ -192,6 +204,7 @@ class WalkPlannerNode(Node):
         if self._feedback is not None:
             self._feedback.gain = float(self._values['feedback_gain'])
             self._feedback.velocity_gain = float(self._values['feedback_velocity_gain'])
+            self._feedback.push_gain = float(self._values['push_gain'])
         self._filter.limits = parameters.command_limits(self._values)
 
     def _on_timer(self) -> None:
@@ -199,13 +212,17 @@ class WalkPlannerNode(Node):
         now = self._time.now()
         if now is None:
             return
+        self._tick = (self._tick + 1) % self._ticks_per_sample
+        if self._tick:
+            self._look_for_push(now)
+            return
         period = self.planner.config.sample_period
         if self._last_cycle is not None and now - self._last_cycle > 1.5 * period:
             self.counters.deadline_misses += 1
         dt = period if self._last_cycle is None else min(now - self._last_cycle, 2 * period)
         self._last_cycle = now
         self._apply_pending_parameters()
-        reference = self._filter.update(now, dt)
+        reference = self._reference = self._filter.update(now, dt)
         if self._feedback is not None:
             self._feedback_status = self._feedback.correct(self.planner, now, self._joints,
                                                            self._imu)
@@ -223,6 +240,17 @@ class WalkPlannerNode(Node):
         if elapsed > period:
             self.counters.deadline_misses += 1
         self.counters.record_cycle(elapsed)
+
+    def _look_for_push(self, now: float) -> None:
+        """Between two samples: re-plan at once when the robot is pushed."""
+        offset = self._tick * self.planner.config.sample_period / self._ticks_per_sample
+        if self._feedback is None or not self._feedback.check(
+                self.planner, now, offset, self._joints, self._imu):
+            return
+        plan = self.planner.step(self._reference)
+        if plan.status is not PlanStatus.OPTIMAL:
+            self.counters.fallback_plans += 1
+        self._publish(plan, now)
 
     def _publish(self, plan: WalkPlan, now: float) -> None:
         if not plan.is_finite:

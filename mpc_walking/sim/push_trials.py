@@ -65,10 +65,15 @@ class Controller:
     setup: ControllerSetup
 
 
-PUSH_THRESHOLD = 0.04
+PUSH_THRESHOLD = 0.02
 """Push detection of the trials (off in the nodes' defaults until it is validated against
 measurement noise) [m]."""
+REPLAN_PERIOD = 0.02
+"""How often a push is looked for between the MPC samples [s]."""
 FREE = Controller('footsteps free', ControllerSetup(push_threshold=PUSH_THRESHOLD))
+BETWEEN_SAMPLES = Controller('re-planning at 50 Hz', ControllerSetup(
+    push_threshold=PUSH_THRESHOLD, replan_period=REPLAN_PERIOD))
+"""The package, a push also looked for (and re-planned for) between the 10 Hz samples."""
 FIXED = Controller('footsteps fixed', ControllerSetup(
     mpc=replace(ROBOT_GAIT, footstep_weight=1e8, recovery_footstep_weight=1e8),
     push_threshold=PUSH_THRESHOLD))
@@ -258,6 +263,16 @@ def push_picture(path: Path, direction: str = 'left', impulse: float = 1.0,
     return path
 
 
+def _parse_case(text: str) -> tuple[str, str]:
+    """Return (direction, phase) of ``direction:phase``, the phase by its first word."""
+    direction, _, phase = text.partition(':')
+    phases = [p for p in PHASES if p.startswith(phase)]
+    if direction not in DIRECTIONS or len(phases) != 1:
+        raise argparse.ArgumentTypeError(f'{text}: expected DIRECTION:PHASE, directions '
+                                         f'{", ".join(DIRECTIONS)}, phases {", ".join(PHASES)}')
+    return direction, phases[0]
+
+
 def main(argv: list[str] | None = None) -> int:
     """
     Run the trials and print the tables.
@@ -272,6 +287,9 @@ def main(argv: list[str] | None = None) -> int:
                         help='all 8 directions, the package only (no comparison)')
     parser.add_argument('--jobs', type=int, default=2, help='parallel processes')
     parser.add_argument('--out', type=Path, default=Path('out'), help='where the plot goes')
+    parser.add_argument('--only', nargs='+', metavar='DIRECTION:PHASE', type=_parse_case,
+                        help='these cases only (e.g. left:double, forward:standing), with '
+                        'every controller variant')
     parser.add_argument('--picture', action='store_true',
                         help='only plot one recovered push (push_recovery.png)')
     args = parser.parse_args(argv)
@@ -280,18 +298,24 @@ def main(argv: list[str] | None = None) -> int:
         print(push_picture(args.out / 'push_recovery.png'))
         return 0
     directions = MAIN_DIRECTIONS if args.quick else tuple(DIRECTIONS)
+    variants = (BETWEEN_SAMPLES, FIXED, STABILISER)
     cases = [PushCase(d, p) for d in directions for p in PHASES]
     compare = not (args.quick or args.free_only)
     if compare:
-        cases += [PushCase(d, p, c) for c in (FIXED, STABILISER) for d in MAIN_DIRECTIONS
+        cases += [PushCase(d, p, c) for c in variants for d in MAIN_DIRECTIONS
                   for p in PHASES]
+    if args.only:
+        cases = [PushCase(d, p, c) for d, p in args.only
+                 for c in (FREE,) + variants]
+        directions = tuple(dict.fromkeys(c.direction for c in cases))
+        compare = True
     with ProcessPoolExecutor(max(1, args.jobs)) as pool:
         rows = list(pool.map(largest_recovered, cases))
     results = {(c.controller.name, c.direction, c.phase): j for c, j, _ in rows}
     faults = sum(f for _, _, f in rows)
     print(f'largest recovered impulse [N s] (0.1 s pushes; walking at {WALK_SPEED} m/s; '
           f'bisection to {MAX_IMPULSE / 2 ** BISECTIONS:.3f} N s)')
-    controllers = [FREE] + ([FIXED, STABILISER] if compare else [])
+    controllers = [FREE] + (list(variants) if compare else [])
     for controller in controllers:
         print(f'\n{controller.name}')
         print(f'{"direction":16s}' + ''.join(f'{p:>16s}' for p in PHASES)

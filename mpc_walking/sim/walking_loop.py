@@ -34,11 +34,11 @@ from mpc_walking.core.legs.robot_model import LegSpec, RobotModel
 from mpc_walking.core.planning.command_filter import CommandFilter, CommandLimits
 from mpc_walking.core.planning.config import MpcConfig, ROBOT_GAIT
 from mpc_walking.core.planning.planner import WalkPlanner
-from mpc_walking.core.planning.walk_plan import PlanStatus
+from mpc_walking.core.planning.walk_plan import PlanStatus, WalkPlan
 from mpc_walking.core.walk_types import Footstep, Side, VelocityCommand
 from mpc_walking.sim.config import SimConfig
 from mpc_walking.sim.schedule import Schedule
-from mpc_walking.sim.simulator import Simulator
+from mpc_walking.sim.simulator import SensorReading, Simulator
 import numpy as np
 from numpy.typing import NDArray
 
@@ -80,6 +80,9 @@ class ControllerSetup:
     :param feedback_velocity_gain: the same for the CoM velocity [-].
     :param measurement_timeout: older measurements are not used [s].
     :param push_threshold: capture point error that starts a push recovery, or None [m].
+    :param push_gain: the state feedback's blend gain when a push is detected [-].
+    :param replan_period: how often a push is looked for between MPC samples (a re-plan at
+        once when found), or None for only at the samples [s].
     """
 
     mpc: MpcConfig = field(default_factory=lambda: ROBOT_GAIT)
@@ -92,6 +95,8 @@ class ControllerSetup:
     feedback_velocity_gain: float = 0.3
     measurement_timeout: float = 0.2
     push_threshold: float | None = None
+    replan_period: float | None = None
+    push_gain: float = 0.0
 
 
 @dataclass
@@ -138,6 +143,8 @@ class WalkLog:
     feedback_faults: int = 0
     non_finite_commands: int = 0
     out_of_limit_commands: int = 0
+    pushes_detected: int = 0
+    replans_between_samples: int = 0
 
 
 def rpy_of(xyzw: FloatArray) -> FloatArray:
@@ -176,7 +183,7 @@ class WalkingLoop:
             self.feedback = StateFeedback(StateEstimator(model), self.setup.feedback_gain,
                                           self.setup.measurement_timeout,
                                           self.setup.feedback_velocity_gain,
-                                          self.setup.push_threshold)
+                                          self.setup.push_threshold, self.setup.push_gain)
         self.sim.reset(dict(zip(self.joint_order, self.supervisor.standing)))
         self._sim_index = [self.sim.joint_names.index(n) for n in self.joint_order]
 
@@ -197,6 +204,9 @@ class WalkingLoop:
         servo_period = supervisor.config.period
         mpc_period = self.setup.mpc.sample_period
         per_plan = round(mpc_period / servo_period)
+        per_check = (round(self.setup.replan_period / servo_period)
+                     if self.setup.replan_period else 0)
+        last_plan = 0.0
         steps = round(schedule.duration / servo_period)
         lower, upper = supervisor.limiter.lower, supervisor.limiter.upper
         reference = VelocityCommand(0.0, 0.0, 0.0)
@@ -212,24 +222,19 @@ class WalkingLoop:
             if k % per_plan == 0:
                 reference = self.command_filter.update(now, mpc_period)
                 if self.feedback is not None:
-                    status = self.feedback.correct(
-                        self.planner, now,
-                        JointMeasurement(now, dict(zip(reading.joint_names, reading.positions)),
-                                         dict(zip(reading.joint_names, reading.velocities))),
-                        ImuMeasurement(now, reading.orientation, reading.angular_velocity))
+                    status = self.feedback.correct(self.planner, now, *self._measurements(
+                        now, reading))
                     if status.is_fault:
                         log.feedback_faults += 1
                     elif self.feedback.estimate is not None:
                         self._record_estimate(log, now, self.feedback.estimate)
-                plan = self.planner.step(reference)
-                if plan.status is not PlanStatus.OPTIMAL:
-                    log.fallback_plans += 1
-                if plans_until is None or now < plans_until:
-                    supervisor.receive(plan.trajectory)
-                if plan.trajectory.steps:
-                    step = plan.trajectory.steps[0]
-                    if not log.footsteps or log.footsteps[-1][0] != step.touchdown:
-                        log.footsteps.append((step.touchdown, step.target))
+                self._deliver(log, self.planner.step(reference), now, plans_until)
+                last_plan = now
+            elif (per_check and k % per_check == 0 and self.feedback is not None
+                  and self.feedback.check(self.planner, now, now - last_plan,
+                                          *self._measurements(now, reading))):
+                self._deliver(log, self.planner.step(reference), now, plans_until)
+                last_plan = now
             measured = reading.positions[self._sim_index]
             attitude = TorsoAttitude.from_imu(reading.orientation, reading.angular_velocity)
             command = supervisor.tick(now, measured, attitude)
@@ -247,7 +252,33 @@ class WalkingLoop:
                 log.fell_at = now
                 if stop_on_fall:
                     break
+        if self.feedback is not None:
+            log.pushes_detected = self.feedback.pushes
+            log.replans_between_samples = self.feedback.replans
         return log
+
+    @staticmethod
+    def _measurements(now: float, reading: SensorReading
+                      ) -> tuple[JointMeasurement, ImuMeasurement]:
+        names = reading.joint_names
+        return (JointMeasurement(now, dict(zip(names, reading.positions)),
+                                 dict(zip(names, reading.velocities))),
+                ImuMeasurement(now, reading.orientation, reading.angular_velocity))
+
+    def _deliver(self, log: WalkLog, plan: WalkPlan, now: float,
+                 plans_until: float | None) -> None:
+        """Hand a plan to the legs (unless the planner is dead by then) and log it."""
+        if plan.status is not PlanStatus.OPTIMAL:
+            log.fallback_plans += 1
+        if plans_until is None or now < plans_until:
+            self.supervisor.receive(plan.trajectory)
+        if plan.trajectory.steps:
+            step = plan.trajectory.steps[0]
+            # Kept as planned last before its touchdown (a re-plan may move it).
+            if log.footsteps and abs(log.footsteps[-1][0] - step.touchdown) < 1e-6:
+                log.footsteps[-1] = (step.touchdown, step.target)
+            else:
+                log.footsteps.append((step.touchdown, step.target))
 
     def _record_estimate(self, log: WalkLog, now: float, estimate: StateEstimate) -> None:
         # The truth in the same frame: the support sole's heading, from that sole.

@@ -84,10 +84,13 @@ class StateFeedback:
     :param push_threshold: a measured capture point this far from the predicted one is a
         push: the planner recovers (:meth:`WalkPlanner.begin_recovery`); None: never [m].
         Walking undisturbed on the simulated robot it stays under 21 mm.
+    :param push_gain: the blend gain (position and velocity) when a push is detected, if
+        higher than the others, in [0, 1] [-].
     """
 
     def __init__(self, estimator: StateEstimator, gain: float, timeout: float,
-                 velocity_gain: float = 0.0, push_threshold: float | None = None) -> None:
+                 velocity_gain: float = 0.0, push_threshold: float | None = None,
+                 push_gain: float = 0.0) -> None:
         require_positive('measurement_timeout', timeout)
         if push_threshold is not None:
             require_positive('push_threshold', push_threshold)
@@ -96,6 +99,7 @@ class StateFeedback:
         self.velocity_gain = velocity_gain
         self.timeout = timeout
         self.push_threshold = push_threshold
+        self.push_gain = push_gain
         self.capture_error = 0.0
         """The last distance between the measured and the predicted capture point [m]."""
         self.pushes = 0
@@ -103,6 +107,8 @@ class StateFeedback:
         self._pushed_cycles = 0.0
         self.restarts = 0
         """Times the plan started over standing (the robot did not follow it)."""
+        self.replans = 0
+        """Re-plans between samples (:meth:`check`)."""
         self.contact: Contact | None = None
         self.estimate: StateEstimate | None = None
 
@@ -117,22 +123,11 @@ class StateFeedback:
         :param imu: the latest IMU reading, or None.
         :return: what was done.
         """
-        if joints is None or imu is None:
-            return FeedbackStatus.NO_MEASUREMENTS
-        if not is_fresh(min(joints.time, imu.time), now, self.timeout):
-            return FeedbackStatus.STALE
-        estimate = self.estimator.estimate(joints.positions, joints.velocities,
-                                           imu.orientation, imu.angular_velocity)
-        if estimate is None:
-            return FeedbackStatus.INVALID
-        self.contact, self.estimate = estimate.contact, estimate
-        foot = planner.planned_foot(estimate.support)
-        position = foot.position + rotate_planar(foot.yaw, estimate.com[:2])
-        velocity = rotate_planar(foot.yaw, estimate.com_velocity[:2])
-        predicted = planner.com_state
-        omega = math.sqrt(planner.config.gravity / planner.config.com_height)
-        error = (position - predicted[0]) + (velocity - predicted[1]) / omega
-        self.capture_error = float(np.hypot(*error))
+        measured = self._measure(planner, now, joints, imu)
+        if isinstance(measured, FeedbackStatus):
+            return measured
+        position, velocity = measured
+        error = self._capture_error(planner, planner.com_state, position, velocity)
         status = FeedbackStatus.OK
         pushed = self.push_threshold is not None and self.capture_error > self.push_threshold
         # Cycles with the error, fading at half the rate without it (a push's error dips as
@@ -143,13 +138,15 @@ class StateFeedback:
             # A push is over within the recovery; an error that outlasts it is a robot that
             # does not follow the plan (legs standing while the plan walks): recovering from
             # it would only free the footsteps for ever.
-            lasted = self._pushed_cycles * planner.config.sample_period
-            if lasted <= planner.config.recovery_time:
+            if not self._outlasted(planner):
                 self.pushes += 1
                 planner.begin_recovery(error)
+                self._blend(planner, position, velocity, pushed=True)
+                return status
             else:
                 status = FeedbackStatus.NOT_FOLLOWING
-                if lasted > 2.0 * planner.config.recovery_time:
+                if self._pushed_cycles * planner.config.sample_period > (
+                        2.0 * planner.config.recovery_time):
                     # The legs stand while the plan walks on: start over from a stance
                     # about the measured CoM, which the legs will take.
                     planner.correct_com(position, 1.0, velocity, 1.0)
@@ -157,5 +154,87 @@ class StateFeedback:
                     self.restarts += 1
                     self._pushed_cycles = 0.0
                     return status
-        planner.correct_com(position, self.gain, velocity, self.velocity_gain)
+        self._blend(planner, position, velocity, pushed=False)
         return status
+
+    def check(self, planner: WalkPlanner, now: float, offset: float,
+              joints: JointMeasurement | None, imu: ImuMeasurement | None) -> bool:
+        """
+        Between two MPC samples, look for a push; when there is one, prepare a re-plan.
+
+        The measured capture point is compared with the last plan's at ``offset``; beyond
+        the push threshold the planner is rewound to that time (:meth:`WalkPlanner.rewind`),
+        corrected and put in recovery: the caller then calls ``planner.step`` at once, and
+        the QP's first interval ends at the next sample.
+
+        :param planner: the planner.
+        :param now: time [s].
+        :param offset: time since the planner's last plan [s].
+        :param joints: the latest joint state, or None.
+        :param imu: the latest IMU reading, or None.
+        :return: True when the planner is ready for the re-plan.
+        """
+        if self.push_threshold is None:
+            return False
+        predicted = planner.state_at(offset)
+        measured = self._measure(planner, now, joints, imu)
+        if predicted is None or isinstance(measured, FeedbackStatus):
+            return False
+        position, velocity = measured
+        error = self._capture_error(planner, predicted, position, velocity)
+        if self.capture_error <= self.push_threshold or self._outlasted(planner):
+            return False
+        if not planner.rewind(offset):
+            return False
+        self.replans += 1
+        self._blend(planner, position, velocity, pushed=True)
+        planner.begin_recovery(error)
+        return True
+
+    def _blend(self, planner: WalkPlanner, position: FloatArray, velocity: FloatArray,
+               pushed: bool) -> None:
+        """Move the planner's state towards the measured one (more when pushed)."""
+        boost = self.push_gain if pushed else 0.0
+        planner.correct_com(position, max(self.gain, boost), velocity,
+                            max(self.velocity_gain, boost))
+
+    def _measure(self, planner: WalkPlanner, now: float, joints: JointMeasurement | None,
+                 imu: ImuMeasurement | None
+                 ) -> FeedbackStatus | tuple[FloatArray, FloatArray]:
+        """Return the measured CoM position and velocity in the plan's world, or why not."""
+        if joints is None or imu is None:
+            return FeedbackStatus.NO_MEASUREMENTS
+        if not is_fresh(min(joints.time, imu.time), now, self.timeout):
+            return FeedbackStatus.STALE
+        estimate = self.estimator.estimate(joints.positions, joints.velocities,
+                                           imu.orientation, imu.angular_velocity)
+        if estimate is None:
+            return FeedbackStatus.INVALID
+        self.contact, self.estimate = estimate.contact, estimate
+        com, com_velocity = estimate.com[:2], estimate.com_velocity[:2]
+        side = estimate.support
+        if planner.swing_foot_in_air and side is not planner.support_foot.side:
+            # The weight is on the foot the plan has in the air (it touches down early):
+            # where it is, the plan does not say (its lift-off pose is a step behind). The
+            # plan's support foot has not moved: the CoM from there, through the legs'
+            # kinematics. (Before its lift-off, the plan's pose of that foot holds.)
+            turn = -estimate.other_yaw
+            com = rotate_planar(turn, com - estimate.other_sole[:2])
+            com_velocity = rotate_planar(turn, com_velocity)
+            side = side.other
+        foot = planner.planned_foot(side)
+        position = foot.position + rotate_planar(foot.yaw, com)
+        velocity = rotate_planar(foot.yaw, com_velocity)
+        return position, velocity
+
+    def _capture_error(self, planner: WalkPlanner, predicted: FloatArray, position: FloatArray,
+                       velocity: FloatArray) -> FloatArray:
+        """Return the measured minus the predicted capture point, and keep its length [m]."""
+        omega = math.sqrt(planner.config.gravity / planner.config.com_height)
+        error = (position - predicted[0]) + (velocity - predicted[1]) / omega
+        self.capture_error = float(np.hypot(*error))
+        return np.asarray(error, dtype=np.float64)
+
+    def _outlasted(self, planner: WalkPlanner) -> bool:
+        """Return True when the error has lasted longer than a push's recovery."""
+        return self._pushed_cycles * planner.config.sample_period > planner.config.recovery_time

@@ -111,24 +111,29 @@ class PredictionMatrices:
     z_u: FloatArray
 
     @classmethod
-    def build(cls, axis: LipmAxis, horizon: int) -> PredictionMatrices:
+    def build(cls, axis: LipmAxis, horizon: int,
+              first_interval: float | None = None) -> PredictionMatrices:
         """
         Build the matrices from powers of the exact transition matrix.
 
         :param axis: the discrete model.
         :param horizon: N, number of predicted samples.
+        :param first_interval: the time from the state to the first predicted sample, when
+            it is shorter than T (a re-plan between samples: the later samples keep their
+            instants), or None for T [s].
         :return: the prediction matrices.
         """
         a, b = axis.A, axis.B
+        first = LipmAxis(first_interval, axis.com_height, axis.gravity) if first_interval else axis
         state_rows = np.zeros((horizon, 3, 3))
         input_rows = np.zeros((horizon, 3, horizon))
-        power = np.eye(3)
-        for i in range(horizon):
-            # x(k+i+1) = A^(i+1) x(k) + sum_j A^(i-j) B u(k+j)
-            input_rows[i, :, : i + 1] = np.column_stack(
-                [np.linalg.matrix_power(a, i - j) @ b for j in range(i + 1)])
-            power = a @ power
-            state_rows[i] = power
+        # x(k+1) = A_1 x(k) + B_1 u(k), then x(k+i+1) = A x(k+i) + B u(k+i).
+        state_rows[0] = first.A
+        input_rows[0, :, 0] = first.B
+        for i in range(1, horizon):
+            state_rows[i] = a @ state_rows[i - 1]
+            input_rows[i] = a @ input_rows[i - 1]
+            input_rows[i, :, i] = b
         c = axis.C
         return cls(
             p_s=state_rows[:, 0, :].copy(), p_u=input_rows[:, 0, :].copy(),

@@ -16,6 +16,7 @@ the robot stands again and the CoM is brought to rest over both feet.
 from __future__ import annotations
 
 from collections import deque
+import copy
 from dataclasses import dataclass
 import math
 import time
@@ -29,7 +30,7 @@ from mpc_walking.core.geometry import (
 )
 from mpc_walking.core.planning.config import MpcConfig
 from mpc_walking.core.planning.gait_schedule import GaitSchedule
-from mpc_walking.core.planning.lipm import LipmAxis
+from mpc_walking.core.planning.lipm import LipmAxis, PredictionMatrices
 from mpc_walking.core.planning.qp_problem import QpProblem
 from mpc_walking.core.planning.qp_solver import ProxQpSolver, QpSolution, SolveStatus
 from mpc_walking.core.planning.standing_qp import StandingQpBuilder
@@ -59,6 +60,22 @@ class _Previous:
     jerks: FloatArray
     footsteps: FloatArray
     multipliers: FloatArray | None
+
+
+@dataclass
+class _SampleState:
+    """The planner as it was when it last planned, for a re-plan before the next sample."""
+
+    state: dict[str, object]
+    first_jerk: FloatArray
+    interval: float
+
+
+_SAMPLE_FIELDS = ('_com', '_time', '_mode', '_samples_into_step', '_idle_samples', '_support',
+                  '_swing', '_lift_off', '_feet', '_heading', '_history', '_previous')
+"""What a step changes: restored by :meth:`WalkPlanner.rewind`."""
+MIN_INTERVAL = 1e-3
+"""A re-plan closer than this to the next sample is not worth one [s]."""
 
 
 class WalkPlanner:
@@ -102,6 +119,8 @@ class WalkPlanner:
         self._previous: _Previous | None = None
         self._recover_until = -math.inf
         self._push_toward: FloatArray | None = None
+        self._interval = config.sample_period
+        self._last_sample: _SampleState | None = None
 
     def stand_again(self) -> None:
         """
@@ -125,6 +144,7 @@ class WalkPlanner:
         self._idle_qp = (WalkingQpBuilder(config.with_changes(mean_velocity_window=0.0))
                          if config.mean_velocity_samples else self._walking_qp)
         self._standing_qp = StandingQpBuilder(config)
+        self._between: dict[float, tuple[WalkingQpBuilder, StandingQpBuilder]] = {}
         # Pushed, the footsteps go where the state needs them (a low footstep weight).
         self._recovery_qp = (
             WalkingQpBuilder(config.with_changes(footstep_weight=config.recovery_footstep_weight,
@@ -235,6 +255,15 @@ class WalkPlanner:
         """Return True while planning a recovery from a push."""
         return self._time < self._recover_until
 
+    @property
+    def swing_foot_in_air(self) -> bool:
+        """Return True when the plan has the swing foot off the ground now."""
+        if self._mode is not GaitMode.WALKING:
+            return False
+        cfg = self.config
+        elapsed = self._time - self._sample_start + self._samples_into_step * cfg.sample_period
+        return elapsed >= cfg.step_duration - cfg.swing_duration - 1e-9
+
     def planned_foot(self, side: Side) -> Footstep:
         """
         Return where the plan has a foot on the ground now.
@@ -256,8 +285,18 @@ class WalkPlanner:
 
         :param command: the velocity reference, robot frame; must be finite (see
             :class:`~mpc_walking.core.planning.command_filter.CommandFilter`).
-        :return: the plan computed at the current sample.
+        :return: the plan computed at the current sample (or, after :meth:`rewind`, at
+            the time rewound to, with its first interval shortened to the next sample).
         """
+        before = {name: copy.copy(getattr(self, name)) for name in _SAMPLE_FIELDS}
+        before['_feet'] = dict(self._feet)
+        interval = self._interval
+        plan = self._plan_cycle(command)
+        self._last_sample = _SampleState(before, plan.jerks[0].copy(), interval)
+        self._interval = self.config.sample_period
+        return plan
+
+    def _plan_cycle(self, command: VelocityCommand) -> WalkPlan:
         if self._mode is GaitMode.STANDING:
             if command.is_zero:
                 plan = self._stand()
@@ -268,6 +307,66 @@ class WalkPlanner:
                 return self._walk(command)
             self._start_walking(command)
         return self._walk(command)
+
+    # Re-planning between samples (a push).
+    def state_at(self, offset: float) -> FloatArray | None:
+        """
+        Return the planned CoM state ``offset`` seconds after the last plan's time.
+
+        :param offset: time since the last plan [s], within its first interval.
+        :return: rows ``[position, velocity, acceleration]``, columns x, y; None before
+            the first plan or outside its first interval.
+        """
+        last = self._last_sample
+        if last is None or not 0.0 <= offset <= last.interval:
+            return None
+        com = last.state['_com']
+        assert isinstance(com, np.ndarray)
+        return np.column_stack([self._axis.evaluate(com[:, axis], float(last.first_jerk[axis]),
+                                                    offset) for axis in (0, 1)])
+
+    def rewind(self, offset: float) -> bool:
+        """
+        Go back to ``offset`` seconds after the last plan, to re-plan from there.
+
+        The state is the last plan's at that time; the next :meth:`step` plans from it
+        with the first interval shortened to the time left to the sample the last plan
+        led to, so the later samples (and the steps' timing) stay where they were.
+        Correct the state (:meth:`correct_com`) between the two.
+
+        :param offset: time since the last plan [s].
+        :return: False (nothing done) before the first plan, or too close to a sample.
+        """
+        last = self._last_sample
+        state = self.state_at(offset)
+        if last is None or state is None or last.interval - offset < MIN_INTERVAL:
+            return False
+        for name, value in last.state.items():
+            setattr(self, name, copy.copy(value))
+        self._feet = dict(self._feet)
+        self._com = state
+        self._time += offset
+        self._interval = last.interval - offset
+        return True
+
+    @property
+    def between_samples(self) -> bool:
+        """Return True after :meth:`rewind`, until the next step."""
+        return self._interval < self.config.sample_period
+
+    def _between_builders(self) -> tuple[WalkingQpBuilder, StandingQpBuilder]:
+        """Return the recovery and standing QPs with the first interval shortened."""
+        interval = round(self._interval, 6)
+        builders = self._between.get(interval)
+        if builders is None:
+            # Between samples only for a push: the recovery QP (no velocity window).
+            config = self._recovery_qp.config.with_changes(mean_velocity_window=0.0)
+            builders = (WalkingQpBuilder(config, interval),
+                        StandingQpBuilder(self.config, interval))
+            if len(self._between) > 16:
+                self._between.clear()
+            self._between[interval] = builders
+        return builders
 
     def build_qp(self, command: VelocityCommand
                  ) -> tuple[WalkingQp, FloatArray | None, FloatArray | None]:
@@ -288,6 +387,8 @@ class WalkPlanner:
         return qp, guess, dual
 
     def _builder(self, command: VelocityCommand) -> WalkingQpBuilder:
+        if self.between_samples:
+            return self._between_builders()[0]
         if self.recovering:
             return self._recovery_qp
         return self._idle_qp if command.is_zero else self._walking_qp
@@ -356,9 +457,9 @@ class WalkPlanner:
         for j, (x, y) in enumerate(footsteps):
             planned.append(Footstep(float(x), float(y), float(inputs.footstep_yaws[j]), side))
             side = side.other
-        touchdown = self._time + schedule.touchdown_offsets(self.config.sample_period)
+        touchdown = self._sample_start + schedule.touchdown_offsets(self.config.sample_period)
         plan = self._plan(jerks, tuple(planned), touchdown, inputs.support, status, solution,
-                          setup_time)
+                          setup_time, builder.prediction)
         self._idle_samples = self._idle_samples + 1 if command.is_zero else 0
         self._advance(plan, command.yaw_rate)
         return plan
@@ -376,7 +477,9 @@ class WalkPlanner:
             jerks, status = np.zeros((n, 2)), PlanStatus.OPTIMAL
             setup_time = time.perf_counter() - setup_start
         else:
-            qp = self._standing_qp.build(self._com, hull)
+            standing_qp = (self._between_builders()[1] if self.between_samples
+                           else self._standing_qp)
+            qp = standing_qp.build(self._com, hull)
             setup_time = time.perf_counter() - setup_start
             guess = dual = None
             if self._previous is not None:
@@ -388,10 +491,14 @@ class WalkPlanner:
             if solution.x is None:
                 # Nothing is applied: the caller steps instead.
                 return self._plan(np.zeros((n, 2)), (), np.zeros(0), hull,
-                                  PlanStatus.PREVIOUS_SHIFTED, solution, setup_time)
+                                  PlanStatus.PREVIOUS_SHIFTED, solution, setup_time,
+                                  self._standing_qp.prediction)
             jerks, status = qp.jerks(solution.x), PlanStatus.OPTIMAL
         self._previous = _Previous(jerks, np.zeros((0, 2)), solution.z)
-        plan = self._plan(jerks, (), np.zeros(0), hull, status, solution, setup_time)
+        prediction = (self._between_builders()[1].prediction if self.between_samples
+                      else self._standing_qp.prediction)
+        plan = self._plan(jerks, (), np.zeros(0), hull, status, solution, setup_time,
+                          prediction)
         self._advance_com(plan)
         return plan
 
@@ -408,7 +515,8 @@ class WalkPlanner:
             reach = np.zeros(4)
         else:
             separation = (support.x, support.y, support.yaw)
-            t_touch = schedule.samples_to_touchdown * cfg.sample_period
+            t_touch = (self._sample_start - self._time
+                       + schedule.samples_to_touchdown * cfg.sample_period)
             reach = t_touch * np.array([cfg.max_foot_speed_x, cfg.max_foot_speed_x,
                                         cfg.max_foot_speed_y, cfg.max_foot_speed_y])
         sample_yaws = self._heading + command.yaw_rate * cfg.sample_period * np.arange(
@@ -471,11 +579,15 @@ class WalkPlanner:
         return (np.zeros((self.config.horizon_samples, 2)),
                 np.array([feet[j % 2] for j in range(n_f)]))
 
+    @property
+    def _sample_start(self) -> float:
+        """Return the sample instant the current cycle belongs to (before a rewind's time)."""
+        return self._time + self._interval - self.config.sample_period
+
     def _plan(self, jerks: FloatArray, footsteps: tuple[Footstep, ...], touchdown: FloatArray,
               polygon: SupportRectangle, status: PlanStatus, solution: QpSolution,
-              setup_time: float) -> WalkPlan:
+              setup_time: float, pred: PredictionMatrices) -> WalkPlan:
         cfg = self.config
-        pred = self._walking_qp.prediction
         states = self._com
         positions = np.vstack([states[0], pred.p_s @ states + pred.p_u @ jerks])
         velocities = np.vstack([states[1], pred.v_s @ states + pred.v_u @ jerks])
@@ -513,8 +625,11 @@ class WalkPlanner:
             steps.append(Step(foot.side, float(landing) - cfg.swing_duration, float(landing),
                               feet[foot.side], foot))
             feet[foot.side] = foot
+        # Sample 1 is the next sample instant (sooner after a rewind), then every T.
+        sample_times = np.concatenate([[0.0], self._interval + cfg.sample_period * np.arange(
+            count - 1, dtype=float)])
         return WalkTrajectory(
-            start=self._time, sample_times=cfg.sample_period * np.arange(count, dtype=float),
+            start=self._time, sample_times=sample_times,
             com_position=np.hstack([positions, height]),
             com_velocity=np.hstack([velocities, still]),
             com_acceleration=np.hstack([accelerations, still]), zmp=zmp,
@@ -525,8 +640,11 @@ class WalkPlanner:
         if self.config.mean_velocity_samples > 1:
             self._history.append(self._com[0].copy())
         for axis in (0, 1):
-            self._com[:, axis] = self._axis.step(self._com[:, axis], plan.jerks[0, axis])
-        self._time += self.config.sample_period
+            self._com[:, axis] = (
+                self._axis.evaluate(self._com[:, axis], plan.jerks[0, axis], self._interval)
+                if self.between_samples
+                else self._axis.step(self._com[:, axis], plan.jerks[0, axis]))
+        self._time += self._interval
 
     def _advance(self, plan: WalkPlan, yaw_rate: float) -> None:
         cfg = self.config

@@ -68,13 +68,15 @@ class StandingQpBuilder:
     Assemble the standing QP.
 
     :param config: the MPC configuration (weights, horizon, model).
+    :param first_interval: the time to the first predicted sample when shorter than the
+        sample period (a re-plan between samples), or None [s].
     """
 
-    def __init__(self, config: MpcConfig) -> None:
+    def __init__(self, config: MpcConfig, first_interval: float | None = None) -> None:
         self.config = config
         n = config.horizon_samples
         axis = LipmAxis(config.sample_period, config.com_height, config.gravity)
-        self.prediction = PredictionMatrices.build(axis, n)
+        self.prediction = PredictionMatrices.build(axis, n, first_interval)
         pred = self.prediction
         axis_h = (config.jerk_weight * np.eye(n) + config.velocity_weight * pred.v_u.T @ pred.v_u
                   + config.zmp_weight * pred.z_u.T @ pred.z_u)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from mpc_walking.core.errors import ConfigError
 from mpc_walking.core.geometry import edge_normals, SupportRectangle
 from mpc_walking.core.planning.config import MpcConfig
 from mpc_walking.core.planning.gait_schedule import GaitSchedule
@@ -229,16 +230,23 @@ class WalkingQpBuilder:
     Assemble the paper's QP for any phase and input.
 
     :param config: the MPC configuration.
+    :param first_interval: the time to the first predicted sample when shorter than the
+        sample period (a re-plan between samples), or None [s].
+    :raises ConfigError: for a first interval with a mean-velocity window (the window's
+        past samples would not be a sample period apart).
     """
 
-    def __init__(self, config: MpcConfig) -> None:
+    def __init__(self, config: MpcConfig, first_interval: float | None = None) -> None:
         self.config = config
         n_samples = config.horizon_samples
         self.layout = VariableLayout(n_samples, config.footstep_count)
         self.rows = ConstraintLayout(n_samples, config.footstep_count)
         axis = LipmAxis(config.sample_period, config.com_height, config.gravity)
-        self.prediction = PredictionMatrices.build(axis, n_samples)
+        self.prediction = PredictionMatrices.build(axis, n_samples, first_interval)
         window = config.mean_velocity_samples
+        if first_interval is not None and window:
+            raise ConfigError('mean_velocity_window', config.mean_velocity_window,
+                              'zero for a re-plan between samples')
         self.window = window
         if window:
             # Mean velocity over the W samples ending at sample i: (p(i) - p(i - W)) / (W T).
@@ -252,11 +260,18 @@ class WalkingQpBuilder:
         # Footstep j's displacement from footstep j - 1 (footstep 0 is the fixed origin).
         n_f = config.footstep_count
         self._difference = np.eye(n_f) - np.eye(n_f, k=-1)
-        self._phases = [self._phase_terms(p) for p in range(config.samples_per_step)]
+        # Built on first use: a builder for a re-plan between samples sees one or two.
+        self._phases: dict[int, _PhaseTerms] = {}
         self._foot_half_extents = np.array([config.foot_length, config.foot_length,
                                             config.foot_width, config.foot_width]) / 2.0
         # Footstep j (1-based) is the first one's side times (-1)^(j-1).
         self._alternation = (-1.0) ** np.arange(config.footstep_count)
+
+    def _phase(self, samples_into_step: int) -> _PhaseTerms:
+        phase = self._phases.get(samples_into_step)
+        if phase is None:
+            phase = self._phases[samples_into_step] = self._phase_terms(samples_into_step)
+        return phase
 
     def _phase_terms(self, samples_into_step: int) -> _PhaseTerms:
         cfg = self.config
@@ -308,7 +323,7 @@ class WalkingQpBuilder:
         :return: the QP and how to read its solution.
         """
         layout = self.layout
-        phase = self._phases[inputs.schedule.samples_into_step]
+        phase = self._phase(inputs.schedule.samples_into_step)
         origin = inputs.support.centre
         states = np.column_stack([inputs.com_x, inputs.com_y])
         states[0] -= origin

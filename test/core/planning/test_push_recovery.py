@@ -77,8 +77,10 @@ class _StandingRobot:
         support = Side.LEFT
         foot = self.planner.planned_foot(support)
         com = np.array([-0.08, 0.0]) - foot.position
+        # The legs stand: the right sole 0.1 m right of the left one.
         return SimpleNamespace(contact=None, support=support, com=np.array([*com, 0.22]),
-                               com_velocity=np.zeros(3))
+                               com_velocity=np.zeros(3), other_sole=np.array([0.0, -0.1, 0.0]),
+                               other_yaw=0.0)
 
 
 def test_an_error_that_outlasts_a_push_is_a_robot_not_following_the_plan():
