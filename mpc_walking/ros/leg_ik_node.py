@@ -36,7 +36,8 @@ import numpy as np
 from numpy.typing import NDArray
 from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
-from std_msgs.msg import Float64MultiArray
+from std_msgs.msg import Bool, Float64MultiArray
+from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint, MultiDOFJointTrajectory
 
 _THROTTLE = 2.0
@@ -88,6 +89,12 @@ class LegIkNode(Node):
                                  qos.PLAN)
         self.create_subscription(JointState, 'joint_states', self._on_joint_state, qos.SENSOR)
         self.create_subscription(Imu, 'imu/data', self._on_imu, qos.SENSOR)
+        # The emergency stop: True freezes the joints; only a reset (with it released)
+        # lets them move again.
+        self._stop_asserted = False
+        self._stop_requested = self._reset_requested = False
+        self.create_subscription(Bool, 'emergency_stop', self._on_emergency_stop, qos.STATE)
+        self.create_service(Trigger, 'emergency_stop_reset', self._on_reset)
         if self.command_type == 'joint_trajectory':
             self._publisher = self.create_publisher(JointTrajectory, 'joint_trajectory',
                                                     qos.JOINT_COMMAND)
@@ -161,11 +168,39 @@ class LegIkNode(Node):
         if now is not None:
             self._attitude = (now, attitude)
 
+    def _on_emergency_stop(self, msg: Bool) -> None:
+        self._stop_asserted = bool(msg.data)
+        if self._stop_asserted:
+            self._stop_requested = True
+
+    def _on_reset(self, request: Trigger.Request, response: Trigger.Response
+                  ) -> Trigger.Response:
+        if self._stop_asserted:
+            response.success = False
+            response.message = 'emergency_stop is still asserted: release it first'
+        elif not (self.supervisor.stopped or self._stop_requested):
+            response.success = True
+            response.message = 'not stopped'
+        else:
+            self._reset_requested = True
+            response.success = True
+            response.message = 'reset: ramping to the standing pose, then standing'
+        return response
+
     # The servo loop.
     def _on_timer(self) -> None:
         now = self._time.now()
         if now is None:
             return  # nothing is commanded from a clock that has not started
+        if self._stop_requested:
+            self._stop_requested = False
+            self.supervisor.emergency_stop()
+            self.get_logger().error('emergency stop: joints frozen until '
+                                    'emergency_stop_reset')
+        elif self._reset_requested:
+            self._reset_requested = False
+            self.supervisor.reset_stop(now)
+            self.get_logger().info('emergency stop reset: back to the standing pose')
         if self._last_tick is not None and now - self._last_tick > 1.5 * self._period:
             # A servo loop that runs late feeds the balance feedback stale: worth a warning.
             self.late_ticks += 1
@@ -199,6 +234,8 @@ class LegIkNode(Node):
         errors, warnings = [], []
         if supervisor.state is ServoState.HOLDING:
             errors.append('holding the last command: the pose cannot be computed')
+        if supervisor.stopped:
+            errors.append('emergency stop: joints frozen until emergency_stop_reset')
         for decision, text in _DECISION_WARNINGS.items():
             if recent[decision.value]:
                 warnings.append(f'{recent[decision.value]} x {text}')

@@ -26,3 +26,8 @@ DIAGNOSTICS = QoSProfile(depth=10, reliability=QoSReliabilityPolicy.RELIABLE,
 JOINT_COMMAND = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.RELIABLE,
                            history=QoSHistoryPolicy.KEEP_LAST)
 """Joint commands: only the newest matters to a servo driver."""
+
+STATE = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.RELIABLE,
+                   history=QoSHistoryPolicy.KEEP_LAST,
+                   durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
+"""Latched state (walk/state, emergency_stop): a late subscriber gets the last one."""

@@ -22,9 +22,11 @@ from mpc_walking.core.estimation.state_feedback import (
     StateFeedback,
 )
 from mpc_walking.core.planning.command_filter import CommandFilter, CommandStatus
+from mpc_walking.core.planning.command_gate import CommandGate
 from mpc_walking.core.planning.cycle_budget import require_cycle_budget
 from mpc_walking.core.planning.planner import WalkPlanner
 from mpc_walking.core.planning.walk_plan import PlanStatus, WalkPlan
+from mpc_walking.core.planning.walking_state import WalkingState
 from mpc_walking.core.walk_types import Footstep, Side, VelocityCommand
 from mpc_walking.ros import parameters, qos
 from mpc_walking.ros.conversions import com_trajectory_msg, footsteps_msg, twist_to_command
@@ -43,6 +45,8 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import Imu, JointState
+from std_msgs.msg import String
+from std_srvs.srv import SetBool, Trigger
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 from visualization_msgs.msg import MarkerArray
 
@@ -72,6 +76,8 @@ class WalkPlannerNode(Node):
         # Invalid start-up parameters raise ConfigError here, before anything runs.
         config = parameters.mpc_config(self._values)
         self._filter = CommandFilter(parameters.command_limits(self._values))
+        self._gate = CommandGate()
+        self._gate_changed = False
         half = float(self._values['stance_width']) / 2.0
         self.planner = WalkPlanner(config, Footstep(0.0, half, 0.0, Side.LEFT),
                                    Footstep(0.0, -half, 0.0, Side.RIGHT))
@@ -106,6 +112,10 @@ class WalkPlannerNode(Node):
         self._markers_pub = self.create_publisher(MarkerArray, 'walk/markers', qos.PLAN)
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                       qos.DIAGNOSTICS)
+        self._state_pub = self.create_publisher(String, 'walk/state', qos.STATE)
+        self._state_text = ''
+        self.create_service(SetBool, 'walk/enable', self._on_enable)
+        self.create_service(Trigger, 'walk/stop', self._on_stop)
         # Every tick between two samples only looks for a push (and re-plans if found).
         self._ticks_per_sample = max(1, round(float(self._values['replan_rate'])
                                               * config.sample_period))
@@ -137,7 +147,9 @@ class WalkPlannerNode(Node):
         now = self._time.now()
         if now is None:
             return
-        status = self._filter.receive(twist_to_command(msg), now)
+        command = twist_to_command(msg)
+        status = self._filter.receive(self._gate.gate(command) if command.is_finite
+                                      else command, now)
         if status is CommandStatus.REJECTED_NOT_FINITE:
             self.counters.rejected_commands += 1
             self.get_logger().warning('cmd_vel with NaN or infinite values rejected; keeping '
@@ -165,6 +177,24 @@ class WalkPlannerNode(Node):
         q, w = msg.orientation, msg.angular_velocity
         self._imu = ImuMeasurement(now, np.array([q.x, q.y, q.z, q.w]),
                                    np.array([w.x, w.y, w.z]))
+
+    def _on_enable(self, request: SetBool.Request, response: SetBool.Response
+                   ) -> SetBool.Response:
+        self._gate.enable(bool(request.data))
+        self._gate_changed = True
+        response.success = True
+        response.message = ('walking enabled' if request.data
+                            else 'walking disabled: stopping at the next safe point, cmd_vel '
+                            'ignored')
+        return response
+
+    def _on_stop(self, request: Trigger.Request, response: Trigger.Response
+                 ) -> Trigger.Response:
+        self._gate.stop()
+        self._gate_changed = True
+        response.success = True
+        response.message = 'stopping at the next safe point; a new cmd_vel walks again'
+        return response
 
     def _on_set_parameters(self, changes: list[Parameter]) -> SetParametersResult:
         candidate = {**self._values, **self._pending, **{p.name: p.value for p in changes}}
@@ -222,6 +252,10 @@ class WalkPlannerNode(Node):
         dt = period if self._last_cycle is None else min(now - self._last_cycle, 2 * period)
         self._last_cycle = now
         self._apply_pending_parameters()
+        if self._gate_changed and not self._gate.passes:
+            # At once, not at the next cmd_vel: the reference ramps down to zero.
+            self._filter.receive(VelocityCommand(), now)
+        self._gate_changed = False
         reference = self._reference = self._filter.update(now, dt)
         if self._feedback is not None:
             self._feedback_status = self._feedback.correct(self.planner, now, self._joints,
@@ -236,10 +270,18 @@ class WalkPlannerNode(Node):
             self.get_logger().warning(f'QP {plan.solve_status.value}: reusing the previous '
                                       'plan', throttle_duration_sec=_THROTTLE)
         self._publish(plan, now)
+        self._publish_state(reference)
         elapsed = time.perf_counter() - start
         if elapsed > period:
             self.counters.deadline_misses += 1
         self.counters.record_cycle(elapsed)
+
+    def _publish_state(self, reference: VelocityCommand) -> None:
+        """Publish walk/state when it changes (latched)."""
+        text = WalkingState.of(self.planner, self._gate.enabled, reference.is_zero).text()
+        if text != self._state_text:
+            self._state_text = text
+            self._state_pub.publish(String(data=text))
 
     def _look_for_push(self, now: float) -> None:
         """Between two samples: re-plan at once when the robot is pushed."""

@@ -304,3 +304,32 @@ def test_a_second_plan_publisher_and_a_mistyped_cmd_vel_are_reported(ros):
     finally:
         teleop.destroy_node()
         rclpy.try_shutdown(context=other)
+
+
+def test_looking_for_pushes_between_samples_keeps_one_plan_per_sample():
+    ros = RosHarness(WalkPlannerNode, replan_rate=50.0, push_threshold=0.02)
+    try:
+        ros.listen_to_plans()
+        ros.sync_clock()
+        ros.send(twist(0.1))
+        plans = ros.received['walk/com_trajectory']
+
+        def run(ticks):
+            for _ in range(ticks):
+                tick = ros.node._tick
+                ros.sim_time += 0.02
+                ros.publish_clock()
+                assert ros.spin_until(lambda t=tick: ros.node._tick != t)
+
+        run(10)
+        before = len(plans)
+        # Undisturbed (no measurements here: nothing to see), the ticks between the
+        # samples publish nothing: 5 ticks of 20 ms per plan.
+        run(50)
+        assert before > 0
+        assert ros.spin_until(lambda: len(plans) - before == 10)
+        # The planner's own clock stepped once per plan, by a sample.
+        assert ros.node.planner.time == pytest.approx(
+            ROBOT_GAIT.sample_period * ros.node.counters.cycles)
+    finally:
+        ros.close()

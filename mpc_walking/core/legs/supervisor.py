@@ -58,6 +58,8 @@ class PlanDecision(enum.Enum):
     """Standing, and the plan does not start from the stance (e.g. mid-stride)."""
     CLOSING_STANCE = 'closing_stance'
     """The robot is closing its stance after the plans stopped; plans wait for the end."""
+    STOPPED = 'stopped'
+    """The emergency stop holds the joints: plans are dropped."""
 
 
 class ServoState(enum.Enum):
@@ -77,6 +79,8 @@ class ServoState(enum.Enum):
     """Trajectories stopped: closing the stance with a step of its own, then standing."""
     HOLDING = 'holding'
     """The pose could not be computed: holding the last command."""
+    EMERGENCY_STOP = 'emergency_stop'
+    """Stopped: the last command held exactly until :meth:`LegSupervisor.reset_stop`."""
 
 
 @dataclass(frozen=True)
@@ -164,7 +168,41 @@ class LegSupervisor:
         """How many received plans ended each way."""
         self._last_tick: float | None = None
         self._last_command: FloatArray | None = None
+        self._stopped = False
         self.state = ServoState.WAITING
+
+    def emergency_stop(self) -> None:
+        """
+        Freeze the joints where they are commanded, from the next tick until a reset.
+
+        The last command is repeated exactly (no limiter, no compensation, no plan): the
+        servos hold their positions. Plans received meanwhile are dropped.
+        """
+        self._stopped = True
+
+    @property
+    def stopped(self) -> bool:
+        """Return True while the emergency stop holds the joints."""
+        return self._stopped
+
+    def reset_stop(self, now: float) -> None:
+        """
+        Leave the emergency stop: ramp from the frozen pose to the standing one, then stand.
+
+        The tracked plan is dropped; only a plan that starts from the stance is taken next.
+
+        :param now: time [s].
+        """
+        if not self._stopped:
+            return
+        self._stopped = False
+        self._pending.clear()
+        self._received_at = None
+        self._closing = None
+        self.sampler.reset()
+        self._solve_pose.restart()
+        if self.limiter.last is not None:
+            self._ramp_from = (now, self.limiter.last.copy())
 
     def receive(self, trajectory: WalkTrajectory) -> None:
         """
@@ -189,6 +227,8 @@ class LegSupervisor:
         """
         if self._started_at is None:
             self._started_at = now
+        if self._stopped:
+            return self._frozen(now)
         if self.limiter.last is None:
             if measured is None and now - self._started_at < self.config.startup_wait:
                 return None
@@ -227,6 +267,20 @@ class LegSupervisor:
                                   self._last_command + step)
             self._last_command = positions = command
         return ServoCommand(positions, velocities, limited, self.state, error)
+
+    def _frozen(self, now: float) -> ServoCommand | None:
+        """Return the emergency stop's command: the last one, exactly (None before any)."""
+        self._last_tick = now
+        self.state = ServoState.EMERGENCY_STOP
+        for _ in self._pending:
+            self.decisions[PlanDecision.STOPPED] += 1
+        if self._pending:
+            self.plan_decision = PlanDecision.STOPPED
+        self._pending.clear()
+        held = self._last_command if self._last_command is not None else self.limiter.last
+        if held is None:
+            return None
+        return ServoCommand(held.copy(), np.zeros_like(held), False, self.state)
 
     def _ramp_progress(self, now: float) -> float:
         """Return how far the start-up ramp is, 1 after it."""

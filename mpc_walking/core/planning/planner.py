@@ -72,7 +72,8 @@ class _SampleState:
 
 
 _SAMPLE_FIELDS = ('_com', '_time', '_mode', '_samples_into_step', '_idle_samples', '_support',
-                  '_swing', '_lift_off', '_feet', '_heading', '_history', '_previous')
+                  '_swing', '_lift_off', '_feet', '_heading', '_history', '_previous',
+                  'steps_taken')
 """What a step changes: restored by :meth:`WalkPlanner.rewind`."""
 MIN_INTERVAL = 1e-3
 """A re-plan closer than this to the next sample is not worth one [s]."""
@@ -95,6 +96,8 @@ class WalkPlanner:
         self._solver = ProxQpSolver(config.solver)
         self._axis = LipmAxis(config.sample_period, config.com_height, config.gravity)
         self._stance_width = float(np.hypot(*(left_foot.position - right_foot.position)))
+        self.steps_taken = 0
+        """Steps landed since construction (a restart standing keeps counting)."""
         self._stand_on(left_foot, right_foot, start_time)
 
     def _stand_on(self, left_foot: Footstep, right_foot: Footstep, at: float) -> None:
@@ -661,6 +664,8 @@ class WalkPlanner:
         if self._samples_into_step < cfg.samples_per_step:
             return
         landed = Footstep(target.x, target.y, target.yaw, target.side)
+        if self._mode is not GaitMode.STARTING:
+            self.steps_taken += 1  # (the starting step's footstep is a weight shift)
         self._feet[landed.side] = landed
         self._swing = self._lift_off = self._support
         self._support = landed
