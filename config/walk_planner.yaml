@@ -22,6 +22,7 @@ walk_planner:
     footstep_weight: 1000.0
     recovery_footstep_weight: 10.0
     recovery_time: 1.0
+    recovery_step_timings: 1
     solver_eps_abs: 1.0e-08
     solver_max_iter: 60
     # command limits (changeable at run time)
@@ -45,6 +46,10 @@ walk_planner:
     replan_rate: 0.0
     measurement_timeout: 0.2
     publish_markers: true
+    odometry_rate: 100.0
+    odometry_frame: odom
+    base_frame: base_link
+    odometry_imu_yaw: true
     # robot (for state feedback)
     left_leg_joints: ['l_hip_yaw', 'l_hip_roll', 'l_hip_pitch', 'l_knee', 'l_ank_pitch', 'l_ank_roll']
     right_leg_joints: ['r_hip_yaw', 'r_hip_roll', 'r_hip_pitch', 'r_knee', 'r_ank_pitch', 'r_ank_roll']

@@ -25,8 +25,10 @@ import math
 from builtin_interfaces.msg import Duration, Time
 from geometry_msgs.msg import Quaternion, Transform, Twist, TwistStamped, Vector3
 from mpc_walking.core.errors import MpcWalkingError
+from mpc_walking.core.estimation.leg_odometry import OdometryPose
 from mpc_walking.core.trajectory import Step, WalkTrajectory
 from mpc_walking.core.walk_types import Footstep, Side, VelocityCommand
+from nav_msgs.msg import Odometry
 import numpy as np
 from numpy.typing import NDArray
 from std_msgs.msg import Header
@@ -335,3 +337,38 @@ def trajectory_from_msgs(com_msg: MultiDOFJointTrajectory,
         or times out of order.
     """
     return join_plan(com_samples_from_msg(com_msg), contact_schedule_from_msg(footsteps_msg))
+
+
+def odometry_msg(pose: OdometryPose, stamp: Time, frame: str, child: str) -> Odometry:
+    """
+    Return the leg odometry as nav_msgs/Odometry (planar: z, roll and pitch not estimated).
+
+    :param pose: the odometry's pose and twist.
+    :param stamp: header stamp.
+    :param frame: the odometry frame.
+    :param child: the torso frame.
+    :return: the message; the twist in the child frame, covariances from the distance
+        walked and the angle turned (unestimated axes 1e6).
+    """
+    msg = Odometry()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame
+    msg.child_frame_id = child
+    msg.pose.pose.position.x, msg.pose.pose.position.y = (float(v) for v in pose.position[:2])
+    msg.pose.pose.position.z = float(pose.position[2])
+    msg.pose.pose.orientation.z = math.sin(pose.yaw / 2.0)
+    msg.pose.pose.orientation.w = math.cos(pose.yaw / 2.0)
+    unknown = 1e6
+    msg.pose.covariance = [0.0] * 36
+    for i, value in enumerate((pose.position_variance, pose.position_variance, unknown,
+                               unknown, unknown, pose.yaw_variance)):
+        msg.pose.covariance[7 * i] = float(value)
+    c, s = math.cos(pose.yaw), math.sin(pose.yaw)
+    vx, vy = (float(v) for v in pose.velocity)
+    msg.twist.twist.linear.x = c * vx + s * vy
+    msg.twist.twist.linear.y = -s * vx + c * vy
+    msg.twist.twist.angular.z = float(pose.yaw_rate)
+    msg.twist.covariance = [0.0] * 36
+    for i, value in enumerate((0.01, 0.01, unknown, unknown, unknown, 0.01)):
+        msg.twist.covariance[7 * i] = value
+    return msg

@@ -107,6 +107,11 @@ MPC_PARAMETERS = (
     _spec('recovery_time', _MPC.recovery_time,
           'a push recovery lasts this long after the last push detected [s]', 0.0, 10.0,
           read_only=False),
+    _spec('recovery_step_timings', _MPC.recovery_step_timings,
+          'a standing robot that must step to catch a push tries this many durations for '
+          'the step (a whole step, then one sample shorter each) with either foot and takes '
+          'the cheapest QP (1: a whole step with the foot on the push side) [-]', 1, 100,
+          read_only=False),
     _spec('solver_eps_abs', _SOLVER.eps_abs, 'QP absolute tolerance [-]', 1e-14, 1e-2),
     _spec('solver_max_iter', _SOLVER.max_iter, 'QP iteration limit [-]', 1, 100_000),
 )
@@ -167,6 +172,14 @@ NODE_PARAMETERS = (
           'joint states or IMU older than this are stale; the prediction is used [s]',
           0.01, 10.0),
     _spec('publish_markers', True, 'publish walk/markers for RViz and Foxglove'),
+    _spec('odometry_rate', 100.0,
+          'rate of the leg odometry on odom, from the latest joint state and IMU; at least '
+          'twice the joint state rate is not needed, the double support must be seen '
+          '(0: off) [Hz]', 0.0, 1000.0),
+    _spec('odometry_frame', 'odom', 'frame of the odometry (the torso start-up pose)'),
+    _spec('base_frame', 'base_link', 'child frame of the odometry (the torso)'),
+    _spec('odometry_imu_yaw', True,
+          'the odometry heading from the IMU (else from the chained sole yaws)'),
 )
 
 WALK_PLANNER_PARAMETERS = MPC_PARAMETERS + LIMIT_PARAMETERS + NODE_PARAMETERS + ROBOT_PARAMETERS

@@ -14,6 +14,7 @@ from typing import Any
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist, TwistStamped
 from mpc_walking.core.errors import ConfigError
+from mpc_walking.core.estimation.leg_odometry import LegOdometry
 from mpc_walking.core.estimation.state_estimator import StateEstimator
 from mpc_walking.core.estimation.state_feedback import (
     FeedbackStatus,
@@ -27,9 +28,15 @@ from mpc_walking.core.planning.cycle_budget import require_cycle_budget
 from mpc_walking.core.planning.planner import WalkPlanner
 from mpc_walking.core.planning.walk_plan import PlanStatus, WalkPlan
 from mpc_walking.core.planning.walking_state import WalkingState
+from mpc_walking.core.timing import is_fresh
 from mpc_walking.core.walk_types import Footstep, Side, VelocityCommand
 from mpc_walking.ros import parameters, qos
-from mpc_walking.ros.conversions import com_trajectory_msg, footsteps_msg, twist_to_command
+from mpc_walking.ros.conversions import (
+    com_trajectory_msg,
+    footsteps_msg,
+    odometry_msg,
+    twist_to_command,
+)
 from mpc_walking.ros.diagnostics import (
     diagnostics_msg,
     planner_problems,
@@ -40,6 +47,7 @@ from mpc_walking.ros.markers import markers_msg
 from mpc_walking.ros.node_time import NodeTime
 from mpc_walking.ros.robot_description import robot_model
 from mpc_walking.ros.run import run_node
+from nav_msgs.msg import Odometry
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
@@ -90,7 +98,8 @@ class WalkPlannerNode(Node):
         self._last_cycle: float | None = None
         self._joints: JointMeasurement | None = None
         self._imu: ImuMeasurement | None = None
-        self._feedback = (StateFeedback(StateEstimator(robot_model(self._values)),
+        model = robot_model(self._values)
+        self._feedback = (StateFeedback(StateEstimator(model),
                                         float(self._values['feedback_gain']),
                                         float(self._values['measurement_timeout']),
                                         float(self._values['feedback_velocity_gain']),
@@ -114,6 +123,17 @@ class WalkPlannerNode(Node):
                                                       qos.DIAGNOSTICS)
         self._state_pub = self.create_publisher(String, 'walk/state', qos.STATE)
         self._state_text = ''
+        self._odometry: tuple[StateEstimator, LegOdometry] | None = None
+        rate = float(self._values['odometry_rate'])
+        if rate > 0.0:
+            # Its own estimator: the contact hysteresis must see every sample it is given.
+            self._odometry = (StateEstimator(model),
+                              LegOdometry(bool(self._values['odometry_imu_yaw'])))
+            self._odometry_frames = (
+                parameters.frame_id('odometry_frame', str(self._values['odometry_frame'])),
+                parameters.frame_id('base_frame', str(self._values['base_frame'])))
+            self._odometry_pub = self.create_publisher(Odometry, 'odom', qos.SENSOR)
+            self._odometry_timer = self.create_timer(1.0 / rate, self._on_odometry_timer)
         self.create_service(SetBool, 'walk/enable', self._on_enable)
         self.create_service(Trigger, 'walk/stop', self._on_stop)
         # Every tick between two samples only looks for a push (and re-plans if found).
@@ -275,6 +295,23 @@ class WalkPlannerNode(Node):
         if elapsed > period:
             self.counters.deadline_misses += 1
         self.counters.record_cycle(elapsed)
+
+    def _on_odometry_timer(self) -> None:
+        now = self._time.now()
+        if now is None or self._odometry is None or self._joints is None or self._imu is None:
+            return
+        joints, imu = self._joints, self._imu
+        if not is_fresh(min(joints.time, imu.time), now, float(
+                self._values['measurement_timeout'])):
+            return
+        estimator, odometry = self._odometry
+        estimate = estimator.estimate(joints.positions, joints.velocities, imu.orientation,
+                                      imu.angular_velocity)
+        if estimate is None:
+            return
+        pose = odometry.update(now, estimate)
+        self._odometry_pub.publish(odometry_msg(pose, self.get_clock().now().to_msg(),
+                                                *self._odometry_frames))
 
     def _publish_state(self, reference: VelocityCommand) -> None:
         """Publish walk/state when it changes (latched)."""

@@ -1,14 +1,16 @@
 """
 The push trials: the largest impulse the controller recovers from, by direction and phase.
 
-Usage: ``python -m mpc_walking.sim.push_trials [--quick] [--jobs N] [--out DIR]``. A force
-on the torso for 0.1 s, in 8 directions, while standing and while walking at 0.1 m/s forward
-(pushed in the middle of single support and in double support); for each, the largest
-recovered impulse found by bisection (recovered: no fall for 3 s after the push, and when
-standing, the CoM at rest again by then). Then, in the 4 main directions, the same with the
-footsteps held to their nominal places (ankle and CoM feedback only) and with the
-stabiliser alone (the MPC on its prediction, no state feedback). Prints the tables with the
-LIPM references of the issue and writes a polar plot.
+Usage: ``python -m mpc_walking.sim.push_trials [--quick | --free-only | --only CASE... |
+--grid | --picture] [--jobs N] [--out DIR]``. A force on the torso for 0.1 s, in 8
+directions, while standing and while walking at 0.1 m/s forward (pushed in the middle of
+single support and in double support); for each, the largest recovered impulse found by
+bisection (recovered: no fall for 3 s after the push, and when standing, the CoM at rest
+again by then). Then, in the 4 main directions, the same with re-planning between the
+samples, with the footsteps held to their nominal places (ankle and CoM feedback only) and
+with the stabiliser alone (the MPC on its prediction, no state feedback). Prints the
+tables with the LIPM references of the issue and writes a polar plot. ``--grid`` runs more
+variants on a fixed grid of pushes instead.
 """
 
 from __future__ import annotations
@@ -81,6 +83,19 @@ FIXED = Controller('footsteps fixed', ControllerSetup(
 nominal places."""
 STABILISER = Controller('stabiliser only', ControllerSetup(feedback_gain=None))
 """The MPC on its own prediction (no state feedback): the leg-side feedback alone acts."""
+STEP_TIMING = Controller('step timing (3)', ControllerSetup(
+    mpc=ROBOT_GAIT.with_changes(recovery_step_timings=3), push_threshold=PUSH_THRESHOLD))
+PUSH_GAIN = Controller('push gain 1, step timing', ControllerSetup(
+    mpc=ROBOT_GAIT.with_changes(recovery_step_timings=3), push_threshold=PUSH_THRESHOLD,
+    push_gain=1.0))
+"""Re-planning from the measured state itself when pushed."""
+GRID_CASES = (('forward-left', 'double support'), ('backward-left', 'double support'),
+              ('left', 'double support'), ('left', 'single support'),
+              ('right', 'single support'), ('forward', 'standing'), ('backward', 'standing'),
+              ('forward', 'double support'), ('backward-right', 'single support'))
+GRID_IMPULSES = (0.6, 0.9, 1.2, 1.5, 1.8, 2.1)
+"""The grid: every variant, every case, every impulse [N s] (a bisection assumes that
+recovery is monotonic in the impulse; it is not quite)."""
 
 
 @dataclass(frozen=True)
@@ -248,6 +263,9 @@ def push_picture(path: Path, direction: str = 'left', impulse: float = 1.0,
         points = np.array([p[:2] for _, f, p in landed if f == foot]).reshape(-1, 2)
         axes.plot(points[:, 0], points[:, 1], 's', color=colour, label=f'{name} sole landed')
     axes.plot(com[:, 0], com[:, 1], 'k-', label='CoM (true)')
+    planned_com = np.asarray(log.planned_com)[window]
+    axes.plot(planned_com[:, 0], planned_com[:, 1], 'k--', lw=0.8,
+              label="CoM planned (the legs' reference)")
     axes.plot(capture[:, 0], capture[:, 1], 'g-', lw=0.8, label='capture point (true)')
     pushed = np.argmin(np.abs(times[window] - at))
     axes.annotate('push', com[pushed, :2], xytext=(-40, -30), textcoords='offset points',
@@ -257,10 +275,38 @@ def push_picture(path: Path, direction: str = 'left', impulse: float = 1.0,
     axes.set_ylabel('y [m]')
     doing = 'standing' if phase == 'standing' else f'{phase}, walking {WALK_SPEED} m/s'
     axes.set_title(f'{impulse} N s {direction}, {doing}: {"recovered" if ok else "fell"}')
-    axes.legend(fontsize=7)
+    axes.legend(fontsize=7, loc='upper left', bbox_to_anchor=(1.01, 1.0))
     figure.savefig(path, dpi=100, bbox_inches='tight')
     plt.close(figure)
     return path
+
+
+def _grid_run(job: tuple[Controller, str, str, float]) -> tuple[str, str, str, float, bool]:
+    controller, direction, phase, impulse = job
+    case = PushCase(direction, phase, controller)
+    recovered_, _ = push_run(case, impulse, push_time(phase, controller.setup))
+    return controller.name, direction, phase, impulse, recovered_
+
+
+def grid(jobs: int) -> None:
+    """
+    Print, per variant, which grid pushes it recovers (o) and how many.
+
+    :param jobs: parallel processes.
+    """
+    variants = (FREE, BETWEEN_SAMPLES, STEP_TIMING, PUSH_GAIN, FIXED, STABILISER)
+    runs = [(v, d, p, i) for v in variants for d, p in GRID_CASES for i in GRID_IMPULSES]
+    with ProcessPoolExecutor(max(1, jobs)) as pool:
+        results = list(pool.map(_grid_run, runs))
+    print(f'recovered pushes, impulses {", ".join(map(str, GRID_IMPULSES))} N s per case')
+    names = [f'{d[:9]}/{p.split()[0][:6]:6s}' for d, p in GRID_CASES]
+    print(f'{"":26s} {"":>6s} ' + ' '.join(names))
+    for variant in variants:
+        mine = [r for r in results if r[0] == variant.name]
+        cells = [''.join('o' if r[4] else '.' for r in mine if (r[1], r[2]) == case)
+                 for case in GRID_CASES]
+        print(f'{variant.name:26s} {sum(r[4] for r in mine):3d}/{len(mine):<3d}'
+              + ' '.join(f'{c:>16s}' for c in cells))
 
 
 def _parse_case(text: str) -> tuple[str, str]:
@@ -290,9 +336,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--only', nargs='+', metavar='DIRECTION:PHASE', type=_parse_case,
                         help='these cases only (e.g. left:double, forward:standing), with '
                         'every controller variant')
+    parser.add_argument('--grid', action='store_true',
+                        help='every variant on a grid of cases and impulses (no bisection)')
     parser.add_argument('--picture', action='store_true',
                         help='only plot one recovered push (push_recovery.png)')
     args = parser.parse_args(argv)
+    if args.grid:
+        grid(args.jobs)
+        return 0
     if args.picture:
         args.out.mkdir(parents=True, exist_ok=True)
         print(push_picture(args.out / 'push_recovery.png'))

@@ -14,7 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 import math
 from pathlib import Path
-from typing import Sequence
+from typing import Callable, Sequence
 
 from mpc_walking.core.estimation.state_estimator import Contact, StateEstimate, StateEstimator
 from mpc_walking.core.estimation.state_feedback import (
@@ -188,7 +188,8 @@ class WalkingLoop:
         self._sim_index = [self.sim.joint_names.index(n) for n in self.joint_order]
 
     def run(self, schedule: Schedule, stop_on_fall: bool = True,
-            plans_until: float | None = None, pushes: Sequence[Push] = ()) -> WalkLog:
+            plans_until: float | None = None, pushes: Sequence[Push] = (),
+            on_tick: Callable[[float, SensorReading], None] | None = None) -> WalkLog:
         """
         Run a command schedule and return the log.
 
@@ -197,6 +198,8 @@ class WalkingLoop:
         :param plans_until: the planner's plans stop reaching the legs from this time on (a
             planner that died), or None [s].
         :param pushes: forces on the torso during the run.
+        :param on_tick: called every servo period with the time and the sensors (e.g. an
+            odometry under test).
         :return: the log.
         """
         log = WalkLog()
@@ -217,6 +220,8 @@ class WalkingLoop:
                 push = pending.pop(0)
                 sim.push(push.force, push.duration)
             reading = sim.sensors()
+            if on_tick is not None:
+                on_tick(now, reading)
             if k % round(0.1 / servo_period) == 0:
                 self.command_filter.receive(schedule.command_at(now), now)
             if k % per_plan == 0:

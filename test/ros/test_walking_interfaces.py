@@ -1,13 +1,15 @@
 """The interfaces a robot stack plugs into: walk/state, walk/enable, walk/stop, e-stop."""
 
 from geometry_msgs.msg import Twist, Vector3
+from mpc_walking.core.legs.leg_controller import LEFT_LEG, RIGHT_LEG
 from mpc_walking.harness.ros_graph import RosHarness
 from mpc_walking.ros import qos
 from mpc_walking.ros.leg_ik_node import LegIkNode
 from mpc_walking.ros.walk_planner_node import WalkPlannerNode
+from nav_msgs.msg import Odometry
 import numpy as np
 import pytest
-from sensor_msgs.msg import JointState
+from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Bool, Float64MultiArray, String
 from std_srvs.srv import SetBool, Trigger
 import yaml
@@ -123,3 +125,30 @@ def test_the_emergency_stop_freezes_the_joints_until_released_and_reset(leg_ik):
     assert steps <= 5.0 * 0.005 + 1e-9
     np.testing.assert_allclose(leg_ik.commands[-1].data, leg_ik.node.supervisor.standing,
                                atol=1e-9)
+
+
+def test_odometry_is_published_from_joint_states_and_imu():
+    ros = RosHarness(WalkPlannerNode, odometry_rate=100.0, base_frame='torso_link')
+    try:
+        odometry = ros.listen('odom', Odometry, qos.SENSOR)
+        joints = ros.helper.create_publisher(JointState, 'joint_states', qos.SENSOR)
+        imu = ros.helper.create_publisher(Imu, 'imu/data', qos.SENSOR)
+        ros.sync_clock()
+        for _ in range(20):
+            joints.publish(JointState(name=list(LEFT_LEG + RIGHT_LEG),
+                                      position=[0.0] * 12, velocity=[0.0] * 12))
+            msg = Imu()
+            msg.orientation.z, msg.orientation.w = np.sin(0.25), np.cos(0.25)  # yaw 0.5
+            imu.publish(msg)
+            ros.sim_time += 0.01
+            ros.publish_clock()
+            ros.spin_for(0.01)
+        assert ros.spin_until(lambda: len(odometry) > 3)
+        last = odometry[-1]
+        assert (last.header.frame_id, last.child_frame_id) == ('odom', 'torso_link')
+        # Standing still: the start-up pose is the origin, heading 0, whatever the IMU's.
+        assert abs(last.pose.pose.position.x) < 1e-9 and abs(last.pose.pose.position.y) < 1e-9
+        assert abs(last.pose.pose.orientation.z) < 1e-9
+        assert all(np.isfinite(last.pose.covariance)) and last.pose.covariance[0] > 0.0
+    finally:
+        ros.close()

@@ -15,7 +15,7 @@ up): that is what the planner, which knows where it planned that foot, needs.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 import enum
 import math
 
@@ -60,6 +60,9 @@ class StateEstimate:
     :param other_yaw: the other sole's yaw relative to the support sole [rad].
     :param support_normal: the support sole's normal in the torso's heading frame (gravity
         up): the floor's slope when that sole is flat on it.
+    :param support_yaw: the support sole's heading, the IMU's world [rad].
+    :param base: the torso origin (the URDF root) in the support sole's frame [m].
+    :param base_yaw: the torso's heading relative to the support sole [rad].
     """
 
     contact: Contact
@@ -69,6 +72,13 @@ class StateEstimate:
     other_sole: FloatArray
     other_yaw: float
     support_normal: FloatArray
+    support_yaw: float = 0.0
+    base: FloatArray = field(default_factory=lambda: np.zeros(3))
+    base_yaw: float = 0.0
+
+
+def _wrap(angle: float) -> float:
+    return math.atan2(math.sin(angle), math.cos(angle))
 
 
 class StateEstimator:
@@ -159,7 +169,9 @@ class StateEstimator:
             other_sole=heading.T @ (other.translation - sole.translation),
             other_yaw=math.atan2(math.sin(other_yaw), math.cos(other_yaw)),
             support_normal=yaw_rotation(math.atan2(rotation[1, 0], rotation[0, 0])).T
-            @ sole.rotation[:, 2])
+            @ sole.rotation[:, 2],
+            support_yaw=yaw, base=heading.T @ -sole.translation,
+            base_yaw=_wrap(math.atan2(rotation[1, 0], rotation[0, 0]) - yaw))
 
     def _contact_from(self, left_z: float, right_z: float) -> Contact:
         # Hysteresis: leaving double support needs the full band, entering half of it.

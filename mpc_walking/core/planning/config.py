@@ -94,6 +94,10 @@ class MpcConfig:
         (:meth:`WalkPlanner.begin_recovery`): low, so the footsteps go where the state
         needs them rather than where the command puts them [1/m^2].
     :param recovery_time: how long a recovery lasts after the last push detected [s].
+    :param recovery_step_timings: a standing robot that must step to catch a push tries
+        this many durations for that step, from a whole step down one sample at a time,
+        with each foot, and takes the one whose QP costs least (1: a whole step only, with
+        the foot on the push's side) [-].
     :param solver: QP solver settings.
     """
 
@@ -116,6 +120,7 @@ class MpcConfig:
     footstep_weight: float = 0.0
     recovery_footstep_weight: float = 0.0
     recovery_time: float = 1.0
+    recovery_step_timings: int = 1
     solver: SolverConfig = field(default_factory=SolverConfig)
 
     def __post_init__(self) -> None:
@@ -147,6 +152,10 @@ class MpcConfig:
         if window > self.horizon_samples:
             raise ConfigError('mean_velocity_window', self.mean_velocity_window,
                               f'<= the horizon ({self.horizon_samples * self.sample_period} s)')
+        if (not isinstance(self.recovery_step_timings, int)
+                or not 1 <= self.recovery_step_timings <= samples_per_step):
+            raise ConfigError('recovery_step_timings', self.recovery_step_timings,
+                              f'an integer in [1, {samples_per_step}] (samples per step)')
         if not isinstance(self.solver, SolverConfig):
             raise ConfigError('solver', self.solver, 'a SolverConfig')
 

@@ -73,8 +73,11 @@ class _SampleState:
 
 _SAMPLE_FIELDS = ('_com', '_time', '_mode', '_samples_into_step', '_idle_samples', '_support',
                   '_swing', '_lift_off', '_feet', '_heading', '_history', '_previous',
-                  'steps_taken')
+                  'steps_taken', '_lift_off_after')
 """What a step changes: restored by :meth:`WalkPlanner.rewind`."""
+SAGITTAL_PUSH = 0.5
+"""A push with less sideways than this share of its forward part may be stepped after with
+either foot (a sideways one: with the foot on its side, the other would cross) [-]."""
 MIN_INTERVAL = 1e-3
 """A re-plan closer than this to the next sample is not worth one [s]."""
 
@@ -124,6 +127,7 @@ class WalkPlanner:
         self._push_toward: FloatArray | None = None
         self._interval = config.sample_period
         self._last_sample: _SampleState | None = None
+        self._lift_off_after = -math.inf
 
     def stand_again(self) -> None:
         """
@@ -306,7 +310,7 @@ class WalkPlanner:
                 if plan.status is PlanStatus.OPTIMAL:
                     return plan
                 # The CoM cannot be stopped over both feet: step to catch it.
-                self._resume_walking()
+                self._resume_walking(command)
                 return self._walk(command)
             self._start_walking(command)
         return self._walk(command)
@@ -408,19 +412,46 @@ class WalkPlanner:
         self._idle_samples = 0
         self._previous = None
 
-    def _resume_walking(self) -> None:
-        # The state was advanced by the failed standing plan's first jerk. Pushed, the foot
-        # on the side the CoM goes steps; otherwise the last landed foot supports, the other
-        # one swings next.
+    def _resume_walking(self, command: VelocityCommand) -> None:
+        # Pushed, the foot on the side the CoM goes steps; otherwise the last landed foot
+        # supports, the other one swings next.
+        sides = [self._swing.side]
+        timings = self.config.recovery_step_timings if self.recovering else 1
         if self.recovering and self._push_toward is not None:
-            lateral = float(rotate_planar(-self._heading, self._push_toward)[1])
+            forward, lateral = rotate_planar(-self._heading, self._push_toward)
             if lateral != 0.0:
-                stepping = Side.LEFT if lateral > 0.0 else Side.RIGHT
-                self._support = self._feet[stepping.other]
-                self._swing = self._lift_off = self._feet[stepping]
+                sides = [Side.LEFT if lateral > 0.0 else Side.RIGHT]
+            if timings > 1 and abs(lateral) < SAGITTAL_PUSH * abs(forward):
+                # Mostly forward or backward: either foot may step (the cheaper QP).
+                sides = [Side.LEFT, Side.RIGHT]
         self._mode = GaitMode.WALKING
-        self._samples_into_step = 0
         self._previous = None
+        # Step timing: a quicker step (the current one entered some samples in) with
+        # either foot, whichever QP costs least. The foot lifts off now at the latest.
+        best: tuple[float, Side, int] | None = None
+        for stepping in sides:
+            for into in range(timings):
+                self._step_with(stepping, into)
+                if len(sides) * timings == 1:
+                    break
+                qp = self._builder(command).build(self._inputs(self._schedule(), command))
+                solution = self._solver.solve(qp.problem)
+                if solution.x is not None:
+                    cost = qp.problem.objective(solution.x)
+                    if best is None or cost < best[0]:
+                        best = (cost, stepping, into)
+        if best is not None:
+            self._step_with(best[1], best[2])
+        self._lift_off_after = self._time
+
+    def _step_with(self, stepping: Side, samples_into_step: int) -> None:
+        self._support = self._feet[stepping.other]
+        self._swing = self._lift_off = self._feet[stepping]
+        self._samples_into_step = samples_into_step
+
+    def _schedule(self) -> GaitSchedule:
+        return GaitSchedule(self._samples_into_step, self.config.samples_per_step,
+                            self.config.horizon_samples)
 
     def _solve(self, problem: QpProblem, guess: FloatArray | None,
                dual_guess: FloatArray | None) -> QpSolution:
@@ -625,7 +656,9 @@ class WalkPlanner:
             weight_shift_end = float(planned.pop(0)[1])
         steps = []
         for foot, landing in planned:
-            steps.append(Step(foot.side, float(landing) - cfg.swing_duration, float(landing),
+            # (A quicker step than a whole one, after a push, lifts off when decided.)
+            lift_off = max(float(landing) - cfg.swing_duration, self._lift_off_after)
+            steps.append(Step(foot.side, lift_off, float(landing),
                               feet[foot.side], foot))
             feet[foot.side] = foot
         # Sample 1 is the next sample instant (sooner after a rewind), then every T.

@@ -13,6 +13,7 @@ from mpc_walking.core.planning.config import ROBOT_GAIT
 from mpc_walking.core.planning.planner import WalkPlanner
 from mpc_walking.core.walk_types import Footstep, GaitMode, Side, VelocityCommand
 import numpy as np
+import pytest
 
 LEFT, RIGHT = Footstep(0.0, 0.05, 0.0, Side.LEFT), Footstep(0.0, -0.05, 0.0, Side.RIGHT)
 
@@ -105,3 +106,36 @@ def test_an_error_that_outlasts_a_push_is_a_robot_not_following_the_plan():
     left, right = planner.planned_foot(Side.LEFT), planner.planned_foot(Side.RIGHT)
     np.testing.assert_allclose((left.position + right.position) / 2.0, [-0.08, 0.0], atol=0.02)
     assert abs(np.hypot(*(left.position - right.position)) - 0.1) < 1e-9
+
+
+def _pushed_standing(timings, velocity):
+    planner = WalkPlanner(ROBOT_GAIT.with_changes(recovery_step_timings=timings), LEFT, RIGHT)
+    planner.step(VelocityCommand())
+    state = planner.com_state
+    planner.correct_com(state[0], 1.0, velocity, 1.0)
+    planner.begin_recovery(velocity / 10.0)
+    return planner.step(VelocityCommand())
+
+
+def test_step_timing_takes_a_quicker_step_after_a_hard_push_standing():
+    # 0.45 m/s forward: beyond the ankles, the robot must step.
+    whole = _pushed_standing(1, np.array([0.45, 0.0]))
+    quick = _pushed_standing(3, np.array([0.45, 0.0]))
+    for plan in (whole, quick):
+        assert plan.mode is GaitMode.WALKING
+    whole_step, quick_step = whole.trajectory.steps[0], quick.trajectory.steps[0]
+    assert whole_step.touchdown - whole.time == pytest.approx(ROBOT_GAIT.step_duration)
+    # Quicker, the step lands sooner, lifting off now (no swing already under way).
+    assert quick_step.touchdown - quick.time < whole_step.touchdown - whole.time - 0.05
+    assert quick_step.lift_off == pytest.approx(quick.time)
+    assert quick_step.start == quick.trajectory.feet[int(quick_step.side == Side.RIGHT)]
+
+
+def test_with_step_timing_a_sideways_push_still_steps_with_the_foot_on_its_side():
+    for velocity, side in ((np.array([0.0, 0.45]), Side.LEFT),
+                           (np.array([0.1, -0.45]), Side.RIGHT)):
+        plan = _pushed_standing(3, velocity)
+        assert plan.mode is GaitMode.WALKING
+        step = plan.trajectory.steps[0]
+        assert step.side is side
+        assert step.touchdown - plan.time < ROBOT_GAIT.step_duration
