@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo experiments trials test bench lint clean
+.PHONY: demo experiments trials push-trials odometry-trials test bench lint clean
 
 $(STAMP): requirements.txt constraints.txt
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -16,6 +16,12 @@ demo: $(STAMP)
 
 trials: $(STAMP)
 	$(PY) -m mpc_walking.sim.trials --held-out
+
+push-trials: $(STAMP)
+	$(PY) -m mpc_walking.sim.push_trials --out out
+
+odometry-trials: $(STAMP)
+	$(PY) -m mpc_walking.sim.odometry_trials
 
 experiments: $(STAMP)
 	$(PY) -m mpc_walking.tools.experiments --out out/experiments

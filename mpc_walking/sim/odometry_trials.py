@@ -29,15 +29,29 @@ SCHEDULES = {'omnidirectional 60 s': OMNIDIRECTIONAL,
              'random commands 300 s': random_schedule(7, 300.0)}
 
 
-def run(name: str) -> tuple[str, dict[bool, tuple[float, float, float, float]], bool]:
+Drift = dict[bool, tuple[float, float, float, float]]
+"""IMU yaw or not -> (distance walked [m], position error [m], turned [rad], yaw error
+[rad])."""
+
+
+def run(name: str) -> tuple[str, Drift, bool]:
     """
     Walk one schedule and return the odometry's drift with and without the IMU yaw.
 
     :param name: a key of :data:`SCHEDULES`.
-    :return: the name, for each setting (distance [m], position error [m], turned [rad],
-        yaw error [rad]), and whether the robot fell.
+    :return: the name, the drift, and whether the robot fell.
     """
-    schedule: Schedule = SCHEDULES[name]
+    drift, fell = drift_over(SCHEDULES[name])
+    return name, drift, fell
+
+
+def drift_over(schedule: Schedule) -> tuple[Drift, bool]:
+    """
+    Walk a schedule on the simulated robot and return the odometry's drift.
+
+    :param schedule: the commands.
+    :return: the drift, and whether the robot fell.
+    """
     loop = WalkingLoop(ControllerSetup(), SimConfig())
     estimator = StateEstimator(loop.model)
     odometries = {True: LegOdometry(True), False: LegOdometry(False)}
@@ -67,7 +81,7 @@ def run(name: str) -> tuple[str, dict[bool, tuple[float, float, float, float]], 
         error = float(np.hypot(*(pose.position[:2] - true_position)))
         result[use_imu] = (pose.distance, error, pose.turned,
                            abs(wrap_angle(pose.yaw - true_yaw)))
-    return name, result, log.fell_at is not None
+    return result, log.fell_at is not None
 
 
 def main(argv: list[str] | None = None) -> int:
