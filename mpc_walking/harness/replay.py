@@ -61,7 +61,9 @@ def replay_through_planner(bag: Path, duration: float | None = None,
     inputs = [m for m in read_bag(bag) if m.topic in INPUTS]
     start = inputs[0].log_time_ns
     span = (inputs[-1].log_time_ns - start) * 1e-9
-    ros = RosHarness(WalkPlannerNode, **parameters)
+    # The odometry's own timer is not what a replay checks, and it changes which
+    # best-effort joint state a cycle sees.
+    ros = RosHarness(WalkPlannerNode, **{'odometry_rate': 0.0, **parameters})
     publishers = {topic: ros.helper.create_publisher(t, topic, profile)
                   for topic, (t, profile) in INPUTS.items()}
     leg_ik = None
