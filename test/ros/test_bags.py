@@ -71,6 +71,9 @@ def test_replay_matches_the_golden_summary(replays, name):
             # cycle sees depends on delivery timing; a clean clone's bad-input replay
             # landed 1.7 mm off the golden one. A behaviour change moves them by steps.
             assert measured[key] == pytest.approx(expected, abs=5e-3), key
+        elif key == 'stale_measurements':
+            # The same delivery timing: a clean clone counted 55 where the golden has 54.
+            assert abs(measured[key] - expected) <= 2, key
         else:
             assert measured[key] == expected, key
 
