@@ -9,6 +9,8 @@ STAMP := $(VENV)/.installed
 $(STAMP): requirements.txt constraints.txt
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.txt -c constraints.txt
+	# tf2_msgs has no PyPI wheel: generated from its definition (a Jazzy install has it).
+	$(PY) -c 'import tf2_msgs.msg' 2>/dev/null || $(PY) interfaces/build_tf2_msgs.py
 	touch $(STAMP)
 
 demo: $(STAMP)
@@ -36,7 +38,7 @@ bench: $(STAMP)
 	OPENBLAS_NUM_THREADS=1 $(PY) -m mpc_walking.tools.leg_ik_bench
 
 lint: $(STAMP)
-	$(VENV)/bin/ruff check mpc_walking test setup.py bags urdf
+	$(VENV)/bin/ruff check mpc_walking test setup.py bags urdf interfaces
 	$(VENV)/bin/mypy
 
 clean:

@@ -26,6 +26,8 @@
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
+  <exec_depend>tf2_msgs</exec_depend>
+  <exec_depend>robot_state_publisher</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <!-- Only the tools (demo, experiments, plotting) import matplotlib; the nodes do not. -->
   <exec_depend>python3-matplotlib</exec_depend>

@@ -34,6 +34,7 @@ setup(
             'bag_record = mpc_walking.bag.cli:record_main',
             'bag_replay = mpc_walking.bag.cli:replay_main',
             'mujoco_sim = mpc_walking.sim.mujoco_sim_node:main',
+            'robot_description_publisher = mpc_walking.ros.robot_description_publisher_node:main',
         ],
     },
 )

@@ -48,7 +48,9 @@ walk_planner:
     publish_markers: true
     odometry_rate: 100.0
     odometry_frame: odom
-    base_frame: base_link
+    base_frame: body_link
+    publish_tf: true
+    tf_soles: false
     odometry_imu_yaw: true
     # robot (for state feedback)
     left_leg_joints: ['l_hip_yaw', 'l_hip_roll', 'l_hip_pitch', 'l_knee', 'l_ank_pitch', 'l_ank_roll']
@@ -56,3 +58,5 @@ walk_planner:
     left_sole_frame: 'l_sole'
     right_sole_frame: 'r_sole'
     robot_description_file: ''
+    robot_description_wait: 1.0
+    autostart: true

@@ -26,7 +26,10 @@ def test_launch_file_names_installed_executables_and_files():
              and getattr(n.func, 'id', '') == 'Node']
     executables = {kw.value.value for c in calls for kw in c.keywords if kw.arg == 'executable'}
     scripts = set(re.findall(r"'(\w+) = mpc_walking\.", (ROOT / 'setup.py').read_text()))
-    assert executables == {'walk_planner', 'leg_ik'} and executables <= scripts
+    # robot_state_publisher where installed, else the package's own description publisher.
+    ours = executables - {'robot_state_publisher'}
+    assert ours == {'walk_planner', 'leg_ik', 'robot_description_publisher'}
+    assert ours <= scripts
     strings = _strings(tree)
     for relative in (('config', 'walk_planner.yaml'), ('config', 'leg_ik.yaml'),
                      ('urdf', 'op3_like.urdf')):

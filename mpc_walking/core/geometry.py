@@ -76,6 +76,31 @@ def quaternion_rotation(xyzw: FloatArray) -> FloatArray:
                      [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
 
 
+def rotation_quaternion(rotation: FloatArray) -> FloatArray:
+    """
+    Return the unit quaternion of a rotation matrix (Shepperd's method: stable at any angle).
+
+    :param rotation: 3x3 rotation.
+    :return: ``(x, y, z, w)`` with ``w >= 0``.
+    """
+    m = np.asarray(rotation, dtype=float)
+    trace = m[0, 0] + m[1, 1] + m[2, 2]
+    if trace > 0.0:
+        s = 2.0 * math.sqrt(1.0 + trace)
+        q = [(m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s, s / 4]
+    else:
+        # The largest diagonal element keeps the square root away from zero.
+        i = int(np.argmax(np.diag(m)))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = 2.0 * math.sqrt(1.0 + m[i, i] - m[j, j] - m[k, k])
+        q = [0.0, 0.0, 0.0, (m[k, j] - m[j, k]) / s]
+        q[i] = s / 4
+        q[j] = (m[j, i] + m[i, j]) / s
+        q[k] = (m[k, i] + m[i, k]) / s
+    quaternion = np.array(q)
+    return -quaternion if quaternion[3] < 0.0 else quaternion
+
+
 @dataclass(frozen=True)
 class SupportRectangle:
     """

@@ -19,6 +19,7 @@ from geometry_msgs.msg import Twist
 from mpc_walking.core.trajectory import WalkTrajectory
 from mpc_walking.ros import qos
 from mpc_walking.ros.conversions import trajectory_from_msgs
+from mpc_walking.ros.robot_description import robot_description_path
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
@@ -33,11 +34,14 @@ _DOMAINS = itertools.count(os.getpid() % 101)
 
 def sim_time_override(**values: Any) -> list[Parameter]:
     """
-    Return parameter overrides with sim time on.
+    Return parameter overrides with sim time on and the package's URDF file.
+
+    The file, not the ``robot_description`` topic no test graph publishes: no wait.
 
     :param values: more parameters, name -> value.
     :return: the overrides.
     """
+    values = {'robot_description_file': str(robot_description_path('')), **values}
     return [Parameter('use_sim_time', value=True)] + [Parameter(k, value=v)
                                                       for k, v in values.items()]
 

@@ -26,6 +26,7 @@ from builtin_interfaces.msg import Duration, Time
 from geometry_msgs.msg import Quaternion, Transform, Twist, TwistStamped, Vector3
 from mpc_walking.core.errors import MpcWalkingError
 from mpc_walking.core.estimation.leg_odometry import OdometryPose
+from mpc_walking.core.geometry import rotation_quaternion
 from mpc_walking.core.trajectory import Step, WalkTrajectory
 from mpc_walking.core.walk_types import Footstep, Side, VelocityCommand
 from nav_msgs.msg import Odometry
@@ -38,6 +39,8 @@ FloatArray = NDArray[np.float64]
 
 COM_JOINTS = ('com', 'zmp')
 FOOT_JOINTS = {Side.LEFT: 'left_foot', Side.RIGHT: 'right_foot'}
+TILT_VARIANCE = 1e-4
+"""Variance of the odometry's roll and pitch, the IMU's attitude (0.01 rad) [rad^2]."""
 
 
 class PlanMessageError(MpcWalkingError, ValueError):
@@ -341,14 +344,14 @@ def trajectory_from_msgs(com_msg: MultiDOFJointTrajectory,
 
 def odometry_msg(pose: OdometryPose, stamp: Time, frame: str, child: str) -> Odometry:
     """
-    Return the leg odometry as nav_msgs/Odometry (planar: z, roll and pitch not estimated).
+    Return the leg odometry as nav_msgs/Odometry (z not estimated; roll and pitch the IMU's).
 
     :param pose: the odometry's pose and twist.
     :param stamp: header stamp.
     :param frame: the odometry frame.
     :param child: the torso frame.
     :return: the message; the twist in the child frame, covariances from the distance
-        walked and the angle turned (unestimated axes 1e6).
+        walked and the angle turned (z 1e6: the height is not tracked).
     """
     msg = Odometry()
     msg.header.stamp = stamp
@@ -356,12 +359,12 @@ def odometry_msg(pose: OdometryPose, stamp: Time, frame: str, child: str) -> Odo
     msg.child_frame_id = child
     msg.pose.pose.position.x, msg.pose.pose.position.y = (float(v) for v in pose.position[:2])
     msg.pose.pose.position.z = float(pose.position[2])
-    msg.pose.pose.orientation.z = math.sin(pose.yaw / 2.0)
-    msg.pose.pose.orientation.w = math.cos(pose.yaw / 2.0)
+    q = msg.pose.pose.orientation
+    q.x, q.y, q.z, q.w = (float(v) for v in rotation_quaternion(pose.orientation))
     unknown = 1e6
     msg.pose.covariance = [0.0] * 36
     for i, value in enumerate((pose.position_variance, pose.position_variance, unknown,
-                               unknown, unknown, pose.yaw_variance)):
+                               TILT_VARIANCE, TILT_VARIANCE, pose.yaw_variance)):
         msg.pose.covariance[7 * i] = float(value)
     c, s = math.cos(pose.yaw), math.sin(pose.yaw)
     vx, vy = (float(v) for v in pose.velocity)

@@ -29,12 +29,12 @@ from mpc_walking.ros.conversions import (
     PlanMessageError,
 )
 from mpc_walking.ros.diagnostics import level_and_message, RecentEvents, status_array
+from mpc_walking.ros.managed_node import ManagedNode
 from mpc_walking.ros.node_time import NodeTime
 from mpc_walking.ros.robot_description import robot_model
 from mpc_walking.ros.run import run_node
 import numpy as np
 from numpy.typing import NDArray
-from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Bool, Float64MultiArray
 from std_srvs.srv import Trigger
@@ -57,9 +57,11 @@ _DECISION_WARNINGS = {
 }
 
 
-class LegIkNode(Node):
+class LegIkNode(ManagedNode):
     """
     Turn walk trajectories into leg joint commands.
+
+    A managed (lifecycle) node; it comes up active unless ``autostart`` is off.
 
     :param kwargs: passed to :class:`rclpy.node.Node`.
     """
@@ -72,7 +74,8 @@ class LegIkNode(Node):
             raise ConfigError('command_type', self.command_type, ' or '.join(_COMMAND_TYPES))
         self.joint_order = tuple(values['joint_order'])
         config = parameters.leg_controller_config(values)
-        self.supervisor = build_leg_supervisor(robot_model(values), config)
+        self._model = robot_model(values, self)
+        self.supervisor = build_leg_supervisor(self._model, config)
         self._imu_timeout = config.imu_timeout
         self._com_height = config.com_height
         self.rejected_plans = 0
@@ -110,8 +113,21 @@ class LegIkNode(Node):
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                       qos.DIAGNOSTICS)
         self._diagnostics_timer = self.create_timer(DIAGNOSTIC_PERIOD, self._on_diagnostics)
+        self.manage([self._timer], bool(values['autostart']))
         self.get_logger().info(f'leg_ik: {len(self.joint_order)} joints at '
                                f'{1.0 / self._period:g} Hz ({self.command_type})')
+
+    # The lifecycle.
+    def busy(self) -> str | None:
+        """Return why the legs may not stop now (a step under way or planned), or None."""
+        now = self._time.now()
+        if now is None or not self.supervisor.is_stepping(now):
+            return None
+        return 'the robot steps: stop the walk first, deactivate once it stands'
+
+    def resume(self) -> None:
+        """Count no late tick for the time inactive."""
+        self._last_tick = None
 
     # Callbacks: convert, validate and store; a trajectory once both halves of a cycle are in.
     def _on_com(self, msg: MultiDOFJointTrajectory) -> None:

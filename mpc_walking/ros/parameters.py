@@ -135,6 +135,11 @@ LIMIT_PARAMETERS = (
           'a cmd_vel older than this counts as zero [s]', 0.01, 60.0, read_only=False),
 )
 
+LIFECYCLE_PARAMETERS = (
+    _spec('autostart', True,
+          'configure and activate at start-up (off: a lifecycle manager does)'),
+)
+
 ROBOT_PARAMETERS = (
     _spec('left_leg_joints', list(LEFT_LEG),
           'left hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle roll joints'),
@@ -142,7 +147,11 @@ ROBOT_PARAMETERS = (
           'right hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle roll joints'),
     _spec('left_sole_frame', 'l_sole', 'URDF frame at the centre of the left sole'),
     _spec('right_sole_frame', 'r_sole', 'URDF frame at the centre of the right sole'),
-    _spec('robot_description_file', '', 'URDF of the robot (empty: the package default)'),
+    _spec('robot_description_file', '',
+          'URDF of the robot (empty: the latched robot_description topic)'),
+    _spec('robot_description_wait', 1.0,
+          'with no robot_description_file, how long to wait for robot_description before '
+          "using the package's URDF (0: do not wait) [s]", 0.0, 600.0),
 )
 
 NODE_PARAMETERS = (
@@ -177,12 +186,20 @@ NODE_PARAMETERS = (
           'twice the joint state rate is not needed, the double support must be seen '
           '(0: off) [Hz]', 0.0, 1000.0),
     _spec('odometry_frame', 'odom', 'frame of the odometry (the torso start-up pose)'),
-    _spec('base_frame', 'base_link', 'child frame of the odometry (the torso)'),
+    _spec('base_frame', 'body_link',
+          "child frame of the odometry and TF: the URDF's root link (the torso), so that "
+          "odom joins robot_state_publisher's tree"),
+    _spec('publish_tf', True,
+          'publish odometry_frame -> base_frame on /tf with the odometry (needs tf2_msgs)'),
+    _spec('tf_soles', False,
+          'also publish base_frame -> the sole frames from the measured joints, for a stack '
+          "without robot_state_publisher (with it, they come from the URDF's tree)"),
     _spec('odometry_imu_yaw', True,
           'the odometry heading from the IMU (else from the chained sole yaws)'),
 )
 
-WALK_PLANNER_PARAMETERS = MPC_PARAMETERS + LIMIT_PARAMETERS + NODE_PARAMETERS + ROBOT_PARAMETERS
+WALK_PLANNER_PARAMETERS = (MPC_PARAMETERS + LIMIT_PARAMETERS + NODE_PARAMETERS
+                           + ROBOT_PARAMETERS + LIFECYCLE_PARAMETERS)
 
 _SAMPLER, _SUPERVISOR = SamplerConfig(), SupervisorConfig()
 _SERVO, _BALANCE = ServoModel(), BalanceConfig()
@@ -197,6 +214,7 @@ LEG_IK_PARAMETERS = (
     _spec('joint_order', list(LEFT_LEG + RIGHT_LEG),
           'order of the joints in the published commands'),
     *ROBOT_PARAMETERS,
+    *LIFECYCLE_PARAMETERS,
     _spec('com_height', _MPC.com_height, 'CoM height of the standing pose [m]', 0.05, 2.0),
     _spec('stance_width', _MPC.foot_separation, 'distance between the soles standing [m]',
           0.0, 1.0),

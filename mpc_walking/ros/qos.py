@@ -31,3 +31,10 @@ STATE = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.RELIABLE,
                    history=QoSHistoryPolicy.KEEP_LAST,
                    durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
 """Latched state (walk/state, emergency_stop): a late subscriber gets the last one."""
+
+TF = QoSProfile(depth=100, reliability=QoSReliabilityPolicy.RELIABLE,
+                history=QoSHistoryPolicy.KEEP_LAST, durability=QoSDurabilityPolicy.VOLATILE)
+"""/tf, as tf2_ros's TransformBroadcaster publishes it."""
+
+DESCRIPTION = STATE
+"""robot_description: latched, as robot_state_publisher publishes it."""

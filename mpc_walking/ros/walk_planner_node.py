@@ -12,12 +12,13 @@ import time
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import Twist, TwistStamped
+from geometry_msgs.msg import TransformStamped, Twist, TwistStamped
 from mpc_walking.core.errors import ConfigError
 from mpc_walking.core.estimation.leg_odometry import LegOdometry
 from mpc_walking.core.estimation.state_estimator import StateEstimator
 from mpc_walking.core.estimation.state_feedback import (
     FeedbackStatus,
+    fresh_estimate,
     ImuMeasurement,
     JointMeasurement,
     StateFeedback,
@@ -27,8 +28,7 @@ from mpc_walking.core.planning.command_gate import CommandGate
 from mpc_walking.core.planning.cycle_budget import require_cycle_budget
 from mpc_walking.core.planning.planner import WalkPlanner
 from mpc_walking.core.planning.walk_plan import PlanStatus, WalkPlan
-from mpc_walking.core.planning.walking_state import WalkingState
-from mpc_walking.core.timing import is_fresh
+from mpc_walking.core.planning.walking_state import WalkingPhase, WalkingState
 from mpc_walking.core.walk_types import Footstep, Side, VelocityCommand
 from mpc_walking.ros import parameters, qos
 from mpc_walking.ros.conversions import (
@@ -43,14 +43,15 @@ from mpc_walking.ros.diagnostics import (
     PlannerCounters,
     RecentEvents,
 )
+from mpc_walking.ros.managed_node import ManagedNode
 from mpc_walking.ros.markers import markers_msg
 from mpc_walking.ros.node_time import NodeTime
 from mpc_walking.ros.robot_description import robot_model
 from mpc_walking.ros.run import run_node
+from mpc_walking.ros.transforms import odometry_transform, TfPublisher, transform_msg
 from nav_msgs.msg import Odometry
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import String
@@ -71,9 +72,11 @@ def _type_name(msg_type: type) -> str:
     return f'{module}/msg/{msg_type.__name__}'
 
 
-class WalkPlannerNode(Node):
+class WalkPlannerNode(ManagedNode):
     """
     Run the walking MPC on velocity commands and publish its plans.
+
+    A managed (lifecycle) node; it comes up active unless ``autostart`` is off.
 
     :param kwargs: passed to :class:`rclpy.node.Node` (context, parameter overrides...).
     """
@@ -98,7 +101,7 @@ class WalkPlannerNode(Node):
         self._last_cycle: float | None = None
         self._joints: JointMeasurement | None = None
         self._imu: ImuMeasurement | None = None
-        model = robot_model(self._values)
+        model = self._model = robot_model(self._values, self)
         self._feedback = (StateFeedback(StateEstimator(model),
                                         float(self._values['feedback_gain']),
                                         float(self._values['measurement_timeout']),
@@ -133,6 +136,12 @@ class WalkPlannerNode(Node):
                 parameters.frame_id('odometry_frame', str(self._values['odometry_frame'])),
                 parameters.frame_id('base_frame', str(self._values['base_frame'])))
             self._odometry_pub = self.create_publisher(Odometry, 'odom', qos.SENSOR)
+            self._tf = TfPublisher(self) if self._values['publish_tf'] else None
+            if self._odometry_frames[1] != model.root_link:
+                self.get_logger().warning(
+                    f'base_frame {self._odometry_frames[1]!r} is not the URDF root link '
+                    f'{model.root_link!r}: odom -> {self._odometry_frames[1]} does not join '
+                    "robot_state_publisher's tree")
             self._odometry_timer = self.create_timer(1.0 / rate, self._on_odometry_timer)
         self.create_service(SetBool, 'walk/enable', self._on_enable)
         self.create_service(Trigger, 'walk/stop', self._on_stop)
@@ -156,10 +165,26 @@ class WalkPlannerNode(Node):
             self.get_logger().info(f'horizon_samples {self._values["horizon_samples"]} rounded '
                                    f'up to {config.horizon_samples}: whole steps of '
                                    f'{config.samples_per_step} samples')
+        self.manage([self._timer] + ([] if self._odometry is None else [self._odometry_timer]),
+                    bool(self._values['autostart']))
         self.get_logger().info(
             f'walk_planner: MPC every {config.sample_period} s over {config.horizon_samples} '
             f'samples, {config.footstep_count} footsteps ({cycle * 1e3:.1f} ms a cycle here); '
             'standing until cmd_vel')
+
+    # The lifecycle.
+    def busy(self) -> str | None:
+        """Return why the planner may not deactivate now (walking), or None."""
+        state = WalkingState.of(self.planner, self._gate.enabled, self._reference.is_zero)
+        if state.phase is WalkingPhase.STANDING:
+            return None
+        return (f'{state.phase.value}: stop first (walk/stop), deactivate once walk/state '
+                'says standing')
+
+    def resume(self) -> None:
+        """Start the MPC cycle afresh: the time inactive is no missed deadline."""
+        self._last_cycle = None
+        self._tick = self._ticks_per_sample - 1
 
     # Callbacks: convert and store.
     def _on_cmd_vel(self, msg: Twist | TwistStamped) -> None:
@@ -298,20 +323,28 @@ class WalkPlannerNode(Node):
 
     def _on_odometry_timer(self) -> None:
         now = self._time.now()
-        if now is None or self._odometry is None or self._joints is None or self._imu is None:
-            return
-        joints, imu = self._joints, self._imu
-        if not is_fresh(min(joints.time, imu.time), now, float(
-                self._values['measurement_timeout'])):
+        if now is None or self._odometry is None:
             return
         estimator, odometry = self._odometry
-        estimate = estimator.estimate(joints.positions, joints.velocities, imu.orientation,
-                                      imu.angular_velocity)
-        if estimate is None:
+        estimate = fresh_estimate(estimator, now, float(self._values['measurement_timeout']),
+                                  self._joints, self._imu)
+        if isinstance(estimate, FeedbackStatus):
             return
-        pose = odometry.update(now, estimate)
-        self._odometry_pub.publish(odometry_msg(pose, self.get_clock().now().to_msg(),
-                                                *self._odometry_frames))
+        msg = odometry_msg(odometry.update(now, estimate), self.get_clock().now().to_msg(),
+                           *self._odometry_frames)
+        self._odometry_pub.publish(msg)
+        if self._tf is not None:
+            self._tf.publish([odometry_transform(msg)] + self._sole_transforms(msg))
+
+    def _sole_transforms(self, odometry: Odometry) -> list[TransformStamped]:
+        """Return base_frame -> the soles from the joints the estimate used (tf_soles)."""
+        if not self._values['tf_soles'] or self._joints is None:
+            return []
+        names = tuple(n for spec in self._model.legs.values() for n in spec.joints)
+        poses = self._model.soles_in_base(
+            names, np.array([self._joints.positions[n] for n in names]))
+        return [transform_msg(odometry.header.stamp, odometry.child_frame_id, spec.sole_frame,
+                              *poses[side]) for side, spec in self._model.legs.items()]
 
     def _publish_state(self, reference: VelocityCommand) -> None:
         """Publish walk/state when it changes (latched)."""

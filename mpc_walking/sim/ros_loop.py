@@ -23,6 +23,7 @@ from mpc_walking.bag.mcap_bag import BagWriter
 from mpc_walking.ros import qos
 from mpc_walking.ros.conversions import trajectory_from_msgs
 from mpc_walking.ros.leg_ik_node import LegIkNode
+from mpc_walking.ros.robot_description import robot_description_path
 from mpc_walking.ros.walk_planner_node import WalkPlannerNode
 from mpc_walking.sim.mujoco_sim_node import MujocoSimNode
 from mpc_walking.sim.schedule import Schedule
@@ -106,6 +107,8 @@ def walk_log(run: PhysicsRun, schedule: Schedule) -> WalkLog:
 
 def _overrides(values: dict[str, Any], sim_time: bool) -> list[Parameter]:
     extra = [Parameter('use_sim_time', value=True)] if sim_time else []
+    # The file, not the robot_description topic nothing publishes here: no wait.
+    values = {'robot_description_file': str(robot_description_path('')), **values}
     return extra + [Parameter(k, value=v) for k, v in values.items()]
 
 

@@ -23,10 +23,12 @@ import time
 from geometry_msgs.msg import Twist, Vector3
 from mpc_walking.harness.ros_graph import RosHarness
 from mpc_walking.ros import qos
+from mpc_walking.ros.robot_description import robot_description_path
 from mpc_walking.ros.walk_planner_node import WalkPlannerNode
 import numpy as np
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 _COMMANDS = ((0.2, 0.0, 0.0), (0.0, 0.15, 0.0), (0.1, 0.0, 0.4), (-0.1, 0.0, 0.0),
@@ -48,7 +50,8 @@ def latency(trials: int) -> list[float]:
     for _ in range(trials):
         context = rclpy.Context()
         rclpy.init(context=context, domain_id=random.randint(1, 101))
-        node = WalkPlannerNode(context=context)
+        node = WalkPlannerNode(context=context, parameter_overrides=[Parameter(
+            'robot_description_file', value=str(robot_description_path('')))])
         helper = rclpy.create_node('bench_helper', context=context)
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(node)

@@ -1,7 +1,14 @@
-"""The interfaces a robot stack plugs into: walk/state, walk/enable, walk/stop, e-stop."""
+"""The interfaces a robot stack plugs into: walk/state, enable, stop, e-stop, odom, TF."""
 
 from geometry_msgs.msg import Twist, Vector3
+from mpc_walking.core.geometry import (
+    quaternion_rotation,
+    rotation_quaternion,
+    tilt_rotation,
+    yaw_rotation,
+)
 from mpc_walking.core.legs.leg_controller import LEFT_LEG, RIGHT_LEG
+from mpc_walking.core.walk_types import Side
 from mpc_walking.harness.ros_graph import RosHarness
 from mpc_walking.ros import qos
 from mpc_walking.ros.leg_ik_node import LegIkNode
@@ -12,6 +19,7 @@ import pytest
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Bool, Float64MultiArray, String
 from std_srvs.srv import SetBool, Trigger
+from tf2_msgs.msg import TFMessage
 import yaml
 
 
@@ -127,28 +135,88 @@ def test_the_emergency_stop_freezes_the_joints_until_released_and_reset(leg_ik):
                                atol=1e-9)
 
 
+def _stand_still(ros, roll=0.0, yaw=0.5, knee=0.0, samples=20):
+    """Publish joint states and a tilted, turned IMU on the sim clock."""
+    joints = ros.helper.create_publisher(JointState, 'joint_states', qos.SENSOR)
+    imu = ros.helper.create_publisher(Imu, 'imu/data', qos.SENSOR)
+    ros.sync_clock()
+    positions = [0.0] * 12
+    positions[3] = positions[9] = knee
+    quaternion = rotation_quaternion(yaw_rotation(yaw) @ tilt_rotation(roll, 0.0))
+    for _ in range(samples):
+        joints.publish(JointState(name=list(LEFT_LEG + RIGHT_LEG), position=positions,
+                                  velocity=[0.0] * 12))
+        msg = Imu()
+        msg.orientation.x, msg.orientation.y, msg.orientation.z, msg.orientation.w = (
+            float(v) for v in quaternion)
+        imu.publish(msg)
+        ros.sim_time += 0.01
+        ros.publish_clock()
+        ros.spin_for(0.01)
+    return positions
+
+
 def test_odometry_is_published_from_joint_states_and_imu():
     ros = RosHarness(WalkPlannerNode, odometry_rate=100.0, base_frame='torso_link')
     try:
         odometry = ros.listen('odom', Odometry, qos.SENSOR)
-        joints = ros.helper.create_publisher(JointState, 'joint_states', qos.SENSOR)
-        imu = ros.helper.create_publisher(Imu, 'imu/data', qos.SENSOR)
-        ros.sync_clock()
-        for _ in range(20):
-            joints.publish(JointState(name=list(LEFT_LEG + RIGHT_LEG),
-                                      position=[0.0] * 12, velocity=[0.0] * 12))
-            msg = Imu()
-            msg.orientation.z, msg.orientation.w = np.sin(0.25), np.cos(0.25)  # yaw 0.5
-            imu.publish(msg)
-            ros.sim_time += 0.01
-            ros.publish_clock()
-            ros.spin_for(0.01)
+        _stand_still(ros, roll=0.1)
         assert ros.spin_until(lambda: len(odometry) > 3)
         last = odometry[-1]
         assert (last.header.frame_id, last.child_frame_id) == ('odom', 'torso_link')
-        # Standing still: the start-up pose is the origin, heading 0, whatever the IMU's.
+        # Standing still: the start-up pose is the origin, heading 0, whatever the IMU's;
+        # the roll is the IMU's.
         assert abs(last.pose.pose.position.x) < 1e-9 and abs(last.pose.pose.position.y) < 1e-9
-        assert abs(last.pose.pose.orientation.z) < 1e-9
+        q = last.pose.pose.orientation
+        np.testing.assert_allclose([q.x, q.y, q.z, q.w], [np.sin(0.05), 0.0, 0.0, np.cos(0.05)],
+                                   atol=1e-9)
         assert all(np.isfinite(last.pose.covariance)) and last.pose.covariance[0] > 0.0
+    finally:
+        ros.close()
+
+
+def test_tf_carries_the_odometry_and_with_tf_soles_the_measured_soles():
+    ros = RosHarness(WalkPlannerNode, odometry_rate=100.0, tf_soles=True)
+    try:
+        odometry = ros.listen('odom', Odometry, qos.SENSOR)
+        tf = ros.listen('/tf', TFMessage, qos.TF)
+        positions = _stand_still(ros, knee=0.6)
+        assert ros.spin_until(lambda: len(tf) > 3 and len(odometry) > 3)
+        stamps = {(o.header.stamp.sec, o.header.stamp.nanosec): o for o in odometry}
+        message = next(m for m in reversed(tf) if (
+            m.transforms[0].header.stamp.sec, m.transforms[0].header.stamp.nanosec) in stamps)
+        base, *soles = message.transforms
+        pose = stamps[(base.header.stamp.sec, base.header.stamp.nanosec)].pose.pose
+        # odom -> the URDF root: the odometry's pose, so robot_state_publisher's tree joins.
+        assert (base.header.frame_id, base.child_frame_id) == ('odom', 'body_link')
+        assert (base.transform.translation.z, base.transform.rotation.w) == (
+            pose.position.z, pose.orientation.w)
+        model = ros.node._model
+        names = LEFT_LEG + RIGHT_LEG
+        expected = model.soles_in_base(names, np.array(positions))
+        assert [(t.header.frame_id, t.child_frame_id) for t in soles] == [
+            ('body_link', 'l_sole'), ('body_link', 'r_sole')]
+        for transform, side in zip(soles, (Side.LEFT, Side.RIGHT)):
+            t = transform.transform.translation
+            np.testing.assert_allclose([t.x, t.y, t.z], expected[side][0], atol=1e-9)
+            q = transform.transform.rotation
+            np.testing.assert_allclose(quaternion_rotation([q.x, q.y, q.z, q.w]),
+                                       expected[side][1], atol=1e-9)
+        # The knees bent: the soles rise towards the torso.
+        straight = model.soles_in_base(names, np.zeros(12))
+        assert expected[Side.LEFT][0][2] > straight[Side.LEFT][0][2] + 0.01
+    finally:
+        ros.close()
+
+
+def test_without_tf2_msgs_the_tf_layer_stays_off(monkeypatch):
+    from mpc_walking.ros import transforms
+    monkeypatch.setattr(transforms, 'TFMessage', None)
+    ros = RosHarness(WalkPlannerNode, odometry_rate=100.0)
+    try:
+        assert ros.node._tf is not None and not ros.node._tf.available
+        odometry = ros.listen('odom', Odometry, qos.SENSOR)
+        _stand_still(ros)
+        assert ros.spin_until(lambda: len(odometry) > 3)
     finally:
         ros.close()

@@ -14,10 +14,10 @@ simulated robot (``python -m mpc_walking.sim.odometry_trials``).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from mpc_walking.core.estimation.state_estimator import StateEstimate
-from mpc_walking.core.geometry import rotate_planar, wrap_angle
+from mpc_walking.core.geometry import rotate_planar, wrap_angle, yaw_rotation
 from mpc_walking.core.walk_types import Side
 import numpy as np
 from numpy.typing import NDArray
@@ -41,6 +41,7 @@ class OdometryPose:
     :param yaw_rate: [rad/s].
     :param distance: path length walked (the support soles' travel) [m].
     :param turned: absolute angle turned [rad].
+    :param tilt: the torso's roll and pitch, as the rotation ``R_z(-yaw) R`` (from the IMU).
     """
 
     position: FloatArray
@@ -49,6 +50,12 @@ class OdometryPose:
     yaw_rate: float
     distance: float
     turned: float
+    tilt: FloatArray = field(default_factory=lambda: np.eye(3))
+
+    @property
+    def orientation(self) -> FloatArray:
+        """Return the torso's orientation in ``odom``: the heading, then the IMU's tilt."""
+        return yaw_rotation(self.yaw) @ self.tilt
 
     @property
     def position_variance(self) -> float:
@@ -123,6 +130,7 @@ class LegOdometry:
             dt = time - self._last[0]
             velocity = (position[:2] - self._last[1].position[:2]) / dt
             yaw_rate = wrap_angle(yaw - self._last[1].yaw) / dt
-        pose = OdometryPose(position, yaw, velocity, yaw_rate, self._distance, self._turned)
+        pose = OdometryPose(position, yaw, velocity, yaw_rate, self._distance, self._turned,
+                            estimate.base_tilt)
         self._last = (time, pose)
         return pose

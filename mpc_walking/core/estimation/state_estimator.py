@@ -63,6 +63,8 @@ class StateEstimate:
     :param support_yaw: the support sole's heading, the IMU's world [rad].
     :param base: the torso origin (the URDF root) in the support sole's frame [m].
     :param base_yaw: the torso's heading relative to the support sole [rad].
+    :param base_tilt: the torso's attitude without its heading, ``R_z(-yaw) R`` of the IMU's
+        orientation ``R`` (its roll and pitch).
     """
 
     contact: Contact
@@ -75,6 +77,7 @@ class StateEstimate:
     support_yaw: float = 0.0
     base: FloatArray = field(default_factory=lambda: np.zeros(3))
     base_yaw: float = 0.0
+    base_tilt: FloatArray = field(default_factory=lambda: np.eye(3))
 
 
 def _wrap(angle: float) -> float:
@@ -162,16 +165,16 @@ class StateEstimator:
         heading = yaw_rotation(yaw)
         other = soles[lower.other]
         other_yaw = math.atan2(other.rotation[1, 0], other.rotation[0, 0]) - yaw
+        torso_yaw = math.atan2(rotation[1, 0], rotation[0, 0])
         return StateEstimate(
             contact=contact, support=lower,
             com=heading.T @ (np.asarray(com) - sole.translation),
             com_velocity=heading.T @ ((com_jacobian - sole_jacobian) @ v),
             other_sole=heading.T @ (other.translation - sole.translation),
             other_yaw=math.atan2(math.sin(other_yaw), math.cos(other_yaw)),
-            support_normal=yaw_rotation(math.atan2(rotation[1, 0], rotation[0, 0])).T
-            @ sole.rotation[:, 2],
+            support_normal=yaw_rotation(torso_yaw).T @ sole.rotation[:, 2],
             support_yaw=yaw, base=heading.T @ -sole.translation,
-            base_yaw=_wrap(math.atan2(rotation[1, 0], rotation[0, 0]) - yaw))
+            base_yaw=_wrap(torso_yaw - yaw), base_tilt=yaw_rotation(torso_yaw).T @ rotation)
 
     def _contact_from(self, left_z: float, right_z: float) -> Contact:
         # Hysteresis: leaving double support needs the full band, entering half of it.

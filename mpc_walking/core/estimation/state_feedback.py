@@ -73,6 +73,28 @@ class ImuMeasurement:
     angular_velocity: FloatArray = field(default_factory=lambda: np.zeros(3))
 
 
+def fresh_estimate(estimator: StateEstimator, now: float, timeout: float,
+                   joints: JointMeasurement | None, imu: ImuMeasurement | None
+                   ) -> StateEstimate | FeedbackStatus:
+    """
+    Return the state estimate from the latest measurements, or why there is none.
+
+    :param estimator: the estimator.
+    :param now: the time [s].
+    :param timeout: measurements older than this are stale [s].
+    :param joints: the latest joint state, if any.
+    :param imu: the latest IMU reading, if any.
+    :return: the estimate; NO_MEASUREMENTS, STALE or INVALID.
+    """
+    if joints is None or imu is None:
+        return FeedbackStatus.NO_MEASUREMENTS
+    if not is_fresh(min(joints.time, imu.time), now, timeout):
+        return FeedbackStatus.STALE
+    estimate = estimator.estimate(joints.positions, joints.velocities, imu.orientation,
+                                  imu.angular_velocity)
+    return FeedbackStatus.INVALID if estimate is None else estimate
+
+
 class StateFeedback:
     """
     Correct the planner's CoM state from measurements.
@@ -202,14 +224,9 @@ class StateFeedback:
                  imu: ImuMeasurement | None
                  ) -> FeedbackStatus | tuple[FloatArray, FloatArray]:
         """Return the measured CoM position and velocity in the plan's world, or why not."""
-        if joints is None or imu is None:
-            return FeedbackStatus.NO_MEASUREMENTS
-        if not is_fresh(min(joints.time, imu.time), now, self.timeout):
-            return FeedbackStatus.STALE
-        estimate = self.estimator.estimate(joints.positions, joints.velocities,
-                                           imu.orientation, imu.angular_velocity)
-        if estimate is None:
-            return FeedbackStatus.INVALID
+        estimate = fresh_estimate(self.estimator, now, self.timeout, joints, imu)
+        if isinstance(estimate, FeedbackStatus):
+            return estimate
         self.contact, self.estimate = estimate.contact, estimate
         com, com_velocity = estimate.com[:2], estimate.com_velocity[:2]
         side = estimate.support

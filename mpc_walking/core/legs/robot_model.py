@@ -124,17 +124,20 @@ class RobotModel:
     """
     A humanoid's kinematics: forward kinematics, CoM and analytic leg IK.
 
-    :param urdf: path of the URDF.
+    :param urdf: path of the URDF, or the URDF itself (XML text, as on robot_description).
     :param left: the left leg's joints and sole frame.
     :param right: the right leg's joints and sole frame.
     :raises ModelError: when the legs are not of the supported structure.
     """
 
     def __init__(self, urdf: str, left: LegSpec, right: LegSpec) -> None:
+        is_xml = urdf.lstrip().startswith('<')
         try:
-            self.model = pin.buildModelFromUrdf(urdf, pin.JointModelFreeFlyer())
+            self.model = (pin.buildModelFromXML(urdf, pin.JointModelFreeFlyer()) if is_xml
+                          else pin.buildModelFromUrdf(urdf, pin.JointModelFreeFlyer()))
         except (RuntimeError, ValueError) as error:
-            raise ModelError(f'cannot load {urdf}: {error}') from error
+            source = 'the robot description' if is_xml else urdf
+            raise ModelError(f'cannot load {source}: {error}') from error
         self.data = self.model.createData()
         self.legs = {Side.LEFT: left, Side.RIGHT: right}
         self.joint_names = tuple(self.model.names[i] for i in range(2, self.model.njoints))
@@ -146,6 +149,24 @@ class RobotModel:
         self.neutral = pin.neutral(self.model)
         self._sole_frame_id = {side: self.model.getFrameId(spec.sole_frame)
                                for side, spec in self.legs.items()}
+
+    @property
+    def root_link(self) -> str:
+        """Return the URDF's root link (the torso: the free flyer's body)."""
+        return str(next(frame.name for frame in self.model.frames
+                        if frame.parentJoint == 1 and frame.type == pin.FrameType.BODY))
+
+    def soles_in_base(self, names: tuple[str, ...], values: FloatArray
+                      ) -> dict[Side, tuple[FloatArray, FloatArray]]:
+        """
+        Return both soles' poses in the root link's frame (forward kinematics).
+
+        :param names: joint names (the others at their neutral values).
+        :param values: their positions [rad].
+        :return: side -> (position [m], rotation).
+        """
+        q = self.set_joint_positions(self.neutral, names, values)
+        return self.sole_poses(self.configuration(np.zeros(3), np.eye(3), {}, q))
 
     @property
     def total_mass(self) -> float:

@@ -185,6 +185,18 @@ class LegSupervisor:
         """Return True while the emergency stop holds the joints."""
         return self._stopped
 
+    def is_stepping(self, now: float) -> bool:
+        """
+        Return True while a step is under way or planned: the legs must not stop now.
+
+        :param now: time [s].
+        """
+        if self.state is ServoState.RETURNING:
+            return True
+        trajectory = self.sampler.trajectory
+        return (self.state in (ServoState.TRACKING, ServoState.FINISHING_STEP)
+                and trajectory is not None and trajectory.next_step(now) is not None)
+
     def reset_stop(self, now: float) -> None:
         """
         Leave the emergency stop: ramp from the frozen pose to the standing one, then stand.

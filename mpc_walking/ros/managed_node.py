@@ -1,0 +1,86 @@
+"""
+The nodes' lifecycle: managed (lifecycle) nodes whose work runs in timers.
+
+Built, a node has declared and validated its parameters and loaded its robot (``ros2 run``
+fails at once on a bad one). With ``autostart`` (the default) it then configures and
+activates itself, so ``ros2 run`` and a plain launch file need nothing more; without it a
+lifecycle manager (ros2_control-style stacks, nav2's lifecycle manager) drives
+configure / activate / deactivate. Active, the work timers run; inactive, they do not: the
+node publishes no plans or joint commands (the servos hold the last one). A node refuses
+to deactivate while the robot steps (the transition fails, the node stays active):
+stopped mid-stride it would fall. Stop it first (``walk/stop``) and deactivate once standing.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
+from rclpy.timer import Timer
+
+
+class ManagedNode(LifecycleNode):
+    """
+    A lifecycle node whose work timers run only while it is active.
+
+    :param node_name: the node's name.
+    :param kwargs: passed to :class:`rclpy.lifecycle.LifecycleNode`.
+    """
+
+    def __init__(self, node_name: str, **kwargs: Any) -> None:
+        super().__init__(node_name, **kwargs)
+        self._work_timers: list[Timer] = []
+
+    def manage(self, timers: list[Timer], autostart: bool) -> None:
+        """
+        Put the work timers under the lifecycle; come up active when ``autostart``.
+
+        :param timers: the timers that run only while active.
+        :param autostart: configure and activate now.
+        """
+        self._work_timers = timers
+        for timer in timers:
+            timer.cancel()
+        if autostart:
+            self.trigger_configure()
+            self.trigger_activate()
+
+    def busy(self) -> str | None:
+        """Return why the node may not deactivate now (the robot steps), or None."""
+        return None
+
+    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Configure: everything was built and validated with the node."""
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Activate: start the work timers."""
+        self.resume()
+        for timer in self._work_timers:
+            timer.reset()
+        self.get_logger().info('active')
+        return super().on_activate(state)
+
+    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Deactivate: stop the work timers, unless the robot steps."""
+        reason = self.busy()
+        if reason is not None:
+            self.get_logger().warning(f'deactivation refused: {reason}')
+            return TransitionCallbackReturn.FAILURE
+        for timer in self._work_timers:
+            timer.cancel()
+        self.get_logger().info('inactive: nothing commanded until activated')
+        return super().on_deactivate(state)
+
+    def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Clean up: nothing to release (the node keeps what it built)."""
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Shut down: stop the work timers whatever the robot does."""
+        for timer in self._work_timers:
+            timer.cancel()
+        return TransitionCallbackReturn.SUCCESS
+
+    def resume(self) -> None:
+        """Prepare to run again after an inactive time (a subclass's hook)."""

@@ -1,0 +1,110 @@
+"""The nodes as managed (lifecycle) nodes: active by default, driven by change_state."""
+
+from geometry_msgs.msg import Twist, Vector3
+from lifecycle_msgs.msg import State, Transition
+from lifecycle_msgs.srv import ChangeState, GetState
+from mpc_walking.harness.ros_graph import RosHarness
+from mpc_walking.ros.leg_ik_node import LegIkNode
+from mpc_walking.ros.walk_planner_node import WalkPlannerNode
+import numpy as np
+from std_msgs.msg import Float64MultiArray
+from std_srvs.srv import Trigger
+
+
+def _call(ros, service_type, name, request):
+    client = ros.helper.create_client(service_type, name)
+    assert client.wait_for_service(timeout_sec=5.0)
+    future = client.call_async(request)
+    assert ros.spin_until(future.done)
+    return future.result()
+
+
+def _state(ros, node):
+    return _call(ros, GetState, f'/{node}/get_state', GetState.Request()).current_state.id
+
+
+def _transition(ros, node, transition):
+    request = ChangeState.Request()
+    request.transition.id = transition
+    return _call(ros, ChangeState, f'/{node}/change_state', request).success
+
+
+def _advance(ros, seconds, period=0.1):
+    """Advance the sim clock without waiting for plans (an inactive node sends none)."""
+    for _ in range(round(seconds / period)):
+        ros.sim_time += period
+        ros.publish_clock()
+        ros.spin_for(0.02)
+
+
+def test_the_planner_comes_up_active_by_default():
+    ros = RosHarness(WalkPlannerNode)
+    try:
+        assert _state(ros, 'walk_planner') == State.PRIMARY_STATE_ACTIVE
+    finally:
+        ros.close()
+
+
+def test_without_autostart_the_planner_plans_only_once_activated():
+    ros = RosHarness(WalkPlannerNode, autostart=False)
+    try:
+        ros.listen_to_plans()
+        plans = ros.received['walk/com_trajectory']
+        assert _state(ros, 'walk_planner') == State.PRIMARY_STATE_UNCONFIGURED
+        _advance(ros, 0.5)
+        assert not plans
+        assert _transition(ros, 'walk_planner', Transition.TRANSITION_CONFIGURE)
+        _advance(ros, 0.5)
+        assert not plans and _state(ros, 'walk_planner') == State.PRIMARY_STATE_INACTIVE
+        assert _transition(ros, 'walk_planner', Transition.TRANSITION_ACTIVATE)
+        ros.tick(3)
+        assert len(plans) >= 3
+    finally:
+        ros.close()
+
+
+def test_the_planner_refuses_to_deactivate_while_walking_and_stops_planning_standing():
+    ros = RosHarness(WalkPlannerNode)
+    try:
+        ros.listen_to_plans()
+        for _ in range(12):
+            ros.send(Twist(linear=Vector3(x=0.1)))
+            ros.tick()
+        assert not _transition(ros, 'walk_planner', Transition.TRANSITION_DEACTIVATE)
+        assert _state(ros, 'walk_planner') == State.PRIMARY_STATE_ACTIVE
+        assert _call(ros, Trigger, 'walk/stop', Trigger.Request()).success
+        for _ in range(60):
+            ros.tick()
+            if _transition(ros, 'walk_planner', Transition.TRANSITION_DEACTIVATE):
+                break
+        assert _state(ros, 'walk_planner') == State.PRIMARY_STATE_INACTIVE
+        plans = ros.received['walk/com_trajectory']
+        count = len(plans)
+        _advance(ros, 0.5)
+        assert len(plans) == count
+        # Active again: planning resumes, no deadline miss counted for the time inactive.
+        misses = ros.node.counters.deadline_misses
+        assert _transition(ros, 'walk_planner', Transition.TRANSITION_ACTIVATE)
+        ros.tick(3)
+        assert ros.node.counters.deadline_misses == misses
+    finally:
+        ros.close()
+
+
+def test_leg_ik_inactive_sends_no_command_and_resumes_without_a_jump():
+    ros = RosHarness(LegIkNode, startup_ramp_time=0.0, startup_wait=0.0,
+                     command_type='forward_position', servo_compensation=False)
+    try:
+        commands = ros.listen('forward_position_controller/commands', Float64MultiArray)
+        ros.tick(count=20, period=0.005, topic='forward_position_controller/commands')
+        standing = np.array(commands[-1].data)
+        assert _transition(ros, 'leg_ik', Transition.TRANSITION_DEACTIVATE)
+        count = len(commands)
+        _advance(ros, 0.2, period=0.005)
+        assert len(commands) == count
+        assert _transition(ros, 'leg_ik', Transition.TRANSITION_ACTIVATE)
+        ros.tick(count=5, period=0.005, topic='forward_position_controller/commands')
+        np.testing.assert_allclose(commands[-1].data, standing, atol=1e-9)
+        assert ros.node.late_ticks == 0
+    finally:
+        ros.close()

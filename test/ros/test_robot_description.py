@@ -1,0 +1,71 @@
+"""The robot description on the latched robot_description topic, published and read."""
+
+import time
+
+from mpc_walking.harness.ros_graph import RosHarness
+from mpc_walking.ros import qos
+from mpc_walking.ros.leg_ik_node import LegIkNode
+from mpc_walking.ros.robot_description import robot_description_path
+from mpc_walking.ros.robot_description_publisher_node import RobotDescriptionPublisherNode
+from mpc_walking.ros.walk_planner_node import WalkPlannerNode
+import pytest
+import rclpy
+from rclpy.parameter import Parameter
+from std_msgs.msg import String
+
+PACKAGE_URDF = robot_description_path('').read_text()
+
+
+@pytest.fixture
+def context():
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=int(time.monotonic_ns()) % 90 + 5)
+    yield context
+    rclpy.shutdown(context=context)
+
+
+def _overrides(**values):
+    return [Parameter(name, value=value) for name, value in values.items()]
+
+
+def test_the_publisher_latches_the_file_for_late_subscribers():
+    ros = RosHarness(RobotDescriptionPublisherNode)
+    try:
+        late = ros.listen('robot_description', String, qos.DESCRIPTION)
+        assert ros.spin_until(lambda: late)
+        assert late[-1].data == PACKAGE_URDF
+    finally:
+        ros.close()
+
+
+@pytest.mark.parametrize('node_class', [WalkPlannerNode, LegIkNode])
+def test_with_no_file_the_nodes_read_the_topic(context, node_class):
+    # A robot whose torso link has another name: only the topic says so.
+    renamed = PACKAGE_URDF.replace('"body_link"', '"pelvis_link"')
+    publisher_node = rclpy.create_node('robot_state_publisher', context=context)
+    publisher_node.create_publisher(String, 'robot_description', qos.DESCRIPTION).publish(
+        String(data=renamed))
+    node = node_class(context=context, parameter_overrides=_overrides(
+        robot_description_file='', robot_description_wait=10.0))
+    try:
+        assert node._model.root_link == 'pelvis_link'
+    finally:
+        node.destroy_node()
+        publisher_node.destroy_node()
+
+
+def test_nothing_on_the_topic_the_package_urdf_after_the_wait(context):
+    start = time.monotonic()
+    node = WalkPlannerNode(context=context, parameter_overrides=_overrides(
+        robot_description_file='', robot_description_wait=0.3))
+    try:
+        assert time.monotonic() - start >= 0.3
+        assert node._model.root_link == 'body_link'
+    finally:
+        node.destroy_node()
+
+
+def test_an_unreadable_file_is_a_clear_error(context):
+    with pytest.raises(ValueError, match='robot_description_file'):
+        RobotDescriptionPublisherNode(context=context, parameter_overrides=_overrides(
+            robot_description_file='/nonexistent/robot.urdf'))
