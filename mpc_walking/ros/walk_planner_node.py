@@ -373,7 +373,8 @@ class WalkPlannerNode(ManagedNode):
         config = self.planner.config
         self._com_pub.publish(com_trajectory_msg(plan.trajectory, stamp, self._frame))
         self._footsteps_pub.publish(footsteps_msg(plan.trajectory, stamp, self._frame))
-        if self._values['publish_markers']:
+        if self._values['publish_markers'] and self._markers_pub.get_subscription_count():
+            # Nobody looking (RViz closed): the markers are not worth building.
             self._markers_pub.publish(markers_msg(plan, stamp, self._frame, config.foot_length,
                                                   config.foot_width, config.com_height))
         counters = self.counters

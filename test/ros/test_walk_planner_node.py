@@ -333,3 +333,23 @@ def test_looking_for_pushes_between_samples_keeps_one_plan_per_sample():
             ROBOT_GAIT.sample_period * ros.node.counters.cycles)
     finally:
         ros.close()
+
+
+def test_markers_are_built_only_for_a_subscriber(monkeypatch):
+    from mpc_walking.ros import walk_planner_node
+    built = []
+    original = walk_planner_node.markers_msg
+    monkeypatch.setattr(walk_planner_node, 'markers_msg',
+                        lambda *args: built.append(1) or original(*args))
+    harness = RosHarness(WalkPlannerNode)
+    try:
+        harness.listen('walk/com_trajectory', walk_planner_node.MultiDOFJointTrajectory)
+        harness.wait_for_subscribers('walk/com_trajectory')
+        harness.tick(5)
+        assert not built
+        markers = harness.listen('walk/markers', walk_planner_node.MarkerArray)
+        assert harness.spin_until(lambda: harness.node._markers_pub.get_subscription_count())
+        harness.tick(5)
+        assert built and harness.spin_until(lambda: markers)
+    finally:
+        harness.close()
