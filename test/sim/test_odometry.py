@@ -8,7 +8,7 @@ from mpc_walking.sim.schedule import Schedule, Segment
 def test_walking_and_turning_the_odometry_drifts_under_the_targets():
     schedule = Schedule((Segment(0.0, VelocityCommand(), 'stand'),
                          Segment(3.0, VelocityCommand(0.15, 0.0, 0.3), 'arc')), 11.0)
-    drift, fell = drift_over(schedule)
+    drift, fell, slips = drift_over(schedule)
     assert not fell
     for use_imu_yaw in (True, False):
         walked, error, turned, yaw_error = drift[use_imu_yaw]
@@ -16,3 +16,5 @@ def test_walking_and_turning_the_odometry_drifts_under_the_targets():
         # The targets: under 5 % of the distance, 3 % of the angle turned.
         assert error < 0.05 * walked
         assert yaw_error < 0.03 * turned
+    # Without the IMU, the heading error is the stance feet's turning on the floor.
+    assert abs(drift[False][3] - abs(sum(slips))) < 0.005
