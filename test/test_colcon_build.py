@@ -40,7 +40,8 @@ def test_installed_layout(install_base):
     prefix = install_base / 'mpc_walking'
     scripts = _console_scripts()
     # The nodes and the bag tools; demo, experiments and benches are tools, not executables.
-    assert set(scripts) == {'walk_planner', 'leg_ik', 'bag_record', 'bag_replay', 'mujoco_sim'}
+    assert set(scripts) == {'walk_planner', 'leg_ik', 'bag_record', 'bag_replay', 'mujoco_sim',
+                            'robot_description_publisher'}
     for name in scripts:
         assert os.access(prefix / 'lib' / 'mpc_walking' / name, os.X_OK), name
     assert (prefix / 'share/ament_index/resource_index/packages/mpc_walking').is_file()

@@ -18,6 +18,11 @@ from typing import Any
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rclpy.timer import Timer
 
+_LIFECYCLE_ATTRIBUTES = ('_state_machine', '_service_change_state', '_service_get_state',
+                         '_service_get_available_states', '_service_get_available_transitions',
+                         '_service_get_transition_graph')
+"""rclpy's LifecycleNode attributes that reference the node back (rclpy 7.1)."""
+
 
 class ManagedNode(LifecycleNode):
     """
@@ -84,3 +89,14 @@ class ManagedNode(LifecycleNode):
 
     def resume(self) -> None:
         """Prepare to run again after an inactive time (a subclass's hook)."""
+
+    def destroy_node(self) -> None:
+        """Destroy the node and break the reference cycles rclpy's lifecycle leaves."""
+        super().destroy_node()
+        # The lifecycle services hold methods bound to the node: a cycle the garbage
+        # collector frees later, possibly in a forked child (a test runner's worker), where
+        # freeing the rcl handles crashes. Broken here, the node is freed at once.
+        for name in _LIFECYCLE_ATTRIBUTES:
+            if hasattr(self, name):
+                setattr(self, name, None)
+        self._work_timers = []

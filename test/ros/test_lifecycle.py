@@ -1,5 +1,8 @@
 """The nodes as managed (lifecycle) nodes: active by default, driven by change_state."""
 
+import gc
+import os
+
 from geometry_msgs.msg import Twist, Vector3
 from lifecycle_msgs.msg import State, Transition
 from lifecycle_msgs.srv import ChangeState, GetState
@@ -7,6 +10,7 @@ from mpc_walking.harness.ros_graph import RosHarness
 from mpc_walking.ros.leg_ik_node import LegIkNode
 from mpc_walking.ros.walk_planner_node import WalkPlannerNode
 import numpy as np
+import pytest
 from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
 
@@ -108,3 +112,21 @@ def test_leg_ik_inactive_sends_no_command_and_resumes_without_a_jump():
         assert ros.node.late_ticks == 0
     finally:
         ros.close()
+
+
+@pytest.mark.parametrize('node_class', [WalkPlannerNode, LegIkNode])
+def test_a_destroyed_node_leaves_nothing_a_forked_child_cannot_free(node_class):
+    # rclpy's lifecycle services hold the node's bound methods: left to the garbage
+    # collector, that cycle was freed in a forked child (flake8's workers) and crashed it.
+    ros = RosHarness(node_class)
+    ros.close()
+    gc.disable()
+    try:
+        pid = os.fork()
+        if pid == 0:
+            gc.collect()
+            os._exit(0)
+        _, status = os.waitpid(pid, 0)
+    finally:
+        gc.enable()
+    assert status == 0

@@ -32,6 +32,9 @@ def _call(ros, service_type, name, request):
 
 
 def _state(ros):
+    # Published after the plan of the same cycle: let it arrive.
+    assert ros.spin_until(lambda: ros.received['walk/state'])
+    ros.spin_for(0.05)
     return yaml.safe_load(ros.received['walk/state'][-1].data)
 
 
