@@ -1,7 +1,8 @@
 """
 Regenerate the committed scenario bags and their golden summaries.
 
-Usage: ``python bags/make_bags.py`` (from the repository root, in the project's venv).
+Usage: ``python bags/make_bags.py [--golden]`` (from the repository root, in the project's
+venv; ``--golden`` rewrites the golden summaries of the committed bags only).
 
 - ``omnidirectional/``: the closed loop (walk_planner, leg_ik, kinematic robot) driven by a
   scripted cmd_vel sequence; the bag keeps its inputs: cmd_vel (10 Hz), joint_states and
@@ -85,13 +86,15 @@ def make_bad_input(path: Path) -> None:
 
 
 def main() -> int:
-    """Write both scenarios and their golden summaries."""
+    """Write both scenarios and their golden summaries (``--golden``: the summaries only)."""
+    golden_only = '--golden' in sys.argv[1:]
     for name, make, parameters in (('omnidirectional', make_omnidirectional, {}),
                                    ('bad_input', make_bad_input, {})):
         folder = HERE / name
         folder.mkdir(exist_ok=True)
         bag = folder / f'{name}.mcap'
-        make(bag)
+        if not golden_only:
+            make(bag)
         golden = summary(replay_through_planner(bag, **parameters))
         (folder / 'golden.json').write_text(json.dumps(golden, indent=2) + '\n')
         print(f'{bag}: {bag.stat().st_size / 1024:.0f} KiB, {golden}')

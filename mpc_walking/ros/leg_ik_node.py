@@ -33,6 +33,7 @@ from mpc_walking.ros.managed_node import ManagedNode
 from mpc_walking.ros.node_time import NodeTime
 from mpc_walking.ros.robot_description import robot_model
 from mpc_walking.ros.run import run_node
+from mpc_walking.ros.throttled_log import ThrottledLog
 import numpy as np
 from numpy.typing import NDArray
 from sensor_msgs.msg import Imu, JointState
@@ -69,6 +70,7 @@ class LegIkNode(ManagedNode):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__('leg_ik', **kwargs)
         values = parameters.declare(self, parameters.LEG_IK_PARAMETERS)
+        self._log = ThrottledLog(self.get_logger(), _THROTTLE)
         self.command_type = str(values['command_type'])
         if self.command_type not in _COMMAND_TYPES:
             raise ConfigError('command_type', self.command_type, ' or '.join(_COMMAND_TYPES))
@@ -144,7 +146,7 @@ class LegIkNode(ManagedNode):
             half = read(msg)
         except PlanMessageError as error:
             self.rejected_plans += 1
-            self.get_logger().warning(f'plan rejected: {error}', throttle_duration_sec=_THROTTLE)
+            self._log.warning('rejected', f'plan rejected: {error}')
             return
         self._halves[type(half)] = half
         com, contacts = self._halves.get(ComSamples), self._halves.get(ContactSchedule)
@@ -153,10 +155,9 @@ class LegIkNode(ManagedNode):
             height = float(trajectory.com_position[0, 2])
             if abs(height - self._com_height) > COM_HEIGHT_TOLERANCE:
                 # The standing pose (start-up, stale plans) is built for leg_ik's own height.
-                self.get_logger().warning(
-                    f'the plan walks at a CoM height of {height:.3f} m, leg_ik stands at '
-                    f'{self._com_height:.3f} m (com_height): set both alike',
-                    throttle_duration_sec=_THROTTLE)
+                self._log.warning(
+                    'height', f'the plan walks at a CoM height of {height:.3f} m, leg_ik stands '
+                    f'at {self._com_height:.3f} m (com_height): set both alike')
             # Plans are stamped on ROS time; the supervisor lives on this node's timeline.
             self.supervisor.receive(trajectory.shifted(self._time.timeline.offset))
             self._halves.clear()
@@ -176,9 +177,8 @@ class LegIkNode(ManagedNode):
                                           np.array([w.x, w.y, w.z]))
         if attitude is None:
             self.rejected_imu += 1
-            self.get_logger().warning('imu/data with a non-finite or non-unit orientation '
-                                      'ignored: no balance feedback',
-                                      throttle_duration_sec=_THROTTLE)
+            self._log.warning('imu', 'imu/data with a non-finite or non-unit orientation '
+                              'ignored: no balance feedback')
             return
         now = self._time.now()
         if now is not None:
@@ -229,8 +229,7 @@ class LegIkNode(ManagedNode):
         if command is None:
             return
         if command.state is ServoState.HOLDING:
-            self.get_logger().error(f'holding the last command: {command.error}',
-                                    throttle_duration_sec=_THROTTLE)
+            self._log.error('holding', f'holding the last command: {command.error}')
         elif command.state is ServoState.RETURNING and previous is not ServoState.RETURNING:
             self.get_logger().warning('plans stopped: closing the stance, then standing')
         decisions = sum(self.supervisor.decisions.values())
@@ -239,7 +238,7 @@ class LegIkNode(ManagedNode):
             decision = self.supervisor.plan_decision
             warning = None if decision is None else _DECISION_WARNINGS.get(decision)
             if warning is not None:
-                self.get_logger().warning(warning, throttle_duration_sec=_THROTTLE)
+                self._log.warning(warning, warning)
         self._publish(command.positions, command.velocities)
 
     def _on_diagnostics(self) -> None:

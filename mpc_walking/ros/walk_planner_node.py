@@ -31,12 +31,7 @@ from mpc_walking.core.planning.walk_plan import PlanStatus, WalkPlan
 from mpc_walking.core.planning.walking_state import WalkingPhase, WalkingState
 from mpc_walking.core.walk_types import Footstep, Side, VelocityCommand
 from mpc_walking.ros import parameters, qos
-from mpc_walking.ros.conversions import (
-    com_trajectory_msg,
-    footsteps_msg,
-    odometry_msg,
-    twist_to_command,
-)
+from mpc_walking.ros.conversions import odometry_msg, twist_to_command
 from mpc_walking.ros.diagnostics import (
     diagnostics_msg,
     planner_problems,
@@ -46,8 +41,10 @@ from mpc_walking.ros.diagnostics import (
 from mpc_walking.ros.managed_node import ManagedNode
 from mpc_walking.ros.markers import markers_msg
 from mpc_walking.ros.node_time import NodeTime
+from mpc_walking.ros.plan_serialization import com_trajectory_bytes, footsteps_bytes
 from mpc_walking.ros.robot_description import robot_model
 from mpc_walking.ros.run import run_node
+from mpc_walking.ros.throttled_log import ThrottledLog
 from mpc_walking.ros.transforms import odometry_transform, TfPublisher, transform_msg
 from nav_msgs.msg import Odometry
 import numpy as np
@@ -64,6 +61,8 @@ DIAGNOSTIC_WINDOW = 2.0
 """Events this recent (rejected commands, deadline misses...) make the status WARN [s]."""
 GRAPH_CHECK_PERIOD = 1.0
 """Period of the checks of who else publishes on the node's topics [s]."""
+GRAPH_WARNING_PERIOD = 10.0
+"""Shortest time between two warnings of one graph problem [s]."""
 
 
 def _type_name(msg_type: type) -> str:
@@ -84,6 +83,8 @@ class WalkPlannerNode(ManagedNode):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__('walk_planner', **kwargs)
         self._values = parameters.declare(self, parameters.WALK_PLANNER_PARAMETERS)
+        self._log = ThrottledLog(self.get_logger(), _THROTTLE)
+        self._graph_log = ThrottledLog(self.get_logger(), GRAPH_WARNING_PERIOD)
         # Invalid start-up parameters raise ConfigError here, before anything runs.
         config = parameters.mpc_config(self._values)
         self._filter = CommandFilter(parameters.command_limits(self._values))
@@ -197,12 +198,11 @@ class WalkPlannerNode(ManagedNode):
                                       else command, now)
         if status is CommandStatus.REJECTED_NOT_FINITE:
             self.counters.rejected_commands += 1
-            self.get_logger().warning('cmd_vel with NaN or infinite values rejected; keeping '
-                                      'the last valid command', throttle_duration_sec=_THROTTLE)
+            self._log.warning('rejected', 'cmd_vel with NaN or infinite values rejected; '
+                              'keeping the last valid command')
         elif status is CommandStatus.CLAMPED:
             self.counters.clamped_commands += 1
-            self.get_logger().warning('cmd_vel beyond the velocity limits clamped',
-                                      throttle_duration_sec=_THROTTLE)
+            self._log.warning('clamped', 'cmd_vel beyond the velocity limits clamped')
 
     def _on_joint_state(self, msg: JointState) -> None:
         self.counters.measurements_received += 1
@@ -266,7 +266,7 @@ class WalkPlannerNode(ManagedNode):
                                 f'{info.topic_type} on {self._cmd_topic}, this node takes '
                                 f'{ours} (cmd_vel_stamped): its commands are ignored')
         for problem in problems:
-            self.get_logger().warning(problem, throttle_duration_sec=10.0)
+            self._graph_log.warning(problem, problem)
         self._graph_problems = problems
 
     # The MPC cycle.
@@ -307,13 +307,12 @@ class WalkPlannerNode(ManagedNode):
                                                            self._imu)
             if self._feedback_status.is_fault:
                 self.counters.stale_measurements += 1
-                self.get_logger().warning(f'state feedback: {self._feedback_status.value}',
-                                          throttle_duration_sec=_THROTTLE)
+                self._log.warning('feedback', f'state feedback: {self._feedback_status.value}')
         plan = self.planner.step(reference)
         if plan.status is not PlanStatus.OPTIMAL:
             self.counters.fallback_plans += 1
-            self.get_logger().warning(f'QP {plan.solve_status.value}: reusing the previous '
-                                      'plan', throttle_duration_sec=_THROTTLE)
+            self._log.warning('fallback', f'QP {plan.solve_status.value}: reusing the previous '
+                              'plan')
         self._publish(plan, now)
         self._publish_state(reference)
         elapsed = time.perf_counter() - start
@@ -367,12 +366,13 @@ class WalkPlannerNode(ManagedNode):
     def _publish(self, plan: WalkPlan, now: float) -> None:
         if not plan.is_finite:
             # Never reached by construction; guards the motors if it ever is.
-            self.get_logger().error('non-finite plan not published', throttle_duration_sec=1.0)
+            self._log.error('non-finite', 'non-finite plan not published')
             return
         stamp = self.get_clock().now().to_msg()
         config = self.planner.config
-        self._com_pub.publish(com_trajectory_msg(plan.trajectory, stamp, self._frame))
-        self._footsteps_pub.publish(footsteps_msg(plan.trajectory, stamp, self._frame))
+        # Written as CDR bytes: the same messages at a tenth of the cost of message objects.
+        self._com_pub.publish(com_trajectory_bytes(plan.trajectory, stamp, self._frame))
+        self._footsteps_pub.publish(footsteps_bytes(plan.trajectory, stamp, self._frame))
         if self._values['publish_markers'] and self._markers_pub.get_subscription_count():
             # Nobody looking (RViz closed): the markers are not worth building.
             self._markers_pub.publish(markers_msg(plan, stamp, self._frame, config.foot_length,

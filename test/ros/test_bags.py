@@ -67,13 +67,9 @@ def test_replay_matches_the_golden_summary(replays, name):
         if isinstance(expected, float):
             assert measured[key] == pytest.approx(expected, abs=1e-6), key
         elif isinstance(expected, list):
-            # Final foot positions: with state feedback, which best-effort joint state a
-            # cycle sees depends on delivery timing; a clean clone's bad-input replay
-            # landed 1.7 mm off the golden one. A behaviour change moves them by steps.
-            assert measured[key] == pytest.approx(expected, abs=5e-3), key
-        elif key == 'stale_measurements':
-            # The same delivery timing: a clean clone counted 55 where the golden has 54.
-            assert abs(measured[key] - expected) <= 2, key
+            # Final foot positions (the replay waits for the latest measurements: a cycle
+            # sees the same ones on any machine).
+            assert measured[key] == pytest.approx(expected, abs=1e-6), key
         else:
             assert measured[key] == expected, key
 
