@@ -95,7 +95,7 @@ class CdrWriter:
 
     def doubles(self, values: FloatArray) -> None:
         """
-        Append doubles (a nested message of doubles only, or several of them).
+        Append 64-bit floats: one or more nested messages made of doubles only.
 
         :param values: the values, in field order.
         """
