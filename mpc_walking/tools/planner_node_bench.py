@@ -8,7 +8,8 @@ Usage: ``python -m mpc_walking.tools.planner_node_bench [--minutes 10]``. Prints
 - the node's cycle time {median, p99}: its timer callback from the clock read to the last
   publish, conversions and publishing included;
 - deadline misses over the given minutes of simulated walking (sim time, as fast as it goes,
-  an omnidirectional command changing every 5 s);
+  an omnidirectional command changing every 5 s), without and with a subscriber to the
+  markers (built only for one);
 - the process's peak resident memory.
 """
 
@@ -20,6 +21,7 @@ import resource
 import sys
 import time
 
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist, Vector3
 from mpc_walking.harness.ros_graph import RosHarness
 from mpc_walking.ros import qos
@@ -30,6 +32,7 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from trajectory_msgs.msg import MultiDOFJointTrajectory
+from visualization_msgs.msg import MarkerArray
 
 _COMMANDS = ((0.2, 0.0, 0.0), (0.0, 0.15, 0.0), (0.1, 0.0, 0.4), (-0.1, 0.0, 0.0),
              (0.15, -0.1, -0.3), (0.0, 0.0, 0.0))
@@ -79,15 +82,21 @@ def latency(trials: int) -> list[float]:
     return results
 
 
-def simulated_walk(minutes: float) -> tuple[WalkPlannerNode, float]:
+def simulated_walk(minutes: float, markers: bool) -> tuple[WalkPlannerNode, float]:
     """
     Walk for ``minutes`` of sim time as fast as possible.
 
     :param minutes: simulated duration.
+    :param markers: subscribe to walk/markers (RViz open): the node builds them.
     :return: the node (its counters hold the figures) and the wall time taken [s].
     """
     ros = RosHarness(WalkPlannerNode)
-    ros.listen_to_plans()
+    ros.listen('walk/com_trajectory', MultiDOFJointTrajectory)
+    ros.listen('walk/footsteps', MultiDOFJointTrajectory)
+    ros.listen('/diagnostics', DiagnosticArray, qos.DIAGNOSTICS)
+    ros.listen('walk/markers', MarkerArray) if markers else ros.received.setdefault(
+        'walk/markers', [])
+    ros.wait_for_subscribers('walk/com_trajectory')
     cycles = round(minutes * 600)
     start = time.perf_counter()
     try:
@@ -119,14 +128,16 @@ def main(argv: list[str] | None = None) -> int:
     lat = np.array(latency(args.trials)) * 1e3
     print(f'cmd_vel -> first walking plan latency [ms] ({len(lat)} trials): median '
           f'{np.median(lat):.1f}, max {np.max(lat):.1f} (the timer period is 100 ms)')
-    node, wall = simulated_walk(args.minutes)
-    counters = node.counters
-    cycles = np.array(counters.cycle_history) * 1e3
-    print(f'simulated walking: {args.minutes:g} min ({counters.cycles} cycles) in {wall:.1f} s '
-          f'wall, {counters.fallback_plans} fallback plans')
-    print(f'node cycle time [ms]: median {np.median(cycles):.3f}, p99 '
-          f'{np.percentile(cycles, 99):.3f}, max {np.max(cycles):.3f}')
-    print(f'deadline misses: {counters.deadline_misses}')
+    for markers, who in ((False, 'no walk/markers subscriber (a robot)'),
+                         (True, 'a walk/markers subscriber (RViz open)')):
+        node, wall = simulated_walk(args.minutes, markers)
+        counters = node.counters
+        cycles = np.array(counters.cycle_history) * 1e3
+        print(f'simulated walking, {who}: {args.minutes:g} min ({counters.cycles} cycles) in '
+              f'{wall:.1f} s wall, {counters.fallback_plans} fallback plans, '
+              f'{counters.deadline_misses} deadline misses')
+        print(f'  node cycle time [ms]: median {np.median(cycles):.3f}, p99 '
+              f'{np.percentile(cycles, 99):.3f}, max {np.max(cycles):.3f}')
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     print(f'peak resident memory: {peak:.0f} MiB (this process: node, helper, executor)')
     return 0
