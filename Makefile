@@ -36,6 +36,7 @@ bench: $(STAMP)
 	OPENBLAS_NUM_THREADS=1 $(PY) -m mpc_walking.tools.mpc_bench
 	OPENBLAS_NUM_THREADS=1 $(PY) -m mpc_walking.tools.planner_node_bench
 	OPENBLAS_NUM_THREADS=1 $(PY) -m mpc_walking.tools.leg_ik_bench
+	OPENBLAS_NUM_THREADS=1 $(PY) -m mpc_walking.tools.cpu_bench
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check mpc_walking test setup.py bags urdf interfaces

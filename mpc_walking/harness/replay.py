@@ -78,25 +78,26 @@ def replay_through_planner(bag: Path, duration: float | None = None,
         period = ROBOT_GAIT.sample_period   # the node runs with its defaults
         cycles = math.ceil(((span + 3.0) if duration is None else duration) / period)
         index = 0
-        commands = 0
-        latest: dict[str, Any] = {}
+        counters = ros.node.counters
         for k in range(cycles):
             now = (k + 1) * period
             while index < len(inputs) and (inputs[index].log_time_ns - start) * 1e-9 <= now:
                 topic = inputs[index].topic
-                publishers[topic].publish(inputs[index].message)
-                commands += topic == '/cmd_vel'
-                latest[topic] = inputs[index].message
+                # One message at a time, each received before the next is sent and all
+                # before this cycle's timer, whatever the machine's load: a burst let the
+                # sensor queue drop some and a loaded machine's node receive others a
+                # cycle late (another receive time, another replay).
+                if topic == '/cmd_vel':
+                    received = counters.commands_received
+                    publishers[topic].publish(inputs[index].message)
+                    ros.spin_until(lambda n=received: counters.commands_received > n,
+                                   timeout=2.0)
+                else:
+                    received = counters.measurements_received
+                    publishers[topic].publish(inputs[index].message)
+                    ros.spin_until(lambda n=received: counters.measurements_received > n,
+                                   timeout=2.0)
                 index += 1
-            # Every command, and the latest measurements, must reach the node before this
-            # cycle's timer, whatever the machine's load. (Older best-effort sensor
-            # messages may be dropped from the queue, as on a robot: the node keeps only
-            # the latest. A bounded wait for counts let a loaded machine's cycles run on
-            # older measurements: another replay.)
-            node = ros.node
-            ros.spin_until(lambda c=node.counters, n=commands: c.commands_received >= n,
-                           timeout=2.0)
-            ros.spin_until(lambda n=node: _has_latest(n, latest), timeout=2.0)
             if leg_ik is None:
                 ros.tick()
             else:
@@ -114,33 +115,6 @@ def replay_through_planner(bag: Path, duration: float | None = None,
             ros.executor.remove_node(leg_ik)
             leg_ik.destroy_node()
         ros.close()
-
-
-def _has_latest(node: WalkPlannerNode, latest: dict[str, Any]) -> bool:
-    """Return whether the node holds the latest joint state and IMU reading sent."""
-    joints = latest.get('/joint_states')
-    if joints is not None:
-        held = node._joints  # noqa: SLF001 -- the harness checks what the node received
-        if held is None:
-            return False
-        if len(joints.name) != len(joints.position):
-            if held.positions:  # a malformed one is stored without positions
-                return False
-        elif not _same([held.positions.get(n, math.nan) for n in joints.name],
-                       list(joints.position)):
-            return False
-    imu = latest.get('/imu/data')
-    if imu is not None:
-        held_imu = node._imu  # noqa: SLF001
-        q = imu.orientation
-        if held_imu is None or not _same(list(held_imu.orientation), [q.x, q.y, q.z, q.w]):
-            return False
-    return True
-
-
-def _same(a: list[float], b: list[float]) -> bool:
-    # NaN equals NaN here: the bad-input bag sends them.
-    return all(x == y or (x != x and y != y) for x, y in zip(a, b))
 
 
 def summary(replay: Replay) -> dict[str, Any]:

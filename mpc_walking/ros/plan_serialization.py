@@ -111,7 +111,7 @@ class CdrWriter:
         self._align(8)
         self._buffer += data
 
-    def bytes(self) -> bytes:
+    def serialized(self) -> bytes:
         """Return the serialised message."""
         return bytes(self._buffer)
 
@@ -166,7 +166,7 @@ def com_trajectory_bytes(trajectory: WalkTrajectory, stamp: Time, frame: str) ->
         writer.doubles(first[values])
     writer.time(int(first['sec']), int(first['nanosec']))
     writer.append(points[1:].tobytes())
-    return writer.bytes()
+    return writer.serialized()
 
 
 def _foot(values: FloatArray, x: float, y: float, yaw: float) -> None:
@@ -211,4 +211,4 @@ def footsteps_bytes(trajectory: WalkTrajectory, stamp: Time, frame: str) -> byte
         writer.uint32(0)    # no velocities
         writer.uint32(0)    # no accelerations
         writer.time(sec, nanosec)
-    return writer.bytes()
+    return writer.serialized()

@@ -1,0 +1,111 @@
+"""
+CPU load of the two nodes walking, each in its own process (figures for the README).
+
+Usage: ``python -m mpc_walking.tools.cpu_bench [--seconds 20]``. Starts walk_planner and
+leg_ik as processes (``python -m``, the shipped defaults but the URDF file), drives them from
+this process with a kinematic robot (joint commands echoed as joint states, an upright IMU,
+100 Hz) and a 10 Hz cmd_vel walking forward, sideways and turning, and prints each node's
+CPU time over the wall time of the measurement (one core = 100 %), read from
+``/proc/<pid>/stat`` (Linux).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+from pathlib import Path
+import random
+import signal
+import subprocess
+import sys
+import time
+
+from geometry_msgs.msg import Twist, Vector3
+from mpc_walking.harness.kinematic_robot import KinematicRobot
+from mpc_walking.ros import qos
+from mpc_walking.ros.robot_description import robot_description_path
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+
+_COMMANDS = ((0.1, 0.0, 0.0), (0.0, 0.05, 0.0), (0.05, 0.0, 0.3))
+
+
+def _cpu_seconds(pid: int) -> float:
+    fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
+    # utime and stime, fields 14 and 15 of stat(5), after the command name.
+    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+
+
+def _start(module: str, domain: int, *parameters: str) -> subprocess.Popen[bytes]:
+    environment = {**os.environ, 'ROS_DOMAIN_ID': str(domain),
+                   'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
+    arguments = ['--ros-args', '-p', f'robot_description_file:={robot_description_path("")}']
+    for parameter in parameters:
+        arguments += ['-p', parameter]
+    return subprocess.Popen([sys.executable, '-m', module, *arguments], env=environment,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
+def measure(seconds: float, servo_rate: float) -> tuple[float, float]:
+    """
+    Walk the two node processes and return their CPU loads.
+
+    :param seconds: measuring time after a 5 s warm-up [s].
+    :param servo_rate: leg_ik's servo rate [Hz].
+    :return: walk_planner's and leg_ik's CPU load [% of one core].
+    """
+    domain = random.randint(1, 101)
+    planner = _start('mpc_walking.ros.walk_planner_node', domain)
+    legs = _start('mpc_walking.ros.leg_ik_node', domain, f'servo_rate_hz:={servo_rate}')
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=domain)
+    robot = KinematicRobot(context=context)
+    commands = robot.create_publisher(Twist, 'cmd_vel', qos.COMMAND)
+    start = time.monotonic()
+
+    def send() -> None:
+        x, y, yaw = _COMMANDS[int((time.monotonic() - start) / 5.0) % len(_COMMANDS)]
+        commands.publish(Twist(linear=Vector3(x=x, y=y), angular=Vector3(z=yaw)))
+
+    robot.create_timer(0.1, send)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(robot)
+    try:
+        while time.monotonic() < start + 5.0:
+            executor.spin_once(timeout_sec=0.01)
+        before = {p.pid: _cpu_seconds(p.pid) for p in (planner, legs)}
+        wall = time.monotonic()
+        while time.monotonic() < wall + seconds:
+            executor.spin_once(timeout_sec=0.01)
+        wall = time.monotonic() - wall
+        used = {p.pid: _cpu_seconds(p.pid) - before[p.pid] for p in (planner, legs)}
+    finally:
+        for process in (planner, legs):
+            process.send_signal(signal.SIGINT)
+        for process in (planner, legs):
+            process.wait(timeout=10.0)
+        executor.shutdown()
+        robot.destroy_node()
+        rclpy.try_shutdown(context=context)
+    return 100.0 * used[planner.pid] / wall, 100.0 * used[legs.pid] / wall
+
+
+def main(argv: list[str] | None = None) -> int:
+    """
+    Command-line entry point.
+
+    :param argv: arguments (default: sys.argv).
+    :return: process exit code.
+    """
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--seconds', type=float, default=20.0, help='measuring time [s]')
+    args = parser.parse_args(argv)
+    for rate in (200.0, 500.0):
+        planner, legs = measure(args.seconds, rate)
+        print(f'CPU walking, leg_ik at {rate:g} Hz (one core = 100 %): walk_planner (10 Hz, '
+              f'odometry 100 Hz) {planner:.1f} %, leg_ik {legs:.1f} %')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
