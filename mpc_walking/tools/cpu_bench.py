@@ -46,16 +46,19 @@ def _start(module: str, domain: int, *parameters: str) -> subprocess.Popen[bytes
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
 
-def measure(seconds: float, servo_rate: float) -> tuple[float, float]:
+def measure(seconds: float, servo_rate: float, odometry_rate: float = 100.0
+            ) -> tuple[float, float]:
     """
     Walk the two node processes and return their CPU loads.
 
     :param seconds: measuring time after a 5 s warm-up [s].
     :param servo_rate: leg_ik's servo rate [Hz].
+    :param odometry_rate: walk_planner's odometry rate (0: off) [Hz].
     :return: walk_planner's and leg_ik's CPU load [% of one core].
     """
     domain = random.randint(1, 101)
-    planner = _start('mpc_walking.ros.walk_planner_node', domain)
+    planner = _start('mpc_walking.ros.walk_planner_node', domain,
+                     f'odometry_rate:={odometry_rate}')
     legs = _start('mpc_walking.ros.leg_ik_node', domain, f'servo_rate_hz:={servo_rate}')
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=domain)
@@ -82,11 +85,12 @@ def measure(seconds: float, servo_rate: float) -> tuple[float, float]:
     finally:
         for process in (planner, legs):
             process.send_signal(signal.SIGINT)
-        for process in (planner, legs):
-            process.wait(timeout=10.0)
+        codes = [process.wait(timeout=10.0) for process in (planner, legs)]
         executor.shutdown()
         robot.destroy_node()
         rclpy.try_shutdown(context=context)
+    if any(codes):
+        raise RuntimeError(f'a node exited with {codes} (walk_planner, leg_ik)')
     return 100.0 * used[planner.pid] / wall, 100.0 * used[legs.pid] / wall
 
 
@@ -100,10 +104,10 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--seconds', type=float, default=20.0, help='measuring time [s]')
     args = parser.parse_args(argv)
-    for rate in (200.0, 500.0):
-        planner, legs = measure(args.seconds, rate)
-        print(f'CPU walking, leg_ik at {rate:g} Hz (one core = 100 %): walk_planner (10 Hz, '
-              f'odometry 100 Hz) {planner:.1f} %, leg_ik {legs:.1f} %')
+    for rate, odometry in ((200.0, 100.0), (200.0, 0.0), (500.0, 100.0)):
+        planner, legs = measure(args.seconds, rate, odometry)
+        print(f'CPU walking, leg_ik at {rate:g} Hz, odometry at {odometry:g} Hz (one core = '
+              f'100 %): walk_planner {planner:.1f} %, leg_ik {legs:.1f} %')
     return 0
 
 
