@@ -1,4 +1,4 @@
-"""The CPU bench runs both nodes as processes, walking, and they exit cleanly (figures unasserted)."""
+"""The CPU bench runs both nodes as processes, walking; they exit cleanly (figures unasserted)."""
 
 from mpc_walking.tools.cpu_bench import measure
 
