@@ -29,7 +29,8 @@ PACKAGE = 'tf2_msgs'
 HERE = Path(__file__).resolve().parent
 PREFIX = Path(sys.prefix)
 SITE_PACKAGES = Path(sysconfig.get_paths()['purelib'])
-GENERATORS: dict = {}
+C_ROOTS = ('c', 'typesupport_c', 'introspection_c', 'fastrtps_c')
+"""One output root per C generator: two of them name their source the same."""
 
 
 def _generate(work: Path) -> None:
@@ -42,23 +43,22 @@ def _generate(work: Path) -> None:
     from rosidl_typesupport_c.cli import GenerateCTypesupport
     from rosidl_typesupport_fastrtps_c.cli import GenerateFastRTPSCTypesupport
     from rosidl_typesupport_introspection_c.cli import GenerateIntrospectionCTypesupport
-    GENERATORS.update(c=GenerateC, typesupport_c=GenerateCTypesupport,
-                      introspection_c=GenerateIntrospectionCTypesupport,
-                      fastrtps_c=GenerateFastRTPSCTypesupport)
-
+    generators = dict(zip(C_ROOTS, (GenerateC, GenerateCTypesupport,
+                                    GenerateIntrospectionCTypesupport,
+                                    GenerateFastRTPSCTypesupport)))
     idl_root = work / 'idl'
     TranslateMsgToIDL('msg2idl').translate(
         PACKAGE, [f'{HERE / PACKAGE}:msg/TFMessage.msg'], [], idl_root)
     interface = [f'{idl_root}:msg/TFMessage.idl']
     include = [str(PREFIX / 'share')]
     # One root each: two generators name their source detail/tf_message__type_support.c.
-    for name, generator in GENERATORS.items():
+    for name, generator in generators.items():
         generator(name).generate(PACKAGE, interface, include, work / name / PACKAGE)
     GeneratePython('py').generate(PACKAGE, interface, include, work / 'py' / PACKAGE)
 
 
 def _compile(sources: list[Path], output: Path, libraries: list[str], work: Path) -> None:
-    includes = [work / name for name in GENERATORS]
+    includes = [work / name for name in C_ROOTS]
     includes += [PREFIX / 'include'] + sorted((PREFIX / 'include').iterdir())
     includes += [Path(sysconfig.get_paths()['include']), Path(numpy.get_include())]
     cpp = any(source.suffix == '.cpp' for source in sources)
@@ -80,14 +80,13 @@ def _build(work: Path, lib: Path, python_package: Path) -> None:
     generator_c = f'{PACKAGE}__rosidl_generator_c'
     _compile(sources('c', '*.c'), lib / f'lib{generator_c}.so',
              [f'{d}__rosidl_generator_c' for d in dependencies] + runtime, work)
-    for name, kind, pattern in (('introspection_c', 'introspection_c', '*.c'),
-                                ('fastrtps_c', 'fastrtps_c', '*.cpp')):
+    for kind, pattern in (('introspection_c', '*.c'), ('fastrtps_c', '*.cpp')):
         typesupport = f'rosidl_typesupport_{kind}'
         libraries = [generator_c] + [f'{d}__{typesupport}' for d in dependencies]
         libraries += [typesupport] + runtime
         if kind == 'fastrtps_c':
             libraries += ['rosidl_typesupport_fastrtps_cpp', 'fastcdr']
-        _compile(sources(name, pattern), lib / f'lib{PACKAGE}__{typesupport}.so',
+        _compile(sources(kind, pattern), lib / f'lib{PACKAGE}__{typesupport}.so',
                  libraries, work)
     typesupport_c = f'{PACKAGE}__rosidl_typesupport_c'
     _compile(sources('typesupport_c', '*.cpp'), lib / f'lib{typesupport_c}.so',
