@@ -87,16 +87,11 @@ def replay_through_planner(bag: Path, duration: float | None = None,
                 # before this cycle's timer, whatever the machine's load: a burst let the
                 # sensor queue drop some and a loaded machine's node receive others a
                 # cycle late (another receive time, another replay).
-                if topic == '/cmd_vel':
-                    received = counters.commands_received
-                    publishers[topic].publish(inputs[index].message)
-                    ros.spin_until(lambda n=received: counters.commands_received > n,
-                                   timeout=2.0)
-                else:
-                    received = counters.measurements_received
-                    publishers[topic].publish(inputs[index].message)
-                    ros.spin_until(lambda n=received: counters.measurements_received > n,
-                                   timeout=2.0)
+                count = 'commands_received' if topic == '/cmd_vel' else 'measurements_received'
+                received = getattr(counters, count)
+                publishers[topic].publish(inputs[index].message)
+                ros.spin_until(lambda c=count, n=received: getattr(counters, c) > n,
+                               timeout=2.0)
                 index += 1
             if leg_ik is None:
                 ros.tick()

@@ -191,6 +191,28 @@ class RosHarness:
             raise TimeoutError('no walk/footsteps with the stamp of walk/com_trajectory')
         return trajectory_from_msgs(com, partner())
 
+    def call(self, service_type: type, name: str, request: Any, timeout: float = 5.0) -> Any:
+        """
+        Call a service of the node under test from the helper and return the response.
+
+        :param service_type: the service class.
+        :param name: the service name.
+        :param request: the request.
+        :param timeout: wall-time limit for the service to appear, then for the response [s].
+        :return: the response.
+        :raises TimeoutError: when the service does not appear or does not answer.
+        """
+        client = self.helper.create_client(service_type, name)
+        try:
+            if not client.wait_for_service(timeout_sec=timeout):
+                raise TimeoutError(f'no service {name}')
+            future = client.call_async(request)
+            if not self.spin_until(future.done, timeout):
+                raise TimeoutError(f'no response from {name}')
+            return future.result()
+        finally:
+            self.helper.destroy_client(client)
+
     def send(self, msg: Any) -> None:
         """
         Publish a command and let it reach the node.

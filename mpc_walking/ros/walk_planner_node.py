@@ -103,6 +103,7 @@ class WalkPlannerNode(ManagedNode):
         self._joints: JointMeasurement | None = None
         self._imu: ImuMeasurement | None = None
         model = self._model = robot_model(self._values, self)
+        self._leg_joints = tuple(n for spec in model.legs.values() for n in spec.joints)
         self._feedback = (StateFeedback(StateEstimator(model),
                                         float(self._values['feedback_gain']),
                                         float(self._values['measurement_timeout']),
@@ -339,7 +340,7 @@ class WalkPlannerNode(ManagedNode):
         """Return base_frame -> the soles from the joints the estimate used (tf_soles)."""
         if not self._values['tf_soles'] or self._joints is None:
             return []
-        names = tuple(n for spec in self._model.legs.values() for n in spec.joints)
+        names = self._leg_joints
         poses = self._model.soles_in_base(
             names, np.array([self._joints.positions[n] for n in names]))
         return [transform_msg(odometry.header.stamp, odometry.child_frame_id, spec.sole_frame,

@@ -15,22 +15,14 @@ from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
 
 
-def _call(ros, service_type, name, request):
-    client = ros.helper.create_client(service_type, name)
-    assert client.wait_for_service(timeout_sec=5.0)
-    future = client.call_async(request)
-    assert ros.spin_until(future.done)
-    return future.result()
-
-
 def _state(ros, node):
-    return _call(ros, GetState, f'/{node}/get_state', GetState.Request()).current_state.id
+    return ros.call(GetState, f'/{node}/get_state', GetState.Request()).current_state.id
 
 
 def _transition(ros, node, transition):
     request = ChangeState.Request()
     request.transition.id = transition
-    return _call(ros, ChangeState, f'/{node}/change_state', request).success
+    return ros.call(ChangeState, f'/{node}/change_state', request).success
 
 
 def _advance(ros, seconds, period=0.1):
@@ -76,7 +68,7 @@ def test_the_planner_refuses_to_deactivate_while_walking_and_stops_planning_stan
             ros.tick()
         assert not _transition(ros, 'walk_planner', Transition.TRANSITION_DEACTIVATE)
         assert _state(ros, 'walk_planner') == State.PRIMARY_STATE_ACTIVE
-        assert _call(ros, Trigger, 'walk/stop', Trigger.Request()).success
+        assert ros.call(Trigger, 'walk/stop', Trigger.Request()).success
         for _ in range(60):
             ros.tick()
             if _transition(ros, 'walk_planner', Transition.TRANSITION_DEACTIVATE):

@@ -23,14 +23,6 @@ from tf2_msgs.msg import TFMessage
 import yaml
 
 
-def _call(ros, service_type, name, request):
-    client = ros.helper.create_client(service_type, name)
-    assert client.wait_for_service(timeout_sec=5.0)
-    future = client.call_async(request)
-    assert ros.spin_until(future.done)
-    return future.result()
-
-
 def _state(ros):
     # Published after the plan of the same cycle: let it arrive.
     assert ros.spin_until(lambda: ros.received['walk/state'])
@@ -70,19 +62,19 @@ def test_the_walking_state_follows_the_gait_and_is_latched(planner):
 
 def test_disabled_the_robot_stops_and_ignores_cmd_vel_until_enabled(planner):
     _walk(planner)
-    response = _call(planner, SetBool, 'walk/enable', SetBool.Request(data=False))
+    response = planner.call(SetBool, 'walk/enable', SetBool.Request(data=False))
     assert response.success
     _walk(planner, cycles=40)   # commands keep coming, and are ignored
     state = _state(planner)
     assert state['phase'] == 'standing' and not state['enabled']
-    _call(planner, SetBool, 'walk/enable', SetBool.Request(data=True))
+    planner.call(SetBool, 'walk/enable', SetBool.Request(data=True))
     _walk(planner)
     assert _state(planner)['phase'] == 'walking'
 
 
 def test_a_stop_request_stands_until_a_new_command(planner):
     _walk(planner)
-    assert _call(planner, Trigger, 'walk/stop', Trigger.Request()).success
+    assert planner.call(Trigger, 'walk/stop', Trigger.Request()).success
     phases = []
     for _ in range(40):     # the same command, repeated: still stopped
         planner.send(Twist(linear=Vector3(x=0.1)))
@@ -123,13 +115,13 @@ def test_the_emergency_stop_freezes_the_joints_until_released_and_reset(leg_ik):
     np.testing.assert_array_equal(held, np.tile(frozen, (60, 1)))
     assert leg_ik.node.supervisor.state.value == 'emergency_stop'
     # Still asserted: the reset is refused.
-    refused = _call(leg_ik, Trigger, 'emergency_stop_reset', Trigger.Request())
+    refused = leg_ik.call(Trigger, 'emergency_stop_reset', Trigger.Request())
     assert not refused.success
     leg_ik.stop_pub.publish(Bool(data=False))
     leg_ik.spin_for(0.05)
     _servo_ticks(leg_ik, 10)
     np.testing.assert_array_equal(np.array(leg_ik.commands[-1].data), frozen)
-    assert _call(leg_ik, Trigger, 'emergency_stop_reset', Trigger.Request()).success
+    assert leg_ik.call(Trigger, 'emergency_stop_reset', Trigger.Request()).success
     _servo_ticks(leg_ik, 80)
     # Ramped from the frozen pose (no jump) to the standing one.
     steps = np.abs(np.diff([m.data for m in leg_ik.commands[-81:]], axis=0)).max()
