@@ -23,8 +23,10 @@ walk_planner:
     recovery_footstep_weight: 10.0
     recovery_time: 1.0
     recovery_step_timings: 1
+    solver_method: active_set
     solver_eps_abs: 1.0e-08
     solver_max_iter: 60
+    solver_active_set_max_iter: 300
     # command limits (changeable at run time)
     max_forward: 0.2
     max_lateral: 0.1

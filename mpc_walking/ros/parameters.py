@@ -112,8 +112,15 @@ MPC_PARAMETERS = (
           'the step (a whole step, then one sample shorter each) with either foot and takes '
           'the cheapest QP (1: a whole step with the foot on the push side) [-]', 1, 100,
           read_only=False),
-    _spec('solver_eps_abs', _SOLVER.eps_abs, 'QP absolute tolerance [-]', 1e-14, 1e-2),
-    _spec('solver_max_iter', _SOLVER.max_iter, 'QP iteration limit [-]', 1, 100_000),
+    _spec('solver_method', _SOLVER.method,
+          "QP solver: 'active_set' (dual active set hot-started from the last cycle's "
+          "active set, proxsuite when it fails) or 'proxsuite'"),
+    _spec('solver_eps_abs', _SOLVER.eps_abs,
+          "QP absolute tolerance; the active set's allowed constraint violation [m]",
+          1e-14, 1e-2),
+    _spec('solver_max_iter', _SOLVER.max_iter, 'proxsuite iteration limit [-]', 1, 100_000),
+    _spec('solver_active_set_max_iter', _SOLVER.active_set_max_iter,
+          'active-set iteration limit, one row added or removed each [-]', 1, 100_000),
 )
 
 LIMIT_PARAMETERS = (
@@ -303,7 +310,9 @@ def mpc_config(values: dict[str, Any]) -> MpcConfig:
     :return: the validated configuration.
     :raises ConfigError: when a value or a relation between values is invalid.
     """
-    solver = SolverConfig(eps_abs=values['solver_eps_abs'], max_iter=values['solver_max_iter'])
+    solver = SolverConfig(method=values['solver_method'], eps_abs=values['solver_eps_abs'],
+                          max_iter=values['solver_max_iter'],
+                          active_set_max_iter=values['solver_active_set_max_iter'])
     names = [spec.name for spec in MPC_PARAMETERS if not spec.name.startswith('solver_')]
     fields = {name: values[name] for name in names}
     period, step = float(fields['sample_period']), float(fields['step_duration'])

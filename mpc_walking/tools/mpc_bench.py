@@ -2,12 +2,13 @@
 Benchmark of the MPC cycle, like the paper's Tables 1 and 2, against other solvers.
 
 Usage: ``python -m mpc_walking.tools.mpc_bench [--iterations 1000]``. For each experiment, runs the
-planner closed loop (proxsuite, warm-started, as in the node) and records every QP; then
-solves the very same QP sequence with daqp, CPLEX (the paper's solver, when installed:
-``pip install -r requirements-bench.txt``) and a high-accuracy reference, and times one dense
-KKT solve on the optimal active set as a lower bound. Prints times {median, p99, max} in ms,
-the ratios, and the accuracy of proxsuite against the reference (objective gap, first jerk
-and first footstep distances).
+planner closed loop (the active-set solver, hot-started, as in the node) and records every
+QP with its warm start; then solves the very same QP sequence with proxsuite from the same
+warm starts, with daqp (the exact reference), CPLEX (the paper's solver, when installed:
+``pip install -r requirements-bench.txt``), and times one dense KKT solve on the optimal
+active set as a lower bound. Prints times {median, p99, max} in ms, the ratios, and the
+accuracy of both solvers against the reference (objective gap, first jerk and first
+footstep distances).
 """
 
 from __future__ import annotations
@@ -33,34 +34,44 @@ Solve = Callable[[QpProblem], FloatArray | None]
 
 @dataclass
 class Recorded:
-    """The QPs of one closed-loop run and the in-loop timings."""
+    """The QPs of one closed-loop run, their warm starts and the in-loop timings."""
 
     qps: list[WalkingQp]
+    guesses: list[tuple[FloatArray | None, FloatArray | None]]
     solutions: list[FloatArray]
     setup: list[float]
     solve: list[float]
+    iterations: list[int]
 
 
 def record(config: MpcConfig, experiment_index: int, iterations: int) -> Recorded:
     """
-    Run the planner closed loop and keep every QP it built with its solution.
+    Run the planner closed loop and keep every QP it built with its warm start and solution.
 
-    :param config: MPC configuration.
+    :param config: MPC configuration (its solver is the one timed in the loop).
     :param experiment_index: index in PAPER_EXPERIMENTS.
     :param iterations: MPC cycles.
     :return: the QPs and the in-loop setup and solve times [s].
     """
     command = PAPER_EXPERIMENTS[experiment_index].command
     planner = WalkPlanner(config, *standing_feet(config))
-    recorded = Recorded([], [], [], [])
+    recorded = Recorded([], [], [], [], [], [])
     build = planner._walking_qp.build  # noqa: SLF001 -- observe without changing the planner
+    solver = planner._solver  # noqa: SLF001
+    solve = solver.solve
 
     def observed_build(inputs):  # type: ignore[no-untyped-def]
         qp = build(inputs)
         recorded.qps.append(qp)
         return qp
 
+    def observed_solve(problem, x0=None, z0=None):  # type: ignore[no-untyped-def]
+        if len(recorded.guesses) < len(recorded.qps) and problem is recorded.qps[-1].problem:
+            recorded.guesses.append((x0, z0))
+        return solve(problem, x0, z0)
+
     planner._walking_qp.build = observed_build  # type: ignore[method-assign]
+    solver.solve = observed_solve  # type: ignore[method-assign]
     for _ in range(iterations):
         plan = planner.step(command)
         qp = recorded.qps[-1]
@@ -68,7 +79,26 @@ def record(config: MpcConfig, experiment_index: int, iterations: int) -> Recorde
                                                                 for f in plan.footsteps])))
         recorded.setup.append(plan.setup_time)
         recorded.solve.append(plan.solve_time)
+        recorded.iterations.append(plan.iterations)
     return recorded
+
+
+def warm_proxsuite(run: Recorded, settings: SolverConfig) -> tuple[list[float],
+                                                                   list[FloatArray | None]]:
+    """
+    Solve a run's QPs with proxsuite from the warm starts the planner gave its own solver.
+
+    :param run: the recorded run.
+    :param settings: the solver settings of the run.
+    :return: the solve times [s] and the solutions.
+    """
+    solver = ProxQpSolver(settings)
+    times, solutions = [], []
+    for qp, (x0, z0) in zip(run.qps, run.guesses):
+        solution = solver.solve(qp.problem, x0, z0)
+        times.append(solution.solve_time)
+        solutions.append(solution.x)
+    return times, solutions
 
 
 def reference_solver() -> tuple[str, Solve]:
@@ -90,7 +120,9 @@ def daqp_solver() -> Solve | None:
 
     def solve(problem: QpProblem) -> FloatArray | None:
         lower = np.full(problem.m, -1e30)
-        x, _, exitflag, _ = daqp.solve(problem.H, problem.g, problem.C, problem.upper, lower,
+        # daqp's buffers must be writable; the builder shares a read-only C between QPs.
+        x, _, exitflag, _ = daqp.solve(problem.H, problem.g, np.array(problem.C),
+                                       problem.upper, lower,
                                        np.zeros(problem.m, dtype=c_int))
         return np.asarray(x) if exitflag >= 1 else None
     return solve
@@ -172,6 +204,26 @@ def _timed(solve: Solve, problems: list[QpProblem]) -> tuple[list[float], list[F
     return times, solutions
 
 
+def _accuracy(qps: list[WalkingQp], solutions: list[FloatArray | None],
+              references: list[FloatArray | None]) -> str:
+    gaps, jerk, foot = [], [], []
+    for qp, x, ref in zip(qps, solutions, references):
+        if ref is None or x is None:
+            continue
+        cost = qp.problem.objective(ref)
+        gaps.append(abs(qp.problem.objective(x) - cost) / max(1.0, abs(cost)))
+        jerk.append(float(np.max(np.abs(qp.jerks(x)[0] - qp.jerks(ref)[0]))))
+        foot.append(float(np.linalg.norm(qp.footsteps(x)[0] - qp.footsteps(ref)[0])))
+    return (f'objective gap (relative) max {max(gaps):.1e}, first jerk max {max(jerk):.1e} '
+            f'm/s^3, first footstep max {max(foot):.1e} m')
+
+
+def _ratio(numerator: list[float] | FloatArray, denominator: list[float]) -> str:
+    median = float(np.median(numerator)) / float(np.median(denominator))
+    p99 = float(np.percentile(numerator, 99)) / float(np.percentile(denominator, 99))
+    return f'{median:.2f} x median, {p99:.2f} x p99'
+
+
 def main(argv: list[str] | None = None) -> int:
     """
     Command-line entry point.
@@ -182,48 +234,43 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--iterations', type=int, default=1000, help='MPC cycles per experiment')
     args = parser.parse_args(argv)
-    print('times in ms as median p99 max; proxsuite times are in the closed loop '
-          '(warm-started); the others re-solve the same QP sequence cold')
+    print('times in ms as median p99 max; the active set and proxsuite are timed on the '
+          "closed loop's QPs, warm-started as in the node; the others re-solve the same QP "
+          'sequence cold')
     for index, experiment in enumerate(PAPER_EXPERIMENTS):
         config = MpcConfig(zmp_weight=experiment.zmp_weight, mean_velocity_window=0.0)
         run = record(config, index, args.iterations)
         problems = [qp.problem for qp in run.qps]
         ref_name, ref_solve = reference_solver()
         ref_times, refs = _timed(ref_solve, problems)
-        total = np.add(run.setup, run.solve)
+        prox_times, prox_solutions = warm_proxsuite(run, config.solver)
+        kkt = [kkt_lower_bound(p, x) for p, x in zip(problems, refs) if x is not None]
+        active_total = np.add(run.setup, run.solve)
+        prox_total = np.add(run.setup, prox_times)
         print(f'\nexperiment {experiment.number} ({len(problems)} QPs, n = {problems[0].n}, '
               f'm = {problems[0].m})')
-        print(f'  setup              {_stats(run.setup)}')
-        print(f'  proxsuite solve    {_stats(run.solve)}')
-        print(f'  setup + solve      {_stats(list(total))}')
-        gaps, jerk, foot = [], [], []
-        for qp, x, ref in zip(run.qps, run.solutions, refs):
-            if ref is None:
-                continue
-            cost = qp.problem.objective(ref)
-            gaps.append(abs(qp.problem.objective(x) - cost) / max(1.0, abs(cost)))
-            jerk.append(float(np.max(np.abs(qp.jerks(x)[0] - qp.jerks(ref)[0]))))
-            foot.append(float(np.linalg.norm(qp.footsteps(x)[0] - qp.footsteps(ref)[0])))
-        print(f'  accuracy vs reference: objective gap (relative) max {max(gaps):.1e}, first '
-              f'jerk max {max(jerk):.1e} m/s^3, first footstep max {max(foot):.1e} m')
-        print(f'  {ref_name:<18} {_stats(ref_times)}  '
-              f'({float(np.median(ref_times)) / float(np.median(run.solve)):.2f} x proxsuite '
-              'median)')
-        others = {'cplex': cplex_solver()}
-        proxsuite_median = float(np.median(run.solve))
-        for name, solve in others.items():
-            if solve is None:
-                print(f'  {name:<18} not installed')
-                continue
-            times, solutions = _timed(solve, problems)
+        print(f'  setup                  {_stats(run.setup)}')
+        print(f'  active-set solve       {_stats(run.solve)}  (iterations median '
+              f'{np.median(run.iterations):.0f}, max {max(run.iterations)})')
+        print(f'  setup + active set     {_stats(list(active_total))}  '
+              f'({_ratio(active_total, kkt)} the KKT bound)')
+        print(f'  proxsuite solve        {_stats(prox_times)}')
+        print(f'  setup + proxsuite      {_stats(list(prox_total))}  '
+              f'({_ratio(prox_total, kkt)} the KKT bound)')
+        print(f'  accuracy vs reference: active set {_accuracy(run.qps, run.solutions, refs)}')
+        print(f'                         proxsuite  {_accuracy(run.qps, prox_solutions, refs)}')
+        print(f'  {ref_name:<22} {_stats(ref_times)}')
+        cplex = cplex_solver()
+        if cplex is None:
+            print(f'  {"cplex":<22} not installed')
+        else:
+            times, solutions = _timed(cplex, problems)
             failures = sum(x is None for x in solutions)
-            ratio = float(np.median(times)) / proxsuite_median
-            print(f'  {name:<18} {_stats(times)}  ({ratio:.2f} x proxsuite median, '
-                  f'{failures} failed)')
-
-        kkt = [kkt_lower_bound(p, x) for p, x in zip(problems, refs) if x is not None]
-        ratio = proxsuite_median / float(np.median(kkt))
-        print(f'  KKT lower bound    {_stats(kkt)}  (proxsuite median is {ratio:.1f} x)')
+            print(f'  {"cplex":<22} {_stats(times)}  ({failures} failed; '
+                  f'{float(np.median(times)) / float(np.median(active_total)):.1f} x setup + '
+                  f'active set, {float(np.median(times)) / float(np.median(prox_total)):.1f} x '
+                  'setup + proxsuite, medians)')
+        print(f'  KKT lower bound        {_stats(kkt)}')
     return 0
 
 

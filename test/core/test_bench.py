@@ -10,3 +10,4 @@ def test_bench_runs_and_prints_every_experiment(capsys):
         assert f'experiment {number} (12 QPs, n = 72, m = 130)' in out
     assert 'KKT lower bound' in out
     assert 'accuracy vs reference' in out
+    assert 'setup + active set' in out and 'setup + proxsuite' in out

@@ -20,6 +20,9 @@ from mpc_walking.core.validation import (
     require_positive,
 )
 
+SOLVER_METHODS = ('active_set', 'proxsuite')
+"""The QP solvers the planner can use."""
+
 
 @dataclass(frozen=True)
 class SolverConfig:
@@ -37,6 +40,10 @@ class SolverConfig:
     :param warm_start_rho: proxsuite's initial primal proximal parameter on warm starts.
     :param preconditioner: compute proxsuite's Ruiz preconditioner for every QP; off by
         default, as it costs more than the solve on these QPs (see the README).
+    :param method: ``'active_set'``, the dual active-set solver hot-started from the last
+        cycle's active set (proxsuite when it fails), or ``'proxsuite'`` alone.
+    :param active_set_max_iter: the active-set solver's iteration limit, one row added
+        or removed each (a cold start on the walking QP takes about 50) [-].
     """
 
     eps_abs: float = 1e-8
@@ -47,14 +54,18 @@ class SolverConfig:
     warm_start_mu_in: float = 1e-3
     warm_start_rho: float = 1e-8
     preconditioner: bool = False
+    method: str = 'active_set'
+    active_set_max_iter: int = 300
 
     def __post_init__(self) -> None:
+        if self.method not in SOLVER_METHODS:
+            raise ConfigError('method', self.method, f'one of {SOLVER_METHODS}')
         require_positive('eps_abs', self.eps_abs)
         require_non_negative('eps_rel', self.eps_rel)
         require_positive('eps_primal_inf', self.eps_primal_inf)
         require_positive('warm_start_mu_in', self.warm_start_mu_in)
         require_positive('warm_start_rho', self.warm_start_rho)
-        for name in ('max_iter', 'max_iter_in'):
+        for name in ('max_iter', 'max_iter_in', 'active_set_max_iter'):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise ConfigError(name, value, 'an integer >= 1')

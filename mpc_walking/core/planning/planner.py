@@ -28,11 +28,12 @@ from mpc_walking.core.geometry import (
     SupportRectangle,
     wrap_angle,
 )
+from mpc_walking.core.planning.active_set_solver import solver_for
 from mpc_walking.core.planning.config import MpcConfig
 from mpc_walking.core.planning.gait_schedule import GaitSchedule
 from mpc_walking.core.planning.lipm import LipmAxis, PredictionMatrices
 from mpc_walking.core.planning.qp_problem import QpProblem
-from mpc_walking.core.planning.qp_solver import ProxQpSolver, QpSolution, SolveStatus
+from mpc_walking.core.planning.qp_solver import QpSolution, SolveStatus
 from mpc_walking.core.planning.standing_qp import StandingQpBuilder
 from mpc_walking.core.planning.walk_plan import PlanStatus, WalkPlan
 from mpc_walking.core.planning.walking_qp import MpcInputs, WalkingQp, WalkingQpBuilder
@@ -95,9 +96,10 @@ class WalkPlanner:
     def __init__(self, config: MpcConfig, left_foot: Footstep, right_foot: Footstep,
                  start_time: float = 0.0) -> None:
         self.config = config
+        self._solver = solver_for(config.solver)
         self._build_problems(config)
-        self._solver = ProxQpSolver(config.solver)
         self._axis = LipmAxis(config.sample_period, config.com_height, config.gravity)
+
         self._stance_width = float(np.hypot(*(left_foot.position - right_foot.position)))
         self.steps_taken = 0
         """Steps landed since construction (a restart standing keeps counting)."""
@@ -145,6 +147,11 @@ class WalkPlanner:
                                 self._heading, Side.RIGHT), self._time)
 
     def _build_problems(self, config: MpcConfig) -> None:
+        self._sample_times = config.sample_period * np.arange(1.0, config.horizon_samples + 1.0)
+        self._foot_speeds = np.array([config.max_foot_speed_x, config.max_foot_speed_x,
+                                      config.max_foot_speed_y, config.max_foot_speed_y])
+        self._no_history = np.zeros((0, 2))
+        self._no_step_reference = np.zeros((config.footstep_count, 2))
         self._walking_qp = WalkingQpBuilder(config)
         # A mean velocity of zero does not stop a robot that rocks back and forth (the
         # feet stay a stride apart): a zero command tracks the instantaneous velocity.
@@ -158,6 +165,12 @@ class WalkPlanner:
                                                  mean_velocity_window=0.0))
             if config.recovery_footstep_weight != config.footstep_weight
             or config.mean_velocity_samples else self._idle_qp)
+        # Every phase's terms and factorisation now, not in the first walking cycles.
+        for builder in {id(b): b for b in (self._walking_qp, self._idle_qp,
+                                           self._recovery_qp)}.values():
+            for hessian in builder.hessians():
+                self._solver.prepare(hessian)
+        self._solver.prepare(self._standing_qp.hessian)
 
     def reconfigure(self, config: MpcConfig) -> None:
         """
@@ -172,8 +185,8 @@ class WalkPlanner:
                 raise ConfigError(name, getattr(config, name),
                                   f'unchanged at run time ({getattr(self.config, name)})')
         self.config = config
+        self._solver = solver_for(config.solver)
         self._build_problems(config)
-        self._solver = ProxQpSolver(config.solver)
         self._previous = None
 
     # State, read by the experiments and the ROS node.
@@ -295,7 +308,11 @@ class WalkPlanner:
         :return: the plan computed at the current sample (or, after :meth:`rewind`, at
             the time rewound to, with its first interval shortened to the next sample).
         """
-        before = {name: copy.copy(getattr(self, name)) for name in _SAMPLE_FIELDS}
+        # The fields a cycle changes in place are copied; the others are replaced, not
+        # changed (frozen footsteps, numbers), so a reference keeps them.
+        before = {name: getattr(self, name) for name in _SAMPLE_FIELDS}
+        before['_com'] = self._com.copy()
+        before['_history'] = self._history.copy()
         before['_feet'] = dict(self._feet)
         interval = self._interval
         plan = self._plan_cycle(command)
@@ -538,8 +555,7 @@ class WalkPlanner:
 
     def _inputs(self, schedule: GaitSchedule, command: VelocityCommand) -> MpcInputs:
         cfg = self.config
-        n = cfg.horizon_samples
-        touchdown = schedule.touchdown_offsets(cfg.sample_period)
+        touchdown = self._walking_qp.touchdown_offsets(schedule.samples_into_step)
         yaws = self._heading + command.yaw_rate * touchdown
         support, swing = self._support, self._swing
         polygon = self.support_polygon
@@ -551,40 +567,53 @@ class WalkPlanner:
             separation = (support.x, support.y, support.yaw)
             t_touch = (self._sample_start - self._time
                        + schedule.samples_to_touchdown * cfg.sample_period)
-            reach = t_touch * np.array([cfg.max_foot_speed_x, cfg.max_foot_speed_x,
-                                        cfg.max_foot_speed_y, cfg.max_foot_speed_y])
-        sample_yaws = self._heading + command.yaw_rate * cfg.sample_period * np.arange(
-            1.0, n + 1.0)
-        velocity = rotate_planar(sample_yaws, np.array([command.forward, command.lateral]))
-        past = np.array(self._history) if cfg.mean_velocity_samples > 1 else np.zeros((0, 2))
+            reach = t_touch * self._foot_speeds
+        if command.yaw_rate:
+            sample_yaws = self._heading + command.yaw_rate * self._sample_times
+            velocity = rotate_planar(sample_yaws, np.array([command.forward, command.lateral]))
+        else:
+            velocity = np.empty((cfg.horizon_samples, 2))
+            velocity[:] = rotate_planar(self._heading,
+                                        np.array([command.forward, command.lateral]))
+        past = np.array(self._history) if cfg.mean_velocity_samples > 1 else self._no_history
+        step_reference = (self._step_reference(command, support.yaw, yaws, swing.side)
+                          if self._builder(command).config.footstep_weight
+                          else self._no_step_reference)
         return MpcInputs(
             com_x=self._com[:, 0].copy(), com_y=self._com[:, 1].copy(), schedule=schedule,
             support=polygon, separation_reference=separation, swing_position=swing.position,
             reach_yaw=support.yaw, reach=reach, footstep_yaws=yaws, first_side=swing.side,
             velocity_reference=velocity, past_positions=past, step_origin=support.position,
-            step_reference=self._step_reference(command, support.yaw, yaws, swing.side))
+            step_reference=step_reference)
 
     def _step_reference(self, command: VelocityCommand, support_yaw: float,
                         yaws: FloatArray, first_side: Side) -> FloatArray:
         """Return the displacements f_j - f_(j-1) the command asks of the footsteps [m]."""
         cfg = self.config
-        before = np.concatenate([[support_yaw], yaws[:-1]])
-        turn = yaws - before
-        headings = before + np.arctan2(np.sin(turn), np.cos(turn)) / 2.0
-        # The feet cannot come closer than y_sep: a sideways command is carried by the
-        # leading foot's steps alone (2 T_step v_y each), the trailing foot closes to y_sep.
-        sides = float(first_side) * (-1.0) ** np.arange(cfg.footstep_count)
-        leading = sides * command.lateral > 0.0
-        lateral = np.where(leading, 2.0 * command.lateral, 0.0) * cfg.step_duration
-        travel = np.column_stack([np.full(cfg.footstep_count,
-                                          command.forward * cfg.step_duration), lateral])
-        c, s = np.cos(headings), np.sin(headings)
-        travel = np.column_stack([c * travel[:, 0] - s * travel[:, 1],
-                                  s * travel[:, 0] + c * travel[:, 1]])
-        # Feet sit y_sep / 2 each side of the path: the stepping foot's side sets the offset.
-        normals = np.column_stack([-np.sin(yaws) - np.sin(before), np.cos(yaws) + np.cos(before)])
-        offsets = (sides * cfg.foot_separation / 2.0)[:, None] * normals
-        return np.asarray(travel + offsets, dtype=np.float64)
+        # A few footsteps: scalar arithmetic, cheaper than arrays this small.
+        half_separation = cfg.foot_separation / 2.0
+        forward = command.forward * cfg.step_duration
+        wanted = np.empty((cfg.footstep_count, 2))
+        before = support_yaw
+        side = float(first_side)
+        for j, yaw in enumerate(yaws.tolist()):
+            turn = yaw - before
+            heading = before + math.atan2(math.sin(turn), math.cos(turn)) / 2.0
+            # The feet cannot come closer than y_sep: a sideways command is carried by the
+            # leading foot's steps alone (2 T_step v_y each), the trailing foot closes to y_sep.
+            lateral = (2.0 * command.lateral * cfg.step_duration
+                       if side * command.lateral > 0.0 else 0.0)
+            c, s = math.cos(heading), math.sin(heading)
+            # Feet sit y_sep / 2 each side of the path: the stepping foot's side sets the
+            # offset.
+            offset = side * half_separation
+            wanted[j, 0] = (c * forward - s * lateral
+                            + offset * (-math.sin(yaw) - math.sin(before)))
+            wanted[j, 1] = (s * forward + c * lateral
+                            + offset * (math.cos(yaw) + math.cos(before)))
+            before = yaw
+            side = -side
+        return wanted
 
     def _shifted_previous(self, qp: WalkingQp) -> tuple[FloatArray | None, FloatArray | None]:
         """Return the last solution moved one sample on, in this QP's variables."""

@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 import enum
 import time
+from typing import Protocol
 
 from mpc_walking.core.planning.config import SolverConfig
 from mpc_walking.core.planning.qp_problem import QpProblem
@@ -67,6 +68,28 @@ class QpSolution:
         return self.status is SolveStatus.SOLVED
 
 
+class QpSolver(Protocol):
+    """What the planner needs of a QP solver."""
+
+    def prepare(self, hessian: FloatArray) -> None:
+        """
+        Do now what a solve with this Hessian would do first (a factorisation).
+
+        :param hessian: a Hessian that later QPs will share (the same array).
+        """
+
+    def solve(self, problem: QpProblem, x0: FloatArray | None = None,
+              z0: FloatArray | None = None) -> QpSolution:
+        """
+        Solve a QP, warm-started when a guess is given.
+
+        :param problem: the QP.
+        :param x0: primal guess, (n,), or None.
+        :param z0: inequality multiplier guess, (m,), or None.
+        :return: the solution and its status.
+        """
+
+
 class ProxQpSolver:
     """
     proxsuite's dense solver with fixed-size workspaces and warm starts.
@@ -100,6 +123,13 @@ class ProxQpSolver:
             self._workspaces[key] = qp
             self._lower[m] = np.full(m, -np.inf)
         return self._workspaces[key]
+
+    def prepare(self, hessian: FloatArray) -> None:
+        """
+        Do nothing: proxsuite factorises each QP's matrices at its solve.
+
+        :param hessian: unused.
+        """
 
     def solve(self, problem: QpProblem, x0: FloatArray | None = None,
               z0: FloatArray | None = None) -> QpSolution:

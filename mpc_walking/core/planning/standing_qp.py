@@ -87,6 +87,11 @@ class StandingQpBuilder:
         self._gv = config.velocity_weight * pred.v_u.T
         self._gz = config.zmp_weight * pred.z_u.T
 
+    @property
+    def hessian(self) -> FloatArray:
+        """Return the Hessian, the same for every standing QP (do not modify)."""
+        return self._hessian
+
     def build(self, com: FloatArray, hull: SupportRectangle) -> StandingQp:
         """
         Assemble the QP for one cycle.

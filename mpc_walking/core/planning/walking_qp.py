@@ -13,6 +13,7 @@ references into ``g`` and the bounds with a few matrix products per cycle.
 from __future__ import annotations
 
 from dataclasses import dataclass
+import math
 
 from mpc_walking.core.errors import ConfigError
 from mpc_walking.core.geometry import edge_normals, SupportRectangle
@@ -209,20 +210,58 @@ class WalkingQp:
 @dataclass(frozen=True)
 class _PhaseTerms:
     """
-    Per-phase constant terms; per axis ``g = G_v (v_s - v_ref) + G_i (v_i - v_ref) + G_z z_s``.
+    What a phase of the step fixes: everything in the QP but a few products per cycle.
 
-    ``v_s`` is the tracked (mean or instantaneous) velocity's free response, ``v_i`` the
-    instantaneous one's (``G_i`` is zero without the extra instantaneous term).
+    Per axis, ``g = G [x; p; v_ref; f_ref]`` with the CoM state x (3), the window's past
+    positions p (W - 1), the velocity reference (N) and the step references (N_f). A ZMP
+    row of edge e at sample i, for a support of yaw theta, is
+    ``cos(theta) K_c + sin(theta) K_s``: the edge normals are the rectangle's rotated by
+    theta, the prediction rows they multiply are fixed. The same holds for the state's
+    part of its bound (``zmp_state_*``, over the x and y states stacked). The rows' half
+    extents are the foot's on a future footstep's samples and ``support_half_extents``
+    times the current support rectangle's elsewhere.
     """
 
     schedule: GaitSchedule
     H: FloatArray
-    gv: FloatArray
-    gi: FloatArray
-    gz: FloatArray
-    selection: FloatArray
-    support_index: NDArray[np.int64]
-    on_current: NDArray[np.bool_]
+    g_map: FloatArray
+    zmp_cos: FloatArray
+    zmp_sin: FloatArray
+    zmp_state_cos: FloatArray
+    zmp_state_sin: FloatArray
+    row_support: NDArray[np.int64]
+    foot_half_extents: FloatArray
+    support_half_extents: FloatArray
+    touchdown_offsets: FloatArray
+
+
+@dataclass(frozen=True)
+class _Constraints:
+    """An inequality matrix (read-only) with the yaws it was built for."""
+
+    key: tuple[object, ...]
+    matrix: FloatArray
+    row_cos: FloatArray
+    row_sin: FloatArray
+
+
+_EDGE_NORMALS = np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
+"""Outward normals of an unrotated rectangle's edges, in the order of eq. (24)."""
+
+
+def _rotating_rows(x_rows: FloatArray, y_rows: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """
+    Return the cos and sin parts of the ZMP rows of some columns, (4 N, width).
+
+    :param x_rows: per sample, the columns' contribution to the ZMP's x, (N, width).
+    :param y_rows: the same for its y.
+    :return: the parts that the support yaw's cosine and sine multiply, sample-major.
+    """
+    width = x_rows.shape[1]
+    nx, ny = _EDGE_NORMALS[:, 0, None, None], _EDGE_NORMALS[:, 1, None, None]
+    cos_part = (nx * x_rows + ny * y_rows).transpose(1, 0, 2).reshape(-1, width)
+    sin_part = (nx * y_rows - ny * x_rows).transpose(1, 0, 2).reshape(-1, width)
+    return cos_part, sin_part
 
 
 class WalkingQpBuilder:
@@ -248,13 +287,24 @@ class WalkingQpBuilder:
             raise ConfigError('mean_velocity_window', config.mean_velocity_window,
                               'zero for a re-plan between samples')
         self.window = window
+        pred = self.prediction
         if window:
-            # Mean velocity over the W samples ending at sample i: (p(i) - p(i - W)) / (W T).
-            shifted = np.zeros_like(self.prediction.p_u)
-            shifted[window:] = self.prediction.p_u[:-window]
-            self.velocity_u = (self.prediction.p_u - shifted) / (window * config.sample_period)
+            # Mean velocity over the W samples ending at sample i: (p(i) - p(i - W)) / (W T),
+            # with p(i - W) predicted, the current position, or one of the W - 1 past ones.
+            period = window * config.sample_period
+            shifted = np.zeros_like(pred.p_u)
+            shifted[window:] = pred.p_u[:-window]
+            self.velocity_u = (pred.p_u - shifted) / period
+            earlier_state = np.zeros_like(pred.p_s)
+            earlier_state[window:] = pred.p_s[:-window]
+            earlier_state[window - 1, 0] = 1.0
+            self._velocity_state = (pred.p_s - earlier_state) / period
+            self._velocity_past = np.zeros((n_samples, window - 1))
+            self._velocity_past[:window - 1, :] = -np.eye(window - 1) / period
         else:
-            self.velocity_u = self.prediction.v_u
+            self.velocity_u = pred.v_u
+            self._velocity_state = pred.v_s
+            self._velocity_past = np.zeros((n_samples, 0))
         # The instantaneous term beside the mean one (none when the mean is the instant).
         self.instant_weight = config.instant_velocity_weight if window else 0.0
         # Footstep j's displacement from footstep j - 1 (footstep 0 is the fixed origin).
@@ -262,10 +312,20 @@ class WalkingQpBuilder:
         self._difference = np.eye(n_f) - np.eye(n_f, k=-1)
         # Built on first use: a builder for a re-plan between samples sees one or two.
         self._phases: dict[int, _PhaseTerms] = {}
+        # The last inequality matrix of each phase and side: it changes only with the yaws.
+        self._constraint_cache: dict[tuple[int, Side], _Constraints] = {}
         self._foot_half_extents = np.array([config.foot_length, config.foot_length,
                                             config.foot_width, config.foot_width]) / 2.0
         # Footstep j (1-based) is the first one's side times (-1)^(j-1).
         self._alternation = (-1.0) ** np.arange(config.footstep_count)
+        self._no_step_reference = np.zeros((n_f, 2))
+        # The separation rows' entries: row j + 1 couples footsteps j and j + 1 (eq. 27).
+        j = np.arange(1, n_f)
+        first = self.rows.separation.start
+        fx, fy = self.layout.footsteps(0), self.layout.footsteps(1)
+        self._separation_rows = np.concatenate([first + j] * 4)
+        self._separation_columns = np.concatenate([fx.start + j, fx.start + j - 1,
+                                                   fy.start + j, fy.start + j - 1])
 
     def _phase(self, samples_into_step: int) -> _PhaseTerms:
         phase = self._phases.get(samples_into_step)
@@ -276,44 +336,79 @@ class WalkingQpBuilder:
     def _phase_terms(self, samples_into_step: int) -> _PhaseTerms:
         cfg = self.config
         schedule = GaitSchedule(samples_into_step, cfg.samples_per_step, cfg.horizon_samples)
-        z_u, v_u, sel = self.prediction.z_u, self.velocity_u, schedule.future_selection
-        n_jerk = cfg.horizon_samples
-        axis_h = np.zeros((self.layout.axis_size, self.layout.axis_size))
+        pred = self.prediction
+        z_u, v_u, sel = pred.z_u, self.velocity_u, schedule.future_selection
+        n_jerk, n_f = cfg.horizon_samples, cfg.footstep_count
+        axis_size = self.layout.axis_size
+        axis_h = np.zeros((axis_size, axis_size))
         axis_h[:n_jerk, :n_jerk] = (cfg.jerk_weight * np.eye(n_jerk)
                                     + cfg.velocity_weight * v_u.T @ v_u
                                     + cfg.zmp_weight * z_u.T @ z_u)
         if self.instant_weight:
-            v_i = self.prediction.v_u
+            v_i = pred.v_u
             axis_h[:n_jerk, :n_jerk] += self.instant_weight * v_i.T @ v_i
         axis_h[:n_jerk, n_jerk:] = -cfg.zmp_weight * z_u.T @ sel
         axis_h[n_jerk:, :n_jerk] = axis_h[:n_jerk, n_jerk:].T
         axis_h[n_jerk:, n_jerk:] = cfg.zmp_weight * sel.T @ sel
         axis_h[n_jerk:, n_jerk:] += cfg.footstep_weight * self._difference.T @ self._difference
         hessian = np.zeros((self.layout.size, self.layout.size))
-        hessian[:self.layout.axis_size, :self.layout.axis_size] = axis_h
-        hessian[self.layout.axis_size:, self.layout.axis_size:] = axis_h
+        hessian[:axis_size, :axis_size] = axis_h
+        hessian[axis_size:, axis_size:] = axis_h
         # Products like Z'Z are symmetric only up to rounding; solvers such as CPLEX check.
         hessian = (hessian + hessian.T) / 2.0
-        gv = np.vstack([cfg.velocity_weight * v_u.T, np.zeros((cfg.footstep_count, n_jerk))])
-        gi = np.vstack([self.instant_weight * self.prediction.v_u.T,
-                        np.zeros((cfg.footstep_count, n_jerk))])
+        # g = gv (v_s - v_ref) + gi (v_i - v_ref) + gz z_s - w_f D' f_ref, as one map.
+        gv = np.vstack([cfg.velocity_weight * v_u.T, np.zeros((n_f, n_jerk))])
+        gi = np.vstack([self.instant_weight * pred.v_u.T, np.zeros((n_f, n_jerk))])
         gz = np.vstack([cfg.zmp_weight * z_u.T, -cfg.zmp_weight * sel.T])
+        g_step = np.vstack([np.zeros((n_jerk, n_f)), -cfg.footstep_weight * self._difference.T])
+        g_map = np.hstack([gv @ self._velocity_state + gi @ pred.v_s + gz @ pred.z_s,
+                           gv @ self._velocity_past, -(gv + gi), g_step])
+        # ZMP rows: edge normal d = R(theta) n, so d . [z_x; z_y] row blocks split into
+        # cos(theta) and sin(theta) parts (rows sample-major, 4 edges each).
+        size = self.layout.size
+        jerk_x, jerk_y = np.zeros((n_jerk, size)), np.zeros((n_jerk, size))
+        jerk_x[:, self.layout.jerk(0)], jerk_x[:, self.layout.footsteps(0)] = z_u, -sel
+        jerk_y[:, self.layout.jerk(1)], jerk_y[:, self.layout.footsteps(1)] = z_u, -sel
+        zmp_cos, zmp_sin = _rotating_rows(jerk_x, jerk_y)
+        # The state's part, over [x states, y states].
+        state_x, state_y = np.zeros((n_jerk, 6)), np.zeros((n_jerk, 6))
+        state_x[:, :3], state_y[:, 3:] = pred.z_s, pred.z_s
+        state_cos, state_sin = _rotating_rows(state_x, state_y)
         index = schedule.support_index
-        return _PhaseTerms(schedule, hessian, gv, gi, gz, sel, index, index == 0)
+        edges = ConstraintLayout.EDGES
+        on_current = np.repeat(index == 0, edges)
+        foot_half = np.where(on_current, 0.0, np.tile(self._foot_half_extents, n_jerk))
+        support_half = np.zeros((n_jerk * edges, edges))
+        support_half[on_current] = np.tile(np.eye(edges), (n_jerk, 1))[on_current]
+        return _PhaseTerms(schedule, hessian, g_map, zmp_cos, zmp_sin, state_cos, state_sin,
+                           np.repeat(index, edges), foot_half, support_half,
+                           schedule.touchdown_offsets(cfg.sample_period))
 
-    def _velocity_offset(self, states: FloatArray, past: FloatArray) -> FloatArray:
-        """Return the part of the tracked velocities that does not depend on u, (N, 2)."""
-        pred = self.prediction
-        if not self.window:
-            return pred.v_s @ states
-        window = self.window
-        positions = pred.p_s @ states
-        earlier = np.empty_like(positions)
-        earlier[window:] = positions[:-window]
-        earlier[window - 1] = states[0]
-        if window > 1:
-            earlier[:window - 1] = past[-(window - 1):]
-        return (positions - earlier) / (window * self.config.sample_period)
+    def hessians(self) -> list[FloatArray]:
+        """
+        Return the Hessian of every phase, computing every phase's terms now.
+
+        :return: one per phase (cached: do not modify).
+        """
+        return [self._phase(p).H for p in range(self.config.samples_per_step)]
+
+    def touchdown_offsets(self, samples_into_step: int) -> FloatArray:
+        """
+        Return the time from now to each future footstep's touchdown in a phase [s].
+
+        :param samples_into_step: the phase.
+        :return: shape (N_f,) (cached: do not modify).
+        """
+        return self._phase(samples_into_step).touchdown_offsets
+
+    def schedule(self, samples_into_step: int) -> GaitSchedule:
+        """
+        Return the support sequence of a phase.
+
+        :param samples_into_step: the phase.
+        :return: the schedule (cached).
+        """
+        return self._phase(samples_into_step).schedule
 
     def build(self, inputs: MpcInputs) -> WalkingQp:
         """
@@ -322,33 +417,61 @@ class WalkingQpBuilder:
         :param inputs: the current state and references.
         :return: the QP and how to read its solution.
         """
-        layout = self.layout
+        layout, cfg = self.layout, self.config
         phase = self._phase(inputs.schedule.samples_into_step)
-        origin = inputs.support.centre
-        states = np.column_stack([inputs.com_x, inputs.com_y])
+        support = inputs.support
+        origin = np.array([support.x, support.y])
+        n_state, n_past = 3, self.window - 1 if self.window else 0
+        n_samples = cfg.horizon_samples
+        # The references g depends on, stacked as the columns of g_map expect, per axis.
+        stacked = np.empty((n_state + n_past + n_samples + cfg.footstep_count, 2))
+        states = stacked[:n_state]
+        states[:, 0], states[:, 1] = inputs.com_x, inputs.com_y
         states[0] -= origin
-        past = (inputs.past_positions - origin) if self.window else inputs.past_positions
-        z_offset = self.prediction.z_s @ states
-        v_offset = self._velocity_offset(states, past) - inputs.velocity_reference
-        g = np.empty(layout.size)
-        axis_g = phase.gv @ v_offset + phase.gz @ z_offset
-        if self.instant_weight:
-            axis_g += phase.gi @ (self.prediction.v_s @ states - inputs.velocity_reference)
-        if self.config.footstep_weight:
-            wanted = inputs.step_reference.copy()
-            wanted[0] += inputs.step_origin - origin
-            axis_g[layout.axis_size - self.config.footstep_count:] -= (
-                self.config.footstep_weight * self._difference.T @ wanted)
-        g[:layout.axis_size] = axis_g[:, 0]
-        g[layout.axis_size:] = axis_g[:, 1]
+        if n_past:
+            stacked[n_state:n_state + n_past] = inputs.past_positions[-n_past:] - origin
+        stacked[n_state + n_past:-cfg.footstep_count] = inputs.velocity_reference
+        steps = stacked[-cfg.footstep_count:]
+        steps[:] = inputs.step_reference
+        steps[0] += inputs.step_origin - origin
+        g = (phase.g_map @ stacked).T.reshape(-1)
 
         rows = self.rows
-        c = np.empty((rows.size, layout.size))
+        constraints = self._constraints(inputs, phase)
         upper = np.empty(rows.size)
-        self._zmp_rows(inputs, phase, z_offset, c[rows.zmp], upper[rows.zmp])
-        self._footstep_rows(inputs, origin, c, upper)
-        problem = QpProblem(phase.H, g, c, upper)
+        row_cos, row_sin = constraints.row_cos, constraints.row_sin
+        state = states.T.reshape(-1)
+        half = phase.foot_half_extents + phase.support_half_extents @ support.half_extents
+        upper[rows.zmp] = (half - row_cos * (phase.zmp_state_cos @ state)
+                           - row_sin * (phase.zmp_state_sin @ state))
+        self._footstep_bounds(inputs, origin, upper)
+        problem = QpProblem(phase.H, g, constraints.matrix, upper)
         return WalkingQp(problem, layout, origin)
+
+    def _constraints(self, inputs: MpcInputs, phase: _PhaseTerms) -> _Constraints:
+        """Return the inequality matrix, the last one of this phase when the yaws are its."""
+        cfg = self.config
+        yaws = np.empty(cfg.footstep_count + 1)
+        yaws[0] = inputs.support.yaw
+        yaws[1:] = inputs.footstep_yaws
+        reference = inputs.separation_reference
+        key = (yaws.tobytes(), inputs.reach_yaw, None if reference is None else reference[2])
+        # One per phase and stepping foot: the separation rows' signs alternate with it.
+        slot = (phase.schedule.samples_into_step, inputs.first_side)
+        cached = self._constraint_cache.get(slot)
+        if cached is not None and cached.key == key:
+            return cached
+        c = np.empty((self.rows.size, self.layout.size))
+        row_cos, row_sin = np.cos(yaws)[phase.row_support], np.sin(yaws)[phase.row_support]
+        c_zmp = c[self.rows.zmp]
+        np.multiply(row_cos[:, None], phase.zmp_cos, out=c_zmp)
+        c_zmp += row_sin[:, None] * phase.zmp_sin
+        self._footstep_rows(inputs, c)
+        # Shared by every QP built with these yaws: nobody may change it.
+        c.flags.writeable = False
+        constraints = _Constraints(key, c, row_cos, row_sin)
+        self._constraint_cache[slot] = constraints
+        return constraints
 
     def soften(self, qp: WalkingQp, slack_weight: float = 1e4) -> WalkingQp:
         """
@@ -395,53 +518,44 @@ class WalkingQpBuilder:
             shifted[separation] = np.append(z[separation][1:], z[separation][-1])
         return shifted
 
-    def _zmp_rows(self, inputs: MpcInputs, phase: _PhaseTerms, z_offset: FloatArray,
-                  out_c: FloatArray, out_upper: FloatArray) -> None:
-        """ZMP in the rotated rectangle of its support foot at every sample (eqs. 21-24)."""
+    def _footstep_rows(self, inputs: MpcInputs, c: FloatArray) -> None:
+        """Swing reach (eq. 25) and foot separation (eqs. 26-28) rows of the matrix."""
         layout = self.layout
-        yaws = np.concatenate([[inputs.support.yaw], inputs.footstep_yaws])[phase.support_index]
-        normals = edge_normals(yaws)                     # (N, 4, 2)
-        rows = out_c.reshape(self.config.horizon_samples, 4, layout.size)
-        z_u, sel = self.prediction.z_u, phase.selection
-        for axis in (0, 1):
-            d = normals[:, :, axis, None]
-            np.multiply(d, z_u[:, None, :], out=rows[:, :, layout.jerk(axis)])
-            np.multiply(-d, sel[:, None, :], out=rows[:, :, layout.footsteps(axis)])
-        half = np.where(phase.on_current[:, None], inputs.support.half_extents,
-                        self._foot_half_extents)
-        upper = half - (normals[:, :, 0] * z_offset[:, 0, None]
-                        + normals[:, :, 1] * z_offset[:, 1, None])
-        out_upper[:] = upper.reshape(-1)
-
-    def _footstep_rows(self, inputs: MpcInputs, origin: FloatArray, c: FloatArray,
-                       upper: FloatArray) -> None:
-        """Swing reach (eq. 25) and foot separation (eqs. 26-28), in the rows' blocks."""
-        cfg, layout = self.config, self.layout
-        n_f = cfg.footstep_count
-        fx, fy = layout.footsteps(0), layout.footsteps(1)
+        fx, fy = layout.footsteps(0).start, layout.footsteps(1).start
         reach, first = self.rows.reach, self.rows.separation.start
         c[self.rows.footstep_rows] = 0.0
         reach_normals = edge_normals(inputs.reach_yaw)
-        c[reach, fx.start] = reach_normals[:, 0]
-        c[reach, fy.start] = reach_normals[:, 1]
-        upper[reach] = inputs.reach + reach_normals @ (inputs.swing_position - origin)
+        c[reach, fx] = reach_normals[:, 0]
+        c[reach, fy] = reach_normals[:, 1]
         # The first separation row constrains footstep 1 against the current foot, the next
         # ones footstep j + 1 against footstep j; the sign (-1)^(j+b) makes a left foot land
         # left of the other. Without a reference (first step, footstep 1 pinned) the first
         # row stays 0 <= 0.
         sides = float(inputs.first_side) * self._alternation
-        upper[self.rows.separation] = -cfg.foot_separation
         if inputs.separation_reference is not None:
-            ref_x, ref_y, ref_yaw = inputs.separation_reference
-            lateral = np.array([-np.sin(ref_yaw), np.cos(ref_yaw)])
-            c[first, fx.start], c[first, fy.start] = -sides[0] * lateral
-            upper[first] += -sides[0] * lateral @ (np.array([ref_x, ref_y]) - origin)
-        else:
-            upper[first] = 0.0
+            ref_yaw = inputs.separation_reference[2]
+            c[first, fx] = sides[0] * math.sin(ref_yaw)
+            c[first, fy] = -sides[0] * math.cos(ref_yaw)
         yaws = inputs.footstep_yaws[:-1]
         weights = -sides[1:]
         lateral_x, lateral_y = -np.sin(yaws) * weights, np.cos(yaws) * weights
-        j = np.arange(1, n_f)
-        for start, lat in ((fx.start, lateral_x), (fy.start, lateral_y)):
-            c[first + j, start + j] = lat
-            c[first + j, start + j - 1] = -lat
+        c[self._separation_rows, self._separation_columns] = np.concatenate(
+            [lateral_x, -lateral_x, lateral_y, -lateral_y])
+
+    def _footstep_bounds(self, inputs: MpcInputs, origin: FloatArray, upper: FloatArray) -> None:
+        """Right-hand sides of the reach and separation rows."""
+        reach_cos, reach_sin = math.cos(inputs.reach_yaw), math.sin(inputs.reach_yaw)
+        dx = inputs.swing_position[0] - origin[0]
+        dy = inputs.swing_position[1] - origin[1]
+        along, across = reach_cos * dx + reach_sin * dy, reach_cos * dy - reach_sin * dx
+        upper[self.rows.reach] = inputs.reach + np.array([along, -along, across, -across])
+        separation = self.rows.separation
+        upper[separation] = -self.config.foot_separation
+        reference = inputs.separation_reference
+        if reference is None:
+            upper[separation.start] = 0.0
+            return
+        side = float(inputs.first_side)
+        ref_x, ref_y, ref_yaw = reference
+        upper[separation.start] += side * (math.sin(ref_yaw) * (ref_x - origin[0])
+                                           - math.cos(ref_yaw) * (ref_y - origin[1]))

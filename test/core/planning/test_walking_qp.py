@@ -1,5 +1,6 @@
 """The QP's structure, and solver behaviour: warm start equals cold start, no NaN."""
 
+from mpc_walking.core.geometry import edge_normals
 from mpc_walking.core.planning.config import MpcConfig, SolverConfig
 from mpc_walking.core.planning.gait_schedule import GaitSchedule
 from mpc_walking.core.planning.planner import WalkPlanner
@@ -95,3 +96,43 @@ def test_infeasible_problem_is_softened_without_nan():
             assert np.all(np.isfinite(array))
         assert all(np.isfinite([f.x, f.y, f.yaw]).all() for f in plan.footsteps)
     assert np.all(np.isfinite(stuck.com_state))
+
+
+def test_zmp_rows_are_the_rotated_rectangles_of_the_support_feet():
+    # Turning, so that every footstep has its own yaw; the rows must equal eqs. (21-24)
+    # written out directly: d(theta) . (Z_u jerks - U f + Z_s x) <= half extents.
+    planner, command = _planner_after(13, VelocityCommand(0.1, 0.05, 0.4))
+    qp, _, _ = planner.build_qp(command)
+    inputs = planner._inputs(planner._schedule(), command)
+    problem, layout, pred = qp.problem, qp.layout, planner._walking_qp.prediction
+    schedule = inputs.schedule
+    yaws = np.concatenate([[inputs.support.yaw], inputs.footstep_yaws])[schedule.support_index]
+    states = np.column_stack([inputs.com_x, inputs.com_y])
+    states[0] -= qp.origin
+    foot = np.array([planner.config.foot_length] * 2 + [planner.config.foot_width] * 2) / 2.0
+    for i in range(planner.config.horizon_samples):
+        normals = edge_normals(yaws[i])
+        half = inputs.support.half_extents if schedule.support_index[i] == 0 else foot
+        for e in range(4):
+            row = problem.C[4 * i + e]
+            for axis in (0, 1):
+                np.testing.assert_allclose(row[layout.jerk(axis)], normals[e, axis] * pred.z_u[i],
+                                           atol=1e-15)
+                np.testing.assert_allclose(row[layout.footsteps(axis)],
+                                           -normals[e, axis] * schedule.future_selection[i],
+                                           atol=1e-15)
+            expected = half[e] - normals[e] @ (pred.z_s[i] @ states)
+            assert problem.upper[4 * i + e] == pytest.approx(expected, abs=1e-15)
+
+
+def test_the_constraint_matrix_is_shared_while_the_yaws_repeat():
+    straight = VelocityCommand(0.2, 0.0, 0.0)
+    planner, _ = _planner_after(12, straight)
+    first = _qp(planner, straight).problem.C
+    assert not first.flags.writeable
+    # One gait cycle on (two steps): the same phase, side and yaws.
+    for _ in range(2 * planner.config.samples_per_step):
+        planner.step(straight)
+    assert _qp(planner, straight).problem.C is first
+    turning = VelocityCommand(0.2, 0.0, 0.3)
+    assert _qp(planner, turning).problem.C is not first
