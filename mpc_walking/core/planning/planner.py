@@ -568,13 +568,17 @@ class WalkPlanner:
             t_touch = (self._sample_start - self._time
                        + schedule.samples_to_touchdown * cfg.sample_period)
             reach = t_touch * self._foot_speeds
+        # The command turns with the heading over the horizon.
+        velocity = np.empty((cfg.horizon_samples, 2))
         if command.yaw_rate:
             sample_yaws = self._heading + command.yaw_rate * self._sample_times
-            velocity = rotate_planar(sample_yaws, np.array([command.forward, command.lateral]))
+            cos, sin = np.cos(sample_yaws), np.sin(sample_yaws)
+            velocity[:, 0] = cos * command.forward - sin * command.lateral
+            velocity[:, 1] = sin * command.forward + cos * command.lateral
         else:
-            velocity = np.empty((cfg.horizon_samples, 2))
-            velocity[:] = rotate_planar(self._heading,
-                                        np.array([command.forward, command.lateral]))
+            c, s = math.cos(self._heading), math.sin(self._heading)
+            velocity[:] = (c * command.forward - s * command.lateral,
+                           s * command.forward + c * command.lateral)
         past = np.array(self._history) if cfg.mean_velocity_samples > 1 else self._no_history
         step_reference = (self._step_reference(command, support.yaw, yaws, swing.side)
                           if self._builder(command).config.footstep_weight

@@ -163,23 +163,30 @@ class WalkingQp:
     """
     A built walking QP and what is needed to read its solution in the world frame.
 
+    The QP's frame has its origin at the support rectangle's centre and its axes along the
+    rectangle: the jerks and footsteps are in it, and :meth:`jerks`, :meth:`footsteps` and
+    :meth:`pack` convert.
+
     :param problem: the QP.
     :param layout: the variable layout.
     :param origin: world position of the QP's origin, the support rectangle centre [m].
+    :param rotation: ``R_world_qp``, the QP's axes in the world (columns), (2, 2).
     """
 
     problem: QpProblem
     layout: VariableLayout
     origin: FloatArray
+    rotation: FloatArray
 
     def jerks(self, u: FloatArray) -> FloatArray:
         """
-        Return the planned CoM jerks, (N, 2) [m/s^3].
+        Return the planned CoM jerks in the world frame, (N, 2) [m/s^3].
 
         :param u: a solution.
         :return: column 0 for x, 1 for y.
         """
-        return np.column_stack([u[self.layout.jerk(0)], u[self.layout.jerk(1)]])
+        local = np.column_stack([u[self.layout.jerk(0)], u[self.layout.jerk(1)]])
+        return np.asarray(local @ self.rotation.T)
 
     def footsteps(self, u: FloatArray) -> FloatArray:
         """
@@ -188,8 +195,8 @@ class WalkingQp:
         :param u: a solution.
         :return: one row per footstep.
         """
-        relative = np.column_stack([u[self.layout.footsteps(0)], u[self.layout.footsteps(1)]])
-        return relative + self.origin
+        local = np.column_stack([u[self.layout.footsteps(0)], u[self.layout.footsteps(1)]])
+        return np.asarray(local @ self.rotation.T + self.origin)
 
     def pack(self, jerks: FloatArray, footsteps: FloatArray) -> FloatArray:
         """
@@ -200,10 +207,11 @@ class WalkingQp:
         :return: u, (n,).
         """
         u = np.empty(self.layout.size)
-        relative = footsteps - self.origin
+        local_jerks = jerks @ self.rotation
+        local_footsteps = (footsteps - self.origin) @ self.rotation
         for axis in (0, 1):
-            u[self.layout.jerk(axis)] = jerks[:, axis]
-            u[self.layout.footsteps(axis)] = relative[:, axis]
+            u[self.layout.jerk(axis)] = local_jerks[:, axis]
+            u[self.layout.footsteps(axis)] = local_footsteps[:, axis]
         return u
 
 
@@ -235,14 +243,52 @@ class _PhaseTerms:
     touchdown_offsets: FloatArray
 
 
+_SAME_YAW = 1e-12
+"""Yaws closer than this share a constraint matrix [rad]."""
+
+
 @dataclass(frozen=True)
 class _Constraints:
-    """An inequality matrix (read-only) with the yaws it was built for."""
+    """
+    An inequality matrix (read-only) with the yaws it was built for, in the QP's frame.
 
-    key: tuple[object, ...]
+    :param yaws: the support's (0) and the footsteps' yaws [rad].
+    :param reach_yaw: the reach rectangle's yaw [rad].
+    :param separation_yaw: the separation reference's yaw, NaN without one [rad].
+    :param support_half: the current support rectangle's half length and width [m].
+    :param matrix: C.
+    :param zmp_state: the ZMP rows' map from the state, stacked ``[x, y]`` axes, (4 N, 6):
+        a bound is ``zmp_half_extents - zmp_state @ state``.
+    :param zmp_half_extents: the ZMP rows' half extents of their support [m].
+    """
+
+    yaws: FloatArray
+    reach_yaw: float
+    separation_yaw: float
+    support_half: tuple[float, float]
     matrix: FloatArray
-    row_cos: FloatArray
-    row_sin: FloatArray
+    zmp_state: FloatArray
+    zmp_half_extents: FloatArray
+
+    @property
+    def reach_cos(self) -> float:
+        """Return the cosine of the reach yaw."""
+        return math.cos(self.reach_yaw)
+
+    @property
+    def reach_sin(self) -> float:
+        """Return the sine of the reach yaw."""
+        return math.sin(self.reach_yaw)
+
+    @property
+    def separation_cos(self) -> float:
+        """Return the cosine of the separation reference's yaw."""
+        return math.cos(self.separation_yaw)
+
+    @property
+    def separation_sin(self) -> float:
+        """Return the sine of the separation reference's yaw."""
+        return math.sin(self.separation_yaw)
 
 
 _EDGE_NORMALS = np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
@@ -326,6 +372,14 @@ class WalkingQpBuilder:
         self._separation_rows = np.concatenate([first + j] * 4)
         self._separation_columns = np.concatenate([fx.start + j, fx.start + j - 1,
                                                    fy.start + j, fy.start + j - 1])
+        # What each cycle reads, as plain attributes (the layouts' properties recompute).
+        self._footstep_count = n_f
+        past = window - 1 if window else 0
+        self._stacked_rows = 3 + past + n_samples + n_f
+        self._past_rows = slice(3, 3 + past)
+        self._velocity_rows = slice(3 + past, 3 + past + n_samples)
+        self._zmp_slice, self._reach_slice = self.rows.zmp, self.rows.reach
+        self._separation_slice = self.rows.separation
 
     def _phase(self, samples_into_step: int) -> _PhaseTerms:
         phase = self._phases.get(samples_into_step)
@@ -417,59 +471,87 @@ class WalkingQpBuilder:
         :param inputs: the current state and references.
         :return: the QP and how to read its solution.
         """
-        layout, cfg = self.layout, self.config
         phase = self._phase(inputs.schedule.samples_into_step)
         support = inputs.support
-        origin = np.array([support.x, support.y])
-        n_state, n_past = 3, self.window - 1 if self.window else 0
-        n_samples = cfg.horizon_samples
+        origin_x, origin_y = support.x, support.y
+        origin = np.array([origin_x, origin_y])
+        # In the support rectangle's frame the yaws are relative to it: turning at a steady
+        # rate, each phase sees the same ones every step, and so the same matrix.
+        cos, sin = math.cos(support.yaw), math.sin(support.yaw)
+        rotation = np.array([[cos, -sin], [sin, cos]])
         # The references g depends on, stacked as the columns of g_map expect, per axis.
-        stacked = np.empty((n_state + n_past + n_samples + cfg.footstep_count, 2))
-        states = stacked[:n_state]
-        states[:, 0], states[:, 1] = inputs.com_x, inputs.com_y
-        states[0] -= origin
-        if n_past:
-            stacked[n_state:n_state + n_past] = inputs.past_positions[-n_past:] - origin
-        stacked[n_state + n_past:-cfg.footstep_count] = inputs.velocity_reference
-        steps = stacked[-cfg.footstep_count:]
+        stacked = np.empty((self._stacked_rows, 2))
+        stacked[:3, 0], stacked[:3, 1] = inputs.com_x, inputs.com_y
+        stacked[0] -= origin
+        if self.window > 1:
+            stacked[self._past_rows] = inputs.past_positions[1 - self.window:] - origin
+        stacked[self._velocity_rows] = inputs.velocity_reference
+        steps = stacked[self._velocity_rows.stop:]
         steps[:] = inputs.step_reference
         steps[0] += inputs.step_origin - origin
+        # Every row is a planar vector: into the QP's frame at once (row-vector form).
+        stacked = stacked @ rotation
         g = (phase.g_map @ stacked).T.reshape(-1)
 
-        rows = self.rows
         constraints = self._constraints(inputs, phase)
-        upper = np.empty(rows.size)
-        row_cos, row_sin = constraints.row_cos, constraints.row_sin
-        state = states.T.reshape(-1)
-        half = phase.foot_half_extents + phase.support_half_extents @ support.half_extents
-        upper[rows.zmp] = (half - row_cos * (phase.zmp_state_cos @ state)
-                           - row_sin * (phase.zmp_state_sin @ state))
-        self._footstep_bounds(inputs, origin, upper)
-        problem = QpProblem(phase.H, g, constraints.matrix, upper)
-        return WalkingQp(problem, layout, origin)
+        upper = np.empty(self.rows.size)
+        state = stacked[:3].T.reshape(-1)
+        upper[self._zmp_slice] = constraints.zmp_half_extents - constraints.zmp_state @ state
+        # The reach and separation rows' bounds, in plain floats (a few numbers).
+        swing_x, swing_y = inputs.swing_position.tolist()
+        dx, dy = swing_x - origin_x, swing_y - origin_y
+        along, across = cos * dx + sin * dy, cos * dy - sin * dx
+        reach_cos, reach_sin = constraints.reach_cos, constraints.reach_sin
+        along, across = (reach_cos * along + reach_sin * across,
+                         reach_cos * across - reach_sin * along)
+        upper[self._reach_slice] = inputs.reach + np.array([along, -along, across, -across])
+        separation = self._separation_slice
+        upper[separation] = -self.config.foot_separation
+        reference = inputs.separation_reference
+        if reference is None:
+            upper[separation.start] = 0.0
+        else:
+            dx, dy = reference[0] - origin_x, reference[1] - origin_y
+            ref_x, ref_y = cos * dx + sin * dy, cos * dy - sin * dx
+            upper[separation.start] += float(inputs.first_side) * (
+                constraints.separation_sin * ref_x - constraints.separation_cos * ref_y)
+        return WalkingQp(QpProblem(phase.H, g, constraints.matrix, upper), self.layout, origin,
+                         rotation)
 
     def _constraints(self, inputs: MpcInputs, phase: _PhaseTerms) -> _Constraints:
         """Return the inequality matrix, the last one of this phase when the yaws are its."""
-        cfg = self.config
-        yaws = np.empty(cfg.footstep_count + 1)
-        yaws[0] = inputs.support.yaw
-        yaws[1:] = inputs.footstep_yaws
+        frame = inputs.support.yaw
+        yaws = np.empty(self._footstep_count + 1)
+        yaws[0] = 0.0
+        np.subtract(inputs.footstep_yaws, frame, out=yaws[1:])
+        reach_yaw = inputs.reach_yaw - frame
         reference = inputs.separation_reference
-        key = (yaws.tobytes(), inputs.reach_yaw, None if reference is None else reference[2])
+        separation_yaw = math.nan if reference is None else reference[2] - frame
         # One per phase and stepping foot: the separation rows' signs alternate with it.
         slot = (phase.schedule.samples_into_step, inputs.first_side)
         cached = self._constraint_cache.get(slot)
-        if cached is not None and cached.key == key:
+        # Relative yaws repeat up to rounding: 1e-12 rad changes a row by 1e-12 of itself.
+        support = inputs.support
+        if (cached is not None and cached.support_half == (support.half_length,
+                                                             support.half_width)
+                and abs(cached.reach_yaw - reach_yaw) < _SAME_YAW
+                and (abs(cached.separation_yaw - separation_yaw) < _SAME_YAW
+                     or (reference is None and math.isnan(cached.separation_yaw)))
+                and float(np.max(np.abs(cached.yaws - yaws))) < _SAME_YAW):
             return cached
         c = np.empty((self.rows.size, self.layout.size))
         row_cos, row_sin = np.cos(yaws)[phase.row_support], np.sin(yaws)[phase.row_support]
-        c_zmp = c[self.rows.zmp]
+        c_zmp = c[self._zmp_slice]
         np.multiply(row_cos[:, None], phase.zmp_cos, out=c_zmp)
         c_zmp += row_sin[:, None] * phase.zmp_sin
-        self._footstep_rows(inputs, c)
+        self._footstep_rows(c, reach_yaw, None if reference is None else separation_yaw,
+                            yaws[1:], inputs.first_side)
         # Shared by every QP built with these yaws: nobody may change it.
         c.flags.writeable = False
-        constraints = _Constraints(key, c, row_cos, row_sin)
+        state = row_cos[:, None] * phase.zmp_state_cos + row_sin[:, None] * phase.zmp_state_sin
+        half = phase.foot_half_extents + phase.support_half_extents @ support.half_extents
+        constraints = _Constraints(yaws, reach_yaw, separation_yaw,
+                                   (support.half_length, support.half_width), c, state, half)
         self._constraint_cache[slot] = constraints
         return constraints
 
@@ -499,7 +581,7 @@ class WalkingQpBuilder:
         c[m:, n:] = -np.eye(soft)
         upper = np.concatenate([problem.upper, np.zeros(soft)])
         softened = QpProblem(hessian, np.concatenate([problem.g, np.zeros(soft)]), c, upper)
-        return WalkingQp(softened, qp.layout, qp.origin)
+        return WalkingQp(softened, qp.layout, qp.origin, qp.rotation)
 
     def shift_multipliers(self, z: FloatArray, step_completed: bool) -> FloatArray:
         """
@@ -518,44 +600,27 @@ class WalkingQpBuilder:
             shifted[separation] = np.append(z[separation][1:], z[separation][-1])
         return shifted
 
-    def _footstep_rows(self, inputs: MpcInputs, c: FloatArray) -> None:
-        """Swing reach (eq. 25) and foot separation (eqs. 26-28) rows of the matrix."""
+    def _footstep_rows(self, c: FloatArray, reach_yaw: float, separation_yaw: float | None,
+                       footstep_yaws: FloatArray, first_side: Side) -> None:
+        """Swing reach (eq. 25) and foot separation (eqs. 26-28) rows, yaws in the frame."""
         layout = self.layout
         fx, fy = layout.footsteps(0).start, layout.footsteps(1).start
         reach, first = self.rows.reach, self.rows.separation.start
         c[self.rows.footstep_rows] = 0.0
-        reach_normals = edge_normals(inputs.reach_yaw)
+        reach_normals = edge_normals(reach_yaw)
         c[reach, fx] = reach_normals[:, 0]
         c[reach, fy] = reach_normals[:, 1]
         # The first separation row constrains footstep 1 against the current foot, the next
         # ones footstep j + 1 against footstep j; the sign (-1)^(j+b) makes a left foot land
         # left of the other. Without a reference (first step, footstep 1 pinned) the first
         # row stays 0 <= 0.
-        sides = float(inputs.first_side) * self._alternation
-        if inputs.separation_reference is not None:
-            ref_yaw = inputs.separation_reference[2]
-            c[first, fx] = sides[0] * math.sin(ref_yaw)
-            c[first, fy] = -sides[0] * math.cos(ref_yaw)
-        yaws = inputs.footstep_yaws[:-1]
+        sides = float(first_side) * self._alternation
+        if separation_yaw is not None:
+            c[first, fx] = sides[0] * math.sin(separation_yaw)
+            c[first, fy] = -sides[0] * math.cos(separation_yaw)
+        yaws = footstep_yaws[:-1]
         weights = -sides[1:]
         lateral_x, lateral_y = -np.sin(yaws) * weights, np.cos(yaws) * weights
         c[self._separation_rows, self._separation_columns] = np.concatenate(
             [lateral_x, -lateral_x, lateral_y, -lateral_y])
 
-    def _footstep_bounds(self, inputs: MpcInputs, origin: FloatArray, upper: FloatArray) -> None:
-        """Right-hand sides of the reach and separation rows."""
-        reach_cos, reach_sin = math.cos(inputs.reach_yaw), math.sin(inputs.reach_yaw)
-        dx = inputs.swing_position[0] - origin[0]
-        dy = inputs.swing_position[1] - origin[1]
-        along, across = reach_cos * dx + reach_sin * dy, reach_cos * dy - reach_sin * dx
-        upper[self.rows.reach] = inputs.reach + np.array([along, -along, across, -across])
-        separation = self.rows.separation
-        upper[separation] = -self.config.foot_separation
-        reference = inputs.separation_reference
-        if reference is None:
-            upper[separation.start] = 0.0
-            return
-        side = float(inputs.first_side)
-        ref_x, ref_y, ref_yaw = reference
-        upper[separation.start] += side * (math.sin(ref_yaw) * (ref_x - origin[0])
-                                           - math.cos(ref_yaw) * (ref_y - origin[1]))

@@ -6,7 +6,7 @@ from mpc_walking.core.planning.gait_schedule import GaitSchedule
 from mpc_walking.core.planning.planner import WalkPlanner
 from mpc_walking.core.planning.qp_solver import ProxQpSolver
 from mpc_walking.core.planning.walk_plan import PlanStatus
-from mpc_walking.core.walk_types import VelocityCommand
+from mpc_walking.core.walk_types import Footstep, VelocityCommand
 from mpc_walking.tools.analysis import standing_feet
 import numpy as np
 import pytest
@@ -100,15 +100,21 @@ def test_infeasible_problem_is_softened_without_nan():
 
 def test_zmp_rows_are_the_rotated_rectangles_of_the_support_feet():
     # Turning, so that every footstep has its own yaw; the rows must equal eqs. (21-24)
-    # written out directly: d(theta) . (Z_u jerks - U f + Z_s x) <= half extents.
+    # written out directly, in the QP's frame (the support rectangle's):
+    # d(theta) . (Z_u jerks - U f + Z_s x) <= half extents.
     planner, command = _planner_after(13, VelocityCommand(0.1, 0.05, 0.4))
     qp, _, _ = planner.build_qp(command)
     inputs = planner._inputs(planner._schedule(), command)
     problem, layout, pred = qp.problem, qp.layout, planner._walking_qp.prediction
     schedule = inputs.schedule
+    assert inputs.support.yaw != 0.0
+    np.testing.assert_allclose(qp.rotation @ [1.0, 0.0],
+                               [np.cos(inputs.support.yaw), np.sin(inputs.support.yaw)])
     yaws = np.concatenate([[inputs.support.yaw], inputs.footstep_yaws])[schedule.support_index]
+    yaws = yaws - inputs.support.yaw
     states = np.column_stack([inputs.com_x, inputs.com_y])
     states[0] -= qp.origin
+    states = states @ qp.rotation
     foot = np.array([planner.config.foot_length] * 2 + [planner.config.foot_width] * 2) / 2.0
     for i in range(planner.config.horizon_samples):
         normals = edge_normals(yaws[i])
@@ -125,14 +131,34 @@ def test_zmp_rows_are_the_rotated_rectangles_of_the_support_feet():
             assert problem.upper[4 * i + e] == pytest.approx(expected, abs=1e-15)
 
 
-def test_the_constraint_matrix_is_shared_while_the_yaws_repeat():
-    straight = VelocityCommand(0.2, 0.0, 0.0)
-    planner, _ = _planner_after(12, straight)
-    first = _qp(planner, straight).problem.C
+def test_a_rotated_start_gives_the_rotated_plans():
+    # The QP is built in the support foot's frame and read back in the world: a robot
+    # starting turned by an angle plans the same walk turned by that angle.
+    config = MpcConfig()
+    command = VelocityCommand(0.15, 0.05, 0.3)
+    angle = 0.7
+    turn = np.array([[np.cos(angle), -np.sin(angle)], [np.sin(angle), np.cos(angle)]])
+    left, right = standing_feet(config)
+    turned = [Footstep(*(turn @ f.position), f.yaw + angle, f.side) for f in (left, right)]
+    straight, rotated = WalkPlanner(config, left, right), WalkPlanner(config, *turned)
+    for _ in range(17):
+        a, b = straight.step(command), rotated.step(command)
+        np.testing.assert_allclose(a.jerks @ turn.T, b.jerks, atol=1e-5)
+        np.testing.assert_allclose(a.com_position @ turn.T, b.com_position, atol=1e-9)
+        for fa, fb in zip(a.footsteps, b.footsteps):
+            np.testing.assert_allclose(turn @ fa.position, fb.position, atol=1e-9)
+            assert fb.yaw == pytest.approx(fa.yaw + angle)
+
+
+@pytest.mark.parametrize('yaw_rate', [0.0, 0.3])
+def test_the_constraint_matrix_is_shared_while_the_relative_yaws_repeat(yaw_rate):
+    walk = VelocityCommand(0.2, 0.0, yaw_rate)
+    planner, _ = _planner_after(12, walk)
+    first = _qp(planner, walk).problem.C
     assert not first.flags.writeable
-    # One gait cycle on (two steps): the same phase, side and yaws.
+    # One gait cycle on (two steps): the same phase, side and yaws relative to the support.
     for _ in range(2 * planner.config.samples_per_step):
-        planner.step(straight)
-    assert _qp(planner, straight).problem.C is first
-    turning = VelocityCommand(0.2, 0.0, 0.3)
-    assert _qp(planner, turning).problem.C is not first
+        planner.step(walk)
+    assert _qp(planner, walk).problem.C is first
+    other = VelocityCommand(0.2, 0.0, yaw_rate + 0.2)
+    assert _qp(planner, other).problem.C is not first
