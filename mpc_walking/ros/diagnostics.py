@@ -20,6 +20,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from mpc_walking.core.estimation.state_feedback import FeedbackStatus
 from mpc_walking.core.planning.walk_plan import PlanStatus, WalkPlan
 from mpc_walking.core.walk_types import VelocityCommand
+from mpc_walking.ros.cdr_writer import CdrWriter
 from std_msgs.msg import Header
 
 HISTORY = 36_000
@@ -115,6 +116,33 @@ def status_array(stamp: Time, node_name: str, task: str, level: bytes, message: 
     return DiagnosticArray(header=Header(stamp=stamp), status=[status])
 
 
+def status_array_bytes(stamp: Time, node_name: str, task: str, level: bytes, message: str,
+                       values: Mapping[str, str]) -> bytes:
+    """
+    Return :func:`status_array`'s message as CDR bytes: a tenth of its cost at publish.
+
+    :param stamp: the time.
+    :param node_name: the node's fully qualified name (status name and hardware_id).
+    :param task: what the status is about.
+    :param level: OK, WARN or ERROR.
+    :param message: the summary.
+    :param values: the key-value pairs.
+    :return: the serialised diagnostic_msgs/DiagnosticArray.
+    """
+    writer = CdrWriter()
+    writer.header(stamp, '')
+    writer.uint32(1)
+    writer.byte(level)
+    writer.string(f'{node_name}: {task}')
+    writer.string(message)
+    writer.string(node_name)
+    writer.uint32(len(values))
+    for key, value in values.items():
+        writer.string(key)
+        writer.string(value)
+    return writer.serialized()
+
+
 def _command(command: VelocityCommand) -> str:
     return f'{command.forward:.3f} {command.lateral:.3f} {command.yaw_rate:.3f}'
 
@@ -180,16 +208,14 @@ def planner_problems(plan: WalkPlan, recent: Mapping[str, int], cycles: int,
     return errors, warnings
 
 
-def diagnostics_msg(stamp: Time, node_name: str, plan: WalkPlan, counters: PlannerCounters,
-                    requested: VelocityCommand, achievable: VelocityCommand,
-                    reference: VelocityCommand, command_stale: bool, feedback: str,
-                    problems: tuple[Sequence[str], Sequence[str]],
-                    extra: Mapping[str, str] | None = None) -> DiagnosticArray:
+def planner_status(plan: WalkPlan, counters: PlannerCounters, requested: VelocityCommand,
+                   achievable: VelocityCommand, reference: VelocityCommand, command_stale: bool,
+                   feedback: str, problems: tuple[Sequence[str], Sequence[str]],
+                   extra: Mapping[str, str] | None = None
+                   ) -> tuple[bytes, str, dict[str, str]]:
     """
-    Return the planner's diagnostic status.
+    Return the planner's diagnostic status: for :func:`status_array` (task ``MPC``).
 
-    :param stamp: the cycle's time.
-    :param node_name: the node's fully qualified name.
     :param plan: the last plan.
     :param counters: accumulated counts and timings.
     :param requested: the last finite command as received [m/s, rad/s].
@@ -199,7 +225,7 @@ def diagnostics_msg(stamp: Time, node_name: str, plan: WalkPlan, counters: Plann
     :param feedback: state feedback status ('off', 'ok' or why it fell back).
     :param problems: errors and warnings (:func:`planner_problems`).
     :param extra: more key-value pairs (push recovery).
-    :return: the diagnostic array.
+    :return: level, message and the key-value pairs.
     """
     level, message = level_and_message(*problems, plan.mode.value)
     values = {
@@ -226,4 +252,4 @@ def diagnostics_msg(stamp: Time, node_name: str, plan: WalkPlan, counters: Plann
         'stale_measurements': str(counters.stale_measurements),
         **(extra or {}),
     }
-    return status_array(stamp, node_name, 'MPC', level, message, values)
+    return level, message, values

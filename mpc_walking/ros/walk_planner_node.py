@@ -33,10 +33,11 @@ from mpc_walking.core.walk_types import Footstep, Side, VelocityCommand
 from mpc_walking.ros import parameters, qos
 from mpc_walking.ros.conversions import odometry_msg, twist_to_command
 from mpc_walking.ros.diagnostics import (
-    diagnostics_msg,
     planner_problems,
+    planner_status,
     PlannerCounters,
     RecentEvents,
+    status_array_bytes,
 )
 from mpc_walking.ros.managed_node import ManagedNode
 from mpc_walking.ros.markers import markers_msg
@@ -388,14 +389,17 @@ class WalkPlannerNode(ManagedNode):
         window = min(counters.cycles, round(DIAGNOSTIC_WINDOW / config.sample_period))
         problems = planner_problems(plan, recent, window, self._feedback_status.value,
                                     self._graph_problems, self.planner.recovering)
-        self._diagnostics_pub.publish(diagnostics_msg(
-            stamp, self.get_fully_qualified_name(), plan, counters, self._filter.requested,
-            self._filter.achievable, self._filter.output, self._filter.is_stale(now),
-            self._feedback_status.value, problems, {
+        level, message, values = planner_status(
+            plan, counters, self._filter.requested, self._filter.achievable,
+            self._filter.output, self._filter.is_stale(now), self._feedback_status.value,
+            problems, {
                 'recovering': str(self.planner.recovering).lower(),
                 'pushes_detected': str(0 if self._feedback is None else self._feedback.pushes),
                 'capture_error_mm': ('n/a' if self._feedback is None
-                                     else f'{1e3 * self._feedback.capture_error:.1f}')}))
+                                     else f'{1e3 * self._feedback.capture_error:.1f}')})
+        # As bytes, like the plans: 24 key-value objects a cycle cost more than the MPC's setup.
+        self._diagnostics_pub.publish(status_array_bytes(
+            stamp, self.get_fully_qualified_name(), 'MPC', level, message, values))
 
 
 def main(args: list[str] | None = None) -> None:

@@ -1,10 +1,12 @@
-"""The plan messages written as CDR bytes are exactly rclpy's serialisation of the objects."""
+"""The messages written as CDR bytes are exactly rclpy's serialisation of the objects."""
 
 from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from mpc_walking.core.planning.config import MpcConfig, ROBOT_GAIT
 from mpc_walking.core.planning.planner import WalkPlanner
 from mpc_walking.core.walk_types import VelocityCommand
 from mpc_walking.ros.conversions import com_trajectory_msg, footsteps_msg
+from mpc_walking.ros.diagnostics import status_array, status_array_bytes
 from mpc_walking.ros.plan_serialization import com_trajectory_bytes, footsteps_bytes
 from mpc_walking.tools.analysis import standing_feet
 import pytest
@@ -27,4 +29,17 @@ def test_the_bytes_deserialise_to_the_object_built_messages(config, frame):
             written = write(trajectory, stamp, frame)
             assert deserialize_message(written, MultiDOFJointTrajectory) == reference
             # Same layout, padding aside: the same length as rclpy's own.
+            assert len(written) == len(serialize_message(reference))
+
+
+@pytest.mark.parametrize('level', [DiagnosticStatus.OK, DiagnosticStatus.WARN,
+                                   DiagnosticStatus.ERROR])
+@pytest.mark.parametrize('name', ['/walk_planner', '/robot_1/walk_planner'])
+def test_the_diagnostics_bytes_deserialise_to_the_status_array(level, name):
+    stamp = Time(sec=12, nanosec=5)
+    for values in ({}, {'mode': 'walking'}, {'a': '', 'longer key': 'é 1.000', 'c': 'xyz'}):
+        for message in ('', 'walking', 'QP failing; 3 deadline misses recently'):
+            reference = status_array(stamp, name, 'MPC', level, message, values)
+            written = status_array_bytes(stamp, name, 'MPC', level, message, values)
+            assert deserialize_message(written, DiagnosticArray) == reference
             assert len(written) == len(serialize_message(reference))

@@ -162,7 +162,8 @@ class TrajectorySampler:
         :param now: current time [s].
         """
         if self.trajectory is not None:
-            self._offset = self._com(now)[0] - trajectory.com(now)[0]
+            position, velocity, _ = self.trajectory.com(now)
+            self._offset = self._com(now, position, velocity)[0] - trajectory.com(now)[0]
             self._offset_time = now
         self.trajectory = trajectory
         current = self._swing
@@ -181,12 +182,14 @@ class TrajectorySampler:
         """Return when the current swing foot lands, or None with no step ahead [s]."""
         return None if self._swing is None else self._swing.step.touchdown
 
-    def _com(self, t: float) -> tuple[FloatArray, FloatArray]:
-        assert self.trajectory is not None
-        p, v, _ = self.trajectory.com(t)
+    def _com(self, t: float, position: FloatArray, velocity: FloatArray
+             ) -> tuple[FloatArray, FloatArray]:
+        """Return the CoM target and its velocity: the plan's, with the blended offset."""
         blend = self.config.blend_time
         weight = max(0.0, 1.0 - (t - self._offset_time) / blend) if blend > 0.0 else 0.0
-        return p + weight * self._offset, v - (self._offset / blend if weight > 0.0 else 0.0)
+        if weight == 0.0:
+            return position, velocity
+        return position + weight * self._offset, velocity - self._offset / blend
 
     def sample(self, t: float) -> BodyTargets | None:
         """
@@ -198,7 +201,8 @@ class TrajectorySampler:
         trajectory = self.trajectory
         if trajectory is None:
             return None
-        com, com_velocity = self._com(t)
+        position, velocity, acceleration = trajectory.com(t)
+        com, com_velocity = self._com(t, position, velocity)
         left, right = trajectory.feet_on_ground(t)
         targets = {Side.LEFT: FootTarget.on_ground(left), Side.RIGHT: FootTarget.on_ground(right)}
         swing = self._swing
@@ -208,16 +212,17 @@ class TrajectorySampler:
         in_air = None
         phase = 0.0
         if swing is not None and swing.step.in_air(t):
-            x = swing.path.evaluate(t)
+            x, y, yaw = swing.path.evaluate(t)
             phase = (t - swing.step.lift_off) / swing.step.duration
-            targets[swing.step.side] = FootTarget(float(x[0]), float(x[1]),
+            targets[swing.step.side] = FootTarget(x, y,
                                                   lift_height(phase, self.config.step_height),
-                                                  float(x[2]))
+                                                  yaw)
             in_air = swing.step.side
         torso_yaw = mean_yaw(targets[Side.LEFT].yaw, targets[Side.RIGHT].yaw)
         if in_air is not None:
             left_share = 0.0 if in_air is Side.LEFT else 1.0
         else:
-            left_share = _share_of(trajectory.zmp_at(t)[:2], left.position, right.position)
+            zmp = position[:2] - trajectory.zmp_lag * acceleration[:2]
+            left_share = _share_of(zmp, left.position, right.position)
         return BodyTargets(com, com_velocity, targets[Side.LEFT], targets[Side.RIGHT],
-                           torso_yaw, in_air, left_share, phase, trajectory.com(t)[2])
+                           torso_yaw, in_air, left_share, phase, acceleration)

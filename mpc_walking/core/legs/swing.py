@@ -20,41 +20,15 @@ from numpy.typing import NDArray
 FloatArray = NDArray[np.float64]
 
 
-class Quintic:
+def quintic_share(phase: float) -> float:
     """
-    x(t) from (x0, v0, a0) at t0 to (x1, 0, 0) at t1, per component; held outside.
+    Return the share of a rest-to-rest quintic move covered at a phase of it.
 
-    :param t0: start time [s].
-    :param t1: end time [s].
-    :param x0: start position.
-    :param v0: start velocity.
-    :param a0: start acceleration.
-    :param x1: end position.
+    :param phase: share of the time elapsed, clipped to [0, 1] [-].
+    :return: ``10 s^3 - 15 s^4 + 6 s^5``: zero velocity and acceleration at both ends.
     """
-
-    def __init__(self, t0: float, t1: float, x0: FloatArray, v0: FloatArray, a0: FloatArray,
-                 x1: FloatArray) -> None:
-        self.t0, self.duration = t0, max(t1 - t0, 1e-9)
-        d = self.duration
-        h = x1 - x0
-        self.c = (x0, v0, a0 / 2.0,
-                  (20.0 * h - (12.0 * v0 + 3.0 * a0 * d) * d) / (2.0 * d ** 3),
-                  (-30.0 * h + (16.0 * v0 + 3.0 * a0 * d) * d) / (2.0 * d ** 4),
-                  (12.0 * h - (6.0 * v0 + a0 * d) * d) / (2.0 * d ** 5))
-
-    def evaluate(self, t: float) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """
-        Return position, velocity and acceleration at t.
-
-        :param t: time [s].
-        :return: three arrays shaped like x0.
-        """
-        s = min(max(t - self.t0, 0.0), self.duration)
-        c0, c1, c2, c3, c4, c5 = self.c
-        x = c0 + s * (c1 + s * (c2 + s * (c3 + s * (c4 + s * c5))))
-        v = c1 + s * (2 * c2 + s * (3 * c3 + s * (4 * c4 + s * 5 * c5)))
-        a = 2 * c2 + s * (6 * c3 + s * (12 * c4 + s * 20 * c5))
-        return x, v, a
+    s = min(max(phase, 0.0), 1.0)
+    return s * s * s * (10.0 + s * (-15.0 + 6.0 * s))
 
 
 def trapezoid_share(phase: float, ramp: float) -> float:
@@ -92,7 +66,10 @@ class SwingPath:
         self.start, self.goal = start, goal
         self.ramp = ramp
         self._first_goal = goal
-        self._corrections: list[Quintic] = []
+        # Plain floats: evaluated at servo rate, where numpy's per-call cost dominates.
+        self._start = start.tolist()
+        self._travel = (goal - start).tolist()
+        self._corrections: list[tuple[float, float, list[float]]] = []
 
     def retarget(self, now: float, goal: FloatArray) -> None:
         """
@@ -102,14 +79,16 @@ class SwingPath:
         :param goal: the new landing point.
         """
         change = goal - self.goal
-        zero = np.zeros_like(change)
         if now < self.touchdown and np.any(change != 0.0):
-            self._corrections.append(Quintic(now, self.touchdown, zero, zero, zero, change))
+            # A rest-to-rest quintic of the change from now to touchdown: it starts with
+            # zero position, velocity and acceleration, so the foot's motion stays smooth.
+            self._corrections.append((now, max(self.touchdown - now, 1e-9), change.tolist()))
         elif now >= self.touchdown:
             self._first_goal = self._first_goal + change
+            self._travel = (self._first_goal - self.start).tolist()
         self.goal = goal
 
-    def evaluate(self, t: float) -> FloatArray:
+    def evaluate(self, t: float) -> tuple[float, float, float]:
         """
         Return the foot's [x, y, yaw] at t.
 
@@ -117,10 +96,13 @@ class SwingPath:
         :return: the pose.
         """
         phase = (t - self.lift_off) / max(self.touchdown - self.lift_off, 1e-9)
-        x = self.start + (self._first_goal - self.start) * trapezoid_share(phase, self.ramp)
-        for correction in self._corrections:
-            x = x + correction.evaluate(t)[0]
-        return np.asarray(x, dtype=np.float64)
+        share = trapezoid_share(phase, self.ramp)
+        (x0, y0, yaw0), (dx, dy, dyaw) = self._start, self._travel
+        x, y, yaw = x0 + dx * share, y0 + dy * share, yaw0 + dyaw * share
+        for begin, duration, (cx, cy, cyaw) in self._corrections:
+            weight = quintic_share((t - begin) / duration)
+            x, y, yaw = x + cx * weight, y + cy * weight, yaw + cyaw * weight
+        return x, y, yaw
 
 
 def lift_height(phase: float, apex: float) -> float:

@@ -68,8 +68,10 @@ class WholeBodyIk:
         torso = targets.torso_yaw
         rotation = yaw_rotation(torso)
         # The torso is yaw-only, so each sole's orientation in the base frame is a yaw too.
-        soles = {side: (np.array([f.x, f.y, f.z]), yaw_rotation(f.yaw - torso))
-                 for side, f in ((Side.LEFT, targets.left), (Side.RIGHT, targets.right))}
+        left, right = targets.left, targets.right
+        soles = {Side.LEFT: (np.array([left.x, left.y, left.z]), yaw_rotation(left.yaw - torso)),
+                 Side.RIGHT: (np.array([right.x, right.y, right.z]),
+                              yaw_rotation(right.yaw - torso))}
         if targets.sole_tilt is not None:
             # Soles parallel to the floor: its tilt (world) before each sole's yaw.
             in_torso = rotation.T @ targets.sole_tilt @ rotation
@@ -81,16 +83,17 @@ class WholeBodyIk:
         legs: dict[Side, FloatArray] = {}
         status: dict[Side, IkStatus] = {}
         error = math.inf
+        inverse = rotation.T
         for _ in range(self.com_iterations):
             for side in Side:
                 p_sole, r_base_sole = soles[side]
                 legs[side], status[side] = self.model.leg_ik(
-                    side, rotation.T @ (p_sole - p_base), r_base_sole)
+                    side, inverse @ (p_sole - p_base), r_base_sole)
             self._q = self.model.configuration(p_base, rotation, legs, self._q)
             com = self.model.com(self._q)
             delta = targets.com - com
-            error = float(np.linalg.norm(delta))
-            self._com_from_base = rotation.T @ (com - p_base)
+            error = math.hypot(*delta.tolist())
+            self._com_from_base = inverse @ (com - p_base)
             p_base = p_base + delta
         return PoseSolution(legs, status, p_base - delta, error)
 

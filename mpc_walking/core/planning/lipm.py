@@ -9,6 +9,7 @@ the discretisation is exact. The ZMP is ``position - h / g * acceleration`` (eqs
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -141,3 +142,30 @@ class PredictionMatrices:
             a_s=state_rows[:, 2, :].copy(), a_u=input_rows[:, 2, :].copy(),
             z_s=np.einsum('k,nkj->nj', c, state_rows), z_u=np.einsum('k,nkj->nj', c, input_rows),
         )
+
+    @cached_property
+    def _stacked(self) -> tuple[FloatArray, FloatArray]:
+        """Return the maps to ``[p; v; a]`` at samples 0..N from the state and the jerks."""
+        n = self.p_u.shape[0]
+        state, jerk = np.zeros((3 * (n + 1), 3)), np.zeros((3 * (n + 1), n))
+        for k, (from_state, from_jerk) in enumerate(((self.p_s, self.p_u), (self.v_s, self.v_u),
+                                                     (self.a_s, self.a_u))):
+            first = k * (n + 1)
+            state[first, k] = 1.0  # sample 0 is the state itself
+            state[first + 1:first + n + 1] = from_state
+            jerk[first + 1:first + n + 1] = from_jerk
+        return state, jerk
+
+    def trajectory(self, state: FloatArray, jerks: FloatArray
+                   ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """
+        Return the predicted positions, velocities and accelerations at samples 0..N.
+
+        :param state: rows ``[p, v, a]``, one column per axis, (3, axes).
+        :param jerks: the jerks, (N, axes) [m/s^3].
+        :return: three (N + 1, axes) arrays (views of one), sample 0 the state.
+        """
+        from_state, from_jerk = self._stacked
+        stacked = from_state @ state + from_jerk @ jerks
+        count = self.p_u.shape[0] + 1
+        return stacked[:count], stacked[count:2 * count], stacked[2 * count:]

@@ -98,7 +98,6 @@ class WalkPlanner:
         self.config = config
         self._solver = solver_for(config.solver)
         self._build_problems(config)
-        self._axis = LipmAxis(config.sample_period, config.com_height, config.gravity)
 
         self._stance_width = float(np.hypot(*(left_foot.position - right_foot.position)))
         self.steps_taken = 0
@@ -147,6 +146,9 @@ class WalkPlanner:
                                 self._heading, Side.RIGHT), self._time)
 
     def _build_problems(self, config: MpcConfig) -> None:
+        # The ZMP row depends on the CoM height, which a reconfiguration may change.
+        self._axis = LipmAxis(config.sample_period, config.com_height, config.gravity)
+        self._transition, self._input = self._axis.A, self._axis.B
         self._sample_times = config.sample_period * np.arange(1.0, config.horizon_samples + 1.0)
         self._foot_speeds = np.array([config.max_foot_speed_x, config.max_foot_speed_x,
                                       config.max_foot_speed_y, config.max_foot_speed_y])
@@ -505,10 +507,10 @@ class WalkPlanner:
         self._previous = _Previous(jerks, footsteps, solution.z)
         side = inputs.first_side
         planned = []
-        for j, (x, y) in enumerate(footsteps):
-            planned.append(Footstep(float(x), float(y), float(inputs.footstep_yaws[j]), side))
+        for (x, y), yaw in zip(footsteps.tolist(), inputs.footstep_yaws.tolist()):
+            planned.append(Footstep(x, y, yaw, side))
             side = side.other
-        touchdown = self._sample_start + schedule.touchdown_offsets(self.config.sample_period)
+        touchdown = self._sample_start + builder.touchdown_offsets(schedule.samples_into_step)
         plan = self._plan(jerks, tuple(planned), touchdown, inputs.support, status, solution,
                           setup_time, builder.prediction)
         self._idle_samples = self._idle_samples + 1 if command.is_zero else 0
@@ -655,10 +657,7 @@ class WalkPlanner:
               polygon: SupportRectangle, status: PlanStatus, solution: QpSolution,
               setup_time: float, pred: PredictionMatrices) -> WalkPlan:
         cfg = self.config
-        states = self._com
-        positions = np.vstack([states[0], pred.p_s @ states + pred.p_u @ jerks])
-        velocities = np.vstack([states[1], pred.v_s @ states + pred.v_u @ jerks])
-        accelerations = np.vstack([states[2], pred.a_s @ states + pred.a_u @ jerks])
+        positions, velocities, accelerations = pred.trajectory(self._com, jerks)
         zmp = positions - cfg.com_height / cfg.gravity * accelerations
         trajectory = self._trajectory(positions, velocities, accelerations, zmp, footsteps,
                                       touchdown)
@@ -678,8 +677,6 @@ class WalkPlanner:
         """Return the plan as the legs see it: CoM with z, ZMP and the steps."""
         cfg = self.config
         count = positions.shape[0]
-        height = np.full((count, 1), cfg.com_height)
-        still = np.zeros((count, 1))
         feet = {self._support.side: self._support, self._lift_off.side: self._lift_off}
         start_feet = (feet[Side.LEFT], feet[Side.RIGHT])
         planned = list(zip(footsteps, touchdown))
@@ -695,24 +692,29 @@ class WalkPlanner:
                               feet[foot.side], foot))
             feet[foot.side] = foot
         # Sample 1 is the next sample instant (sooner after a rewind), then every T.
-        sample_times = np.concatenate([[0.0], self._interval + cfg.sample_period * np.arange(
-            count - 1, dtype=float)])
+        sample_times = np.empty(count)
+        sample_times[0] = 0.0
+        np.add(self._interval, self._sample_times[:count - 1] - cfg.sample_period,
+               out=sample_times[1:])
+        com = np.zeros((3, count, 3))
+        com[0, :, :2], com[1, :, :2], com[2, :, :2] = positions, velocities, accelerations
+        com[0, :, 2] = cfg.com_height
         return WalkTrajectory(
-            start=self._time, sample_times=sample_times,
-            com_position=np.hstack([positions, height]),
-            com_velocity=np.hstack([velocities, still]),
-            com_acceleration=np.hstack([accelerations, still]), zmp=zmp,
+            start=self._time, sample_times=sample_times, com_position=com[0],
+            com_velocity=com[1], com_acceleration=com[2], zmp=zmp,
             zmp_lag=cfg.com_height / cfg.gravity, feet=start_feet, steps=tuple(steps),
             weight_shift_end=weight_shift_end)
 
     def _advance_com(self, plan: WalkPlan) -> None:
         if self.config.mean_velocity_samples > 1:
             self._history.append(self._com[0].copy())
-        for axis in (0, 1):
-            self._com[:, axis] = (
-                self._axis.evaluate(self._com[:, axis], plan.jerks[0, axis], self._interval)
-                if self.between_samples
-                else self._axis.step(self._com[:, axis], plan.jerks[0, axis]))
+        if self.between_samples:
+            for axis in (0, 1):
+                self._com[:, axis] = self._axis.evaluate(self._com[:, axis],
+                                                         plan.jerks[0, axis], self._interval)
+        else:
+            # Both axes at once: x(k+1) = A x(k) + B u(k), a column per axis.
+            self._com = self._transition @ self._com + self._input[:, None] * plan.jerks[0]
         self._time += self._interval
 
     def _advance(self, plan: WalkPlan, yaw_rate: float) -> None:

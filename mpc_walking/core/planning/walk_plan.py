@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import enum
+import math
 
 from mpc_walking.core.geometry import SupportRectangle
 from mpc_walking.core.planning.qp_solver import SolveStatus
@@ -96,7 +97,11 @@ class WalkPlan:
     @property
     def is_finite(self) -> bool:
         """Return True when every number of the plan is finite (as built, always)."""
-        arrays = (self.com_position, self.com_velocity, self.com_acceleration, self.zmp)
-        feet = [(f.x, f.y, f.yaw) for f in (*self.footsteps, self.support_foot, self.swing_foot)]
-        return (all(bool(np.all(np.isfinite(a))) for a in arrays)
-                and bool(np.all(np.isfinite(feet))))
+        # A sum is finite only when every term is (NaN and infinities propagate): one
+        # reduction per array instead of an element-wise test. Terms so large that their
+        # sum overflows count as non-finite too: such a plan is not sent either.
+        total = (float(self.com_position.sum()) + float(self.com_velocity.sum())
+                 + float(self.com_acceleration.sum()) + float(self.zmp.sum()))
+        for foot in (*self.footsteps, self.support_foot, self.swing_foot):
+            total += foot.x + foot.y + foot.yaw
+        return math.isfinite(total)

@@ -1,5 +1,7 @@
 """Standing, starting, walking in any direction and stopping again, on the core planner."""
 
+from dataclasses import replace
+
 from mpc_walking.core.errors import ConfigError
 from mpc_walking.core.planning.command_filter import CommandFilter, CommandLimits
 from mpc_walking.core.planning.config import MpcConfig, ROBOT_GAIT
@@ -74,6 +76,16 @@ def test_reconfigure_changes_weights_but_not_timing():
         planner.reconfigure(config.with_changes(horizon_samples=20))
 
 
+def test_a_new_com_height_moves_the_zmp_of_the_same_state():
+    config = MpcConfig()
+    planner = WalkPlanner(config, *standing_feet(config))
+    for _ in range(7):
+        planner.step(VelocityCommand(0.2, 0.0, 0.0))
+    state = planner.com_state
+    planner.reconfigure(config.with_changes(com_height=0.3))
+    np.testing.assert_allclose(planner.zmp, state[0] - 0.3 / config.gravity * state[2])
+
+
 def test_state_correction_ignores_bad_measurements():
     config = MpcConfig()
     planner = WalkPlanner(config, *standing_feet(config))
@@ -102,3 +114,19 @@ def test_intermittent_commands_never_need_a_fallback():
         plan = planner.step(command_filter.update(t, 0.1))
         assert plan.status is PlanStatus.OPTIMAL, (k, plan.mode, plan.solve_status)
         assert planner.support_polygon.distance_outside(planner.zmp) <= 1e-6
+
+
+def test_a_plan_with_any_non_finite_number_is_not_finite():
+    config = MpcConfig()
+    planner = WalkPlanner(config, *standing_feet(config))
+    plan = planner.step(VelocityCommand(0.2, 0.0, 0.0))
+    assert plan.is_finite
+    for name in ('com_position', 'com_velocity', 'com_acceleration', 'zmp'):
+        for bad in (np.nan, np.inf, -np.inf):
+            array = getattr(plan, name).copy()
+            array[3, 1] = bad
+            assert not replace(plan, **{name: array}).is_finite, (name, bad)
+    footsteps = list(plan.footsteps)
+    footsteps[2] = replace(footsteps[2], yaw=np.nan)
+    assert not replace(plan, footsteps=tuple(footsteps)).is_finite
+    assert not replace(plan, swing_foot=replace(plan.swing_foot, x=np.inf)).is_finite
