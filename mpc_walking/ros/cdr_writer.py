@@ -111,6 +111,14 @@ class CdrWriter:
         self._align(8)
         self._buffer += data
 
+    def append_unaligned(self, data: bytes) -> None:
+        """
+        Append bytes written by another writer from the same payload offset modulo 8.
+
+        :param data: the bytes (their own padding included).
+        """
+        self._buffer += data
+
     def serialized(self) -> bytes:
         """Return the serialised message."""
         return bytes(self._buffer)

@@ -29,6 +29,12 @@ from mpc_walking.core.estimation.leg_odometry import OdometryPose
 from mpc_walking.core.geometry import rotation_quaternion
 from mpc_walking.core.trajectory import Step, WalkTrajectory
 from mpc_walking.core.walk_types import Footstep, Side, VelocityCommand
+from mpc_walking.ros.plan_deserialization import (
+    CdrError,
+    DecodedPoint,
+    DecodedTrajectory,
+    read_multi_dof_trajectory,
+)
 from nav_msgs.msg import Odometry
 import numpy as np
 from numpy.typing import NDArray
@@ -191,12 +197,49 @@ def _zmp_lag(position: FloatArray, acceleration: FloatArray, zmp: FloatArray) ->
     return float((position[:, :2] - zmp).ravel() @ a / denominator) if denominator else 0.0
 
 
-def _check_shape(msg: MultiDOFJointTrajectory, topic: str, joints: tuple[str, str],
+def _check_shape(plan: DecodedTrajectory, topic: str, joints: tuple[str, str],
                  min_points: int) -> None:
-    if tuple(msg.joint_names) != joints:
-        raise PlanMessageError(topic, f'joint_names {list(msg.joint_names)} != {joints}')
-    if len(msg.points) < min_points:
+    if plan.joint_names != joints:
+        raise PlanMessageError(topic, f'joint_names {list(plan.joint_names)} != {joints}')
+    if len(plan.points) < min_points:
         raise PlanMessageError(topic, f'needs at least {min_points} point(s)')
+
+
+def decoded_from_msg(msg: MultiDOFJointTrajectory) -> DecodedTrajectory:
+    """
+    Return a plan message object as the arrays a raw subscription's bytes are read into.
+
+    :param msg: the message.
+    :return: its stamp, joint names and points.
+    """
+    points = []
+    for point in msg.points:
+        transforms = np.array([[t.translation.x, t.translation.y, t.translation.z,
+                                t.rotation.x, t.rotation.y, t.rotation.z, t.rotation.w]
+                               for t in point.transforms]).reshape(-1, 7)
+        velocities, accelerations = (
+            np.array([[w.linear.x, w.linear.y, w.linear.z, w.angular.x, w.angular.y,
+                       w.angular.z] for w in twists]).reshape(-1, 6)
+            for twists in (point.velocities, point.accelerations))
+        points.append(DecodedPoint(transforms, velocities, accelerations,
+                                   seconds_of(point.time_from_start)))
+    return DecodedTrajectory(seconds_of(msg.header.stamp), tuple(msg.joint_names),
+                             tuple(points))
+
+
+def read_plan_bytes(data: bytes, topic: str) -> DecodedTrajectory:
+    """
+    Read a raw subscription's plan message.
+
+    :param data: the CDR bytes.
+    :param topic: the topic, for the error.
+    :return: the message as arrays.
+    :raises PlanMessageError: when the bytes are not a MultiDOFJointTrajectory.
+    """
+    try:
+        return read_multi_dof_trajectory(data)
+    except CdrError as error:
+        raise PlanMessageError(topic, f'malformed CDR ({error})') from None
 
 
 @dataclass(frozen=True)
@@ -237,22 +280,33 @@ def com_samples_from_msg(msg: MultiDOFJointTrajectory) -> ComSamples:
     :return: its samples.
     :raises PlanMessageError: on wrong joint names, missing fields, NaN or bad times.
     """
+    return com_samples(decoded_from_msg(msg))
+
+
+def com_samples(plan: DecodedTrajectory) -> ComSamples:
+    """
+    Validate a ``walk/com_trajectory`` read into arrays.
+
+    :param plan: the message's contents.
+    :return: its samples.
+    :raises PlanMessageError: on wrong joint names, missing fields, NaN or bad times.
+    """
     topic = 'walk/com_trajectory'
-    _check_shape(msg, topic, COM_JOINTS, 2)
-    rows = []
-    for point in msg.points:
+    _check_shape(plan, topic, COM_JOINTS, 2)
+    data = np.empty((len(plan.points), 12))
+    for row, point in zip(data, plan.points):
         if (len(point.transforms) != 2 or len(point.velocities) < 1
                 or len(point.accelerations) < 1):
             raise PlanMessageError(topic, 'each point needs 2 transforms, a velocity and an '
                                    'acceleration')
-        c, z = point.transforms[0].translation, point.transforms[1].translation
-        v, a = point.velocities[0].linear, point.accelerations[0].linear
-        rows.append([seconds_of(point.time_from_start), c.x, c.y, c.z, v.x, v.y, v.z,
-                     a.x, a.y, a.z, z.x, z.y])
-    data = np.array(rows)
+        row[0] = point.time_from_start
+        row[1:4] = point.transforms[0, :3]
+        row[4:7] = point.velocities[0, :3]
+        row[7:10] = point.accelerations[0, :3]
+        row[10:12] = point.transforms[1, :2]
     _finite(data.ravel().tolist(), topic)
     _check_times(data[:, 0], topic)
-    return ComSamples(seconds_of(msg.header.stamp), data)
+    return ComSamples(plan.stamp, data)
 
 
 def contact_schedule_from_msg(msg: MultiDOFJointTrajectory) -> ContactSchedule:
@@ -264,28 +318,40 @@ def contact_schedule_from_msg(msg: MultiDOFJointTrajectory) -> ContactSchedule:
     :raises PlanMessageError: on wrong joint names or point counts, NaN or times out of
         order.
     """
+    return contact_schedule(decoded_from_msg(msg))
+
+
+def contact_schedule(plan: DecodedTrajectory) -> ContactSchedule:
+    """
+    Validate a ``walk/footsteps`` read into arrays.
+
+    :param plan: the message's contents.
+    :return: its contact schedule.
+    :raises PlanMessageError: on wrong joint names or point counts, NaN or times out of
+        order.
+    """
     topic = 'walk/footsteps'
-    start = seconds_of(msg.header.stamp)
-    names = tuple(msg.joint_names)
+    start = plan.stamp
+    names = plan.joint_names
     orders = {(FOOT_JOINTS[a], FOOT_JOINTS[b]): (a, b)
               for a, b in ((Side.LEFT, Side.RIGHT), (Side.RIGHT, Side.LEFT))}
     if names not in orders:
         raise PlanMessageError(topic, f'joint_names {list(names)} are not left_foot and '
                                'right_foot')
     order = orders[names]
-    points = len(msg.points)
+    points = len(plan.points)
     if points == 0 or (points > 1 and points % 2):
         raise PlanMessageError(topic, 'needs one point (standing) or two per step')
     times, feet = [], []
-    for point in msg.points:
+    for point in plan.points:
         if len(point.transforms) != 2:
             raise PlanMessageError(topic, 'each point needs 2 transforms')
         pair = {}
-        for transform, side in zip(point.transforms, order):
-            t, q = transform.translation, transform.rotation
-            _finite([t.x, t.y, q.x, q.y, q.z, q.w], topic)
-            pair[side] = Footstep(float(t.x), float(t.y), quaternion_yaw(q), side)
-        times.append(start + seconds_of(point.time_from_start))
+        for (x, y, _, qx, qy, qz, qw), side in zip(point.transforms.tolist(), order):
+            _finite([x, y, qx, qy, qz, qw], topic)
+            yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+            pair[side] = Footstep(x, y, yaw, side)
+        times.append(start + point.time_from_start)
         feet.append(pair)
     if points == 1:
         if times[0] != start:

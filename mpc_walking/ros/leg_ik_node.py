@@ -20,15 +20,19 @@ from mpc_walking.core.legs.supervisor import PlanDecision, ServoState
 from mpc_walking.core.timing import is_fresh
 from mpc_walking.ros import parameters, qos
 from mpc_walking.ros.conversions import (
-    com_samples_from_msg,
+    com_samples,
     ComSamples,
-    contact_schedule_from_msg,
+    contact_schedule,
     ContactSchedule,
-    duration,
     join_plan,
     PlanMessageError,
+    read_plan_bytes,
 )
 from mpc_walking.ros.diagnostics import level_and_message, RecentEvents, status_array
+from mpc_walking.ros.joint_command_serialization import (
+    float64_array_bytes,
+    JointTrajectoryBytes,
+)
 from mpc_walking.ros.managed_node import ManagedNode
 from mpc_walking.ros.node_time import NodeTime
 from mpc_walking.ros.robot_description import robot_model
@@ -39,7 +43,7 @@ from numpy.typing import NDArray
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Bool, Float64MultiArray
 from std_srvs.srv import Trigger
-from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint, MultiDOFJointTrajectory
+from trajectory_msgs.msg import JointTrajectory, MultiDOFJointTrajectory
 
 _THROTTLE = 2.0
 COM_HEIGHT_TOLERANCE = 0.005
@@ -88,10 +92,11 @@ class LegIkNode(ManagedNode):
         self._measured: NDArray[np.float64] | None = None
         self._attitude: tuple[float, TorsoAttitude] | None = None
 
+        # Raw: the plans are read from their bytes (a fifth of the node's load as objects).
         self.create_subscription(MultiDOFJointTrajectory, 'walk/com_trajectory',
-                                 self._on_com, qos.PLAN)
+                                 self._on_com, qos.PLAN, raw=True)
         self.create_subscription(MultiDOFJointTrajectory, 'walk/footsteps', self._on_footsteps,
-                                 qos.PLAN)
+                                 qos.PLAN, raw=True)
         self.create_subscription(JointState, 'joint_states', self._on_joint_state, qos.SENSOR)
         self.create_subscription(Imu, 'imu/data', self._on_imu, qos.SENSOR)
         # The emergency stop: True freezes the joints; only a reset (with it released)
@@ -107,6 +112,7 @@ class LegIkNode(ManagedNode):
             self._publisher = self.create_publisher(
                 Float64MultiArray, 'forward_position_controller/commands', qos.JOINT_COMMAND)
         self._period = self.supervisor.config.period
+        self._command_bytes = JointTrajectoryBytes(tuple(self.joint_order), self._period)
         self._time = NodeTime(self, self._period)
         self._timer = self.create_timer(self._period, self._on_timer)
         self._plan_topic = self.resolve_topic_name('walk/com_trajectory')
@@ -132,14 +138,15 @@ class LegIkNode(ManagedNode):
         self._last_tick = None
 
     # Callbacks: convert, validate and store; a trajectory once both halves of a cycle are in.
-    def _on_com(self, msg: MultiDOFJointTrajectory) -> None:
-        self._receive(com_samples_from_msg, msg)
+    def _on_com(self, data: bytes) -> None:
+        self._receive(lambda raw: com_samples(read_plan_bytes(raw, 'walk/com_trajectory')),
+                      data)
 
-    def _on_footsteps(self, msg: MultiDOFJointTrajectory) -> None:
-        self._receive(contact_schedule_from_msg, msg)
+    def _on_footsteps(self, data: bytes) -> None:
+        self._receive(lambda raw: contact_schedule(read_plan_bytes(raw, 'walk/footsteps')),
+                      data)
 
-    def _receive(self, read: Callable[[MultiDOFJointTrajectory], Any],
-                 msg: MultiDOFJointTrajectory) -> None:
+    def _receive(self, read: Callable[[bytes], Any], msg: bytes) -> None:
         if self._time.now() is None:
             return  # (reading the clock first maps the stamp after any jump)
         try:
@@ -280,16 +287,12 @@ class LegIkNode(ManagedNode):
             message, values))
 
     def _publish(self, positions: NDArray[np.float64], velocities: NDArray[np.float64]) -> None:
+        # As CDR bytes: a message object and its conversion cost 6 % of a core at 200 Hz.
         if self.command_type == 'forward_position':
-            self._publisher.publish(Float64MultiArray(data=positions.tolist()))
+            self._publisher.publish(float64_array_bytes(positions))
             return
-        msg = JointTrajectory(joint_names=list(self.joint_order))
-        msg.header.stamp = self.get_clock().now().to_msg()
-        msg.points = [JointTrajectoryPoint(positions=positions.tolist(),
-                                           velocities=velocities.tolist(),
-                                           time_from_start=duration(self._period))]
-        self._publisher.publish(msg)
-
+        self._publisher.publish(self._command_bytes(self.get_clock().now().to_msg(), positions,
+                                                    velocities))
 
 def main(args: list[str] | None = None) -> None:
     """

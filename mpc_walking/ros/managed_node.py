@@ -15,7 +15,12 @@ from __future__ import annotations
 
 from typing import Any
 
+from rclpy.callback_groups import CallbackGroup
+from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
+from rclpy.publisher import Publisher
+from rclpy.qos import QoSProfile
+from rclpy.qos_overriding_options import QoSOverridingOptions
 from rclpy.timer import Timer
 
 _LIFECYCLE_ATTRIBUTES = ('_state_machine', '_service_change_state', '_service_get_state',
@@ -35,6 +40,35 @@ class ManagedNode(LifecycleNode):
     def __init__(self, node_name: str, **kwargs: Any) -> None:
         super().__init__(node_name, **kwargs)
         self._work_timers: list[Timer] = []
+
+    def create_publisher(self, msg_type: Any, topic: str,
+                         qos_profile: QoSProfile | int, *,
+                         callback_group: CallbackGroup | None = None,
+                         event_callbacks: PublisherEventCallbacks | None = None,
+                         qos_overriding_options: QoSOverridingOptions | None = None,
+                         publisher_class: type[Publisher] = Publisher) -> Publisher:
+        """
+        Create a publisher as rclpy does, without its default QoS event handlers.
+
+        rclpy gives each publisher two event handlers by default, and its executor walks
+        every handler at every wake-up: a third of a node's executor overhead at some 300
+        wake-ups a second. A subscriber with incompatible QoS is still reported on its own
+        side (rclpy and rclcpp warn there); the nodes' subscriptions keep their handlers.
+
+        :param msg_type: the message type.
+        :param topic: the topic.
+        :param qos_profile: its QoS.
+        :param callback_group: as rclpy's.
+        :param event_callbacks: as rclpy's; None for none at all (not rclpy's defaults).
+        :param qos_overriding_options: as rclpy's.
+        :param publisher_class: as rclpy's.
+        :return: the publisher.
+        """
+        return super().create_publisher(
+            msg_type, topic, qos_profile, callback_group=callback_group,
+            event_callbacks=(event_callbacks if event_callbacks is not None
+                             else PublisherEventCallbacks(use_default_callbacks=False)),
+            qos_overriding_options=qos_overriding_options, publisher_class=publisher_class)
 
     def manage(self, timers: list[Timer], autostart: bool) -> None:
         """

@@ -12,6 +12,7 @@ CPU time over the wall time of the measurement (one core = 100 %), read from
 from __future__ import annotations
 
 import argparse
+from dataclasses import dataclass
 import os
 from pathlib import Path
 import random
@@ -20,6 +21,7 @@ import subprocess
 import sys
 import time
 
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist, Vector3
 from mpc_walking.harness.kinematic_robot import KinematicRobot
 from mpc_walking.ros import qos
@@ -46,15 +48,31 @@ def _start(module: str, domain: int, *parameters: str) -> subprocess.Popen[bytes
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
 
-def measure(seconds: float, servo_rate: float, odometry_rate: float = 100.0
-            ) -> tuple[float, float]:
+@dataclass(frozen=True)
+class CpuLoad:
+    """
+    The two nodes' CPU loads over a walk, and whether the walk went as it should.
+
+    :param planner: walk_planner's CPU [% of one core].
+    :param legs: leg_ik's.
+    :param fallback_plans: walk_planner's plans that were not the QP's optimum (its count).
+    :param plans_not_continuous: plans leg_ik refused as not continuing its tracked one.
+    """
+
+    planner: float
+    legs: float
+    fallback_plans: int
+    plans_not_continuous: int
+
+
+def measure(seconds: float, servo_rate: float, odometry_rate: float = 100.0) -> CpuLoad:
     """
     Walk the two node processes and return their CPU loads.
 
     :param seconds: measuring time after a 5 s warm-up [s].
     :param servo_rate: leg_ik's servo rate [Hz].
     :param odometry_rate: walk_planner's odometry rate (0: off) [Hz].
-    :return: walk_planner's and leg_ik's CPU load [% of one core].
+    :return: the loads and the run's health (from the nodes' last diagnostics).
     """
     domain = random.randint(1, 101)
     planner = _start('mpc_walking.ros.walk_planner_node', domain,
@@ -71,6 +89,15 @@ def measure(seconds: float, servo_rate: float, odometry_rate: float = 100.0
         commands.publish(Twist(linear=Vector3(x=x, y=y), angular=Vector3(z=yaw)))
 
     robot.create_timer(0.1, send)
+    counts: dict[str, int] = {}
+
+    def read(msg: DiagnosticArray) -> None:
+        for status in msg.status:
+            for value in status.values:
+                if value.key in ('fallback_plans', 'plans_not_continuous'):
+                    counts[value.key] = int(value.value)
+
+    robot.create_subscription(DiagnosticArray, '/diagnostics', read, qos.DIAGNOSTICS)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(robot)
     try:
@@ -91,7 +118,8 @@ def measure(seconds: float, servo_rate: float, odometry_rate: float = 100.0
         rclpy.try_shutdown(context=context)
     if any(codes):
         raise RuntimeError(f'a node exited with {codes} (walk_planner, leg_ik)')
-    return 100.0 * used[planner.pid] / wall, 100.0 * used[legs.pid] / wall
+    return CpuLoad(100.0 * used[planner.pid] / wall, 100.0 * used[legs.pid] / wall,
+                   counts.get('fallback_plans', 0), counts.get('plans_not_continuous', 0))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -105,9 +133,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--seconds', type=float, default=20.0, help='measuring time [s]')
     args = parser.parse_args(argv)
     for rate, odometry in ((200.0, 100.0), (200.0, 0.0), (500.0, 100.0)):
-        planner, legs = measure(args.seconds, rate, odometry)
+        load = measure(args.seconds, rate, odometry)
+        # A run where leg_ik stopped following the plans is not the nominal load: said.
+        health = ('' if not (load.fallback_plans or load.plans_not_continuous) else
+                  f' (not nominal: {load.fallback_plans} fallback plans, '
+                  f'{load.plans_not_continuous} plans refused by leg_ik as discontinuous)')
         print(f'CPU walking, leg_ik at {rate:g} Hz, odometry at {odometry:g} Hz (one core = '
-              f'100 %): walk_planner {planner:.1f} %, leg_ik {legs:.1f} %')
+              f'100 %): walk_planner {load.planner:.1f} %, leg_ik {load.legs:.1f} %{health}')
     return 0
 
 

@@ -1,17 +1,32 @@
 """The messages written as CDR bytes are exactly rclpy's serialisation of the objects."""
 
+import struct
+
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from mpc_walking.core.planning.config import MpcConfig, ROBOT_GAIT
 from mpc_walking.core.planning.planner import WalkPlanner
 from mpc_walking.core.walk_types import VelocityCommand
-from mpc_walking.ros.conversions import com_trajectory_msg, footsteps_msg
+from mpc_walking.ros.conversions import (
+    com_samples,
+    com_trajectory_msg,
+    ComSamples,
+    contact_schedule,
+    decoded_from_msg,
+    duration,
+    footsteps_msg,
+    PlanMessageError,
+    read_plan_bytes,
+)
 from mpc_walking.ros.diagnostics import status_array, status_array_bytes
+from mpc_walking.ros.joint_command_serialization import float64_array_bytes, JointTrajectoryBytes
 from mpc_walking.ros.plan_serialization import com_trajectory_bytes, footsteps_bytes
 from mpc_walking.tools.analysis import standing_feet
+import numpy as np
 import pytest
 from rclpy.serialization import deserialize_message, serialize_message
-from trajectory_msgs.msg import MultiDOFJointTrajectory
+from std_msgs.msg import Float64MultiArray
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint, MultiDOFJointTrajectory
 
 
 @pytest.mark.parametrize('config', [MpcConfig(), ROBOT_GAIT])
@@ -43,3 +58,72 @@ def test_the_diagnostics_bytes_deserialise_to_the_status_array(level, name):
             written = status_array_bytes(stamp, name, 'MPC', level, message, values)
             assert deserialize_message(written, DiagnosticArray) == reference
             assert len(written) == len(serialize_message(reference))
+
+
+@pytest.mark.parametrize('names', [('a',), ('l_hip_yaw', 'l_hip_roll', 'knee', 'x' * 13)])
+@pytest.mark.parametrize('period', [0.005, 0.002, 1.0 / 300.0])
+def test_the_joint_command_bytes_deserialise_to_the_message(names, period):
+    write = JointTrajectoryBytes(names, period)
+    rng = np.random.default_rng(len(names))
+    for sec, nanosec in ((0, 0), (1_797_000_000, 999_999_999)):
+        positions, velocities = rng.normal(size=len(names)), rng.normal(size=len(names))
+        stamp = Time(sec=sec, nanosec=nanosec)
+        reference = JointTrajectory(joint_names=list(names))
+        reference.header.stamp = stamp
+        reference.points = [JointTrajectoryPoint(positions=positions.tolist(),
+                                                 velocities=velocities.tolist(),
+                                                 time_from_start=duration(period))]
+        written = write(stamp, positions, velocities)
+        assert deserialize_message(written, JointTrajectory) == reference
+        # (rclpy's own buffer is no length reference here: it carries 8 stray bytes after
+        # the last field.) Every field read back, and nothing after it:
+        assert written.endswith(struct.pack('<iI', *divmod(round(period * 1e9), 10 ** 9)))
+        array = deserialize_message(float64_array_bytes(positions), Float64MultiArray)
+        assert array == Float64MultiArray(data=positions.tolist())
+
+
+@pytest.mark.parametrize('frame', ['odom', 'a_longer_frame_id'])
+def test_plans_read_from_bytes_equal_plans_read_from_messages(frame):
+    config = ROBOT_GAIT
+    planner = WalkPlanner(config, *standing_feet(config))
+    stamp = Time(sec=77, nanosec=123_456_789)
+    commands = [VelocityCommand()] + [VelocityCommand(0.1, 0.05, 0.3)] * 9
+    for command in commands:
+        trajectory = planner.step(command).trajectory
+        for build, write, read, topic in (
+                (com_trajectory_msg, com_trajectory_bytes, com_samples, 'walk/com_trajectory'),
+                (footsteps_msg, footsteps_bytes, contact_schedule, 'walk/footsteps')):
+            msg = build(trajectory, stamp, frame)
+            expected = read(decoded_from_msg(msg))
+            # rclpy's serialisation (any publisher) and ours (walk_planner's) alike.
+            for data in (serialize_message(msg), write(trajectory, stamp, frame)):
+                got = read(read_plan_bytes(data, topic))
+                if isinstance(expected, ComSamples):
+                    assert got.start == expected.start
+                    np.testing.assert_array_equal(got.data, expected.data)
+                else:
+                    assert got == expected
+
+
+def test_malformed_plan_bytes_are_rejected_never_raised_otherwise():
+    config = ROBOT_GAIT
+    planner = WalkPlanner(config, *standing_feet(config))
+    for _ in range(8):
+        trajectory = planner.step(VelocityCommand(0.1, 0.0, 0.0)).trajectory
+    data = com_trajectory_bytes(trajectory, Time(sec=1), 'odom')
+    rng = np.random.default_rng(3)
+    candidates = [b'', b'\x00\x01\x00\x00', data[:len(data) // 2], data[:-1],
+                  b'\x01\x00\x00\x00' + data[4:], bytes(rng.integers(0, 256, 300, np.uint8))]
+    for _ in range(200):
+        corrupted = bytearray(data)
+        corrupted[rng.integers(4, len(data))] = rng.integers(0, 256)
+        candidates.append(bytes(corrupted))
+    for candidate in candidates:
+        try:
+            com_samples(read_plan_bytes(candidate, 'walk/com_trajectory'))
+        except PlanMessageError:
+            pass
+    # A count that claims more elements than there are bytes is refused before allocating.
+    huge = data[:44] + struct.pack('<I', 0xFFFFFFFF) + data[48:]  # the point count
+    with pytest.raises(PlanMessageError):
+        com_samples(read_plan_bytes(huge, 'walk/com_trajectory'))
