@@ -4,9 +4,10 @@ CPU load of the two nodes walking, each in its own process (figures for the READ
 Usage: ``python -m mpc_walking.tools.cpu_bench [--seconds 20]``. Starts walk_planner and
 leg_ik as processes (``python -m``, the shipped defaults but the URDF file), drives them from
 this process with a kinematic robot (joint commands echoed as joint states, an upright IMU,
-100 Hz) and a 10 Hz cmd_vel walking forward, sideways and turning, and prints each node's
-CPU time over the wall time of the measurement (one core = 100 %), read from
-``/proc/<pid>/stat`` (Linux).
+100 Hz; leg_ik without servo compensation, as for any ideal robot) and, once leg_ik stands,
+a 10 Hz cmd_vel walking forward, sideways and turning, and prints each node's CPU time over
+the wall time of the measurement (one core = 100 %), read from ``/proc/<pid>/stat``
+(Linux), with whether the run was nominal (no fallback plans, no plan refused by leg_ik).
 """
 
 from __future__ import annotations
@@ -77,15 +78,25 @@ def measure(seconds: float, servo_rate: float, odometry_rate: float = 100.0) -> 
     domain = random.randint(1, 101)
     planner = _start('mpc_walking.ros.walk_planner_node', domain,
                      f'odometry_rate:={odometry_rate}')
-    legs = _start('mpc_walking.ros.leg_ik_node', domain, f'servo_rate_hz:={servo_rate}')
+    # The kinematic robot's joints are where commanded: no servo sag to compensate. With
+    # the compensation on, its lead shows as a measured CoM centimetres off the plan, the
+    # planner's state feedback chases it and its plans diverge (2 runs in 3 did).
+    legs = _start('mpc_walking.ros.leg_ik_node', domain, f'servo_rate_hz:={servo_rate}',
+                  'servo_compensation:=false')
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=domain)
     robot = KinematicRobot(context=context)
     commands = robot.create_publisher(Twist, 'cmd_vel', qos.COMMAND)
     start = time.monotonic()
 
+    legs_ready: list[float] = []
+
     def send() -> None:
-        x, y, yaw = _COMMANDS[int((time.monotonic() - start) / 5.0) % len(_COMMANDS)]
+        # Walk once leg_ik stands (after its start-up ramp), as an operator would.
+        if not legs_ready:
+            commands.publish(Twist())
+            return
+        x, y, yaw = _COMMANDS[int((time.monotonic() - legs_ready[0]) / 5.0) % len(_COMMANDS)]
         commands.publish(Twist(linear=Vector3(x=x, y=y), angular=Vector3(z=yaw)))
 
     robot.create_timer(0.1, send)
@@ -96,6 +107,9 @@ def measure(seconds: float, servo_rate: float, odometry_rate: float = 100.0) -> 
             for value in status.values:
                 if value.key in ('fallback_plans', 'plans_not_continuous'):
                     counts[value.key] = int(value.value)
+                if (value.key == 'state' and value.value in ('standing', 'tracking')
+                        and not legs_ready):
+                    legs_ready.append(time.monotonic())
 
     robot.create_subscription(DiagnosticArray, '/diagnostics', read, qos.DIAGNOSTICS)
     executor = SingleThreadedExecutor(context=context)
