@@ -408,36 +408,52 @@ def trajectory_from_msgs(com_msg: MultiDOFJointTrajectory,
     return join_plan(com_samples_from_msg(com_msg), contact_schedule_from_msg(footsteps_msg))
 
 
+def odometry_values(pose: OdometryPose) -> tuple[list[float], list[float], list[float],
+                                                 list[float]]:
+    """
+    Return the numbers of the leg odometry's nav_msgs/Odometry, in field order.
+
+    :param pose: the odometry's pose and twist.
+    :return: the pose (position, then the quaternion xyzw; z not estimated, roll and pitch
+        the IMU's), its covariance (36, from the distance walked and the angle turned; z
+        1e6: the height is not tracked), the twist in the child frame (linear, angular) and
+        its covariance (36).
+    """
+    unknown = 1e6
+    position = [float(v) for v in pose.position[:3]]
+    orientation = [float(v) for v in rotation_quaternion(pose.orientation)]
+    pose_covariance = [0.0] * 36
+    for i, value in enumerate((pose.position_variance, pose.position_variance, unknown,
+                               TILT_VARIANCE, TILT_VARIANCE, pose.yaw_variance)):
+        pose_covariance[7 * i] = float(value)
+    c, s = math.cos(pose.yaw), math.sin(pose.yaw)
+    vx, vy = (float(v) for v in pose.velocity)
+    twist = [c * vx + s * vy, -s * vx + c * vy, 0.0, 0.0, 0.0, float(pose.yaw_rate)]
+    twist_covariance = [0.0] * 36
+    for i, value in enumerate((0.01, 0.01, unknown, unknown, unknown, 0.01)):
+        twist_covariance[7 * i] = value
+    return position + orientation, pose_covariance, twist, twist_covariance
+
+
 def odometry_msg(pose: OdometryPose, stamp: Time, frame: str, child: str) -> Odometry:
     """
-    Return the leg odometry as nav_msgs/Odometry (z not estimated; roll and pitch the IMU's).
+    Return the leg odometry as nav_msgs/Odometry (:func:`odometry_values`).
 
     :param pose: the odometry's pose and twist.
     :param stamp: header stamp.
     :param frame: the odometry frame.
     :param child: the torso frame.
-    :return: the message; the twist in the child frame, covariances from the distance
-        walked and the angle turned (z 1e6: the height is not tracked).
+    :return: the message.
     """
+    values, pose_covariance, twist, twist_covariance = odometry_values(pose)
     msg = Odometry()
     msg.header.stamp = stamp
     msg.header.frame_id = frame
     msg.child_frame_id = child
-    msg.pose.pose.position.x, msg.pose.pose.position.y = (float(v) for v in pose.position[:2])
-    msg.pose.pose.position.z = float(pose.position[2])
-    q = msg.pose.pose.orientation
-    q.x, q.y, q.z, q.w = (float(v) for v in rotation_quaternion(pose.orientation))
-    unknown = 1e6
-    msg.pose.covariance = [0.0] * 36
-    for i, value in enumerate((pose.position_variance, pose.position_variance, unknown,
-                               TILT_VARIANCE, TILT_VARIANCE, pose.yaw_variance)):
-        msg.pose.covariance[7 * i] = float(value)
-    c, s = math.cos(pose.yaw), math.sin(pose.yaw)
-    vx, vy = (float(v) for v in pose.velocity)
-    msg.twist.twist.linear.x = c * vx + s * vy
-    msg.twist.twist.linear.y = -s * vx + c * vy
-    msg.twist.twist.angular.z = float(pose.yaw_rate)
-    msg.twist.covariance = [0.0] * 36
-    for i, value in enumerate((0.01, 0.01, unknown, unknown, unknown, 0.01)):
-        msg.twist.covariance[7 * i] = value
+    p, q = msg.pose.pose.position, msg.pose.pose.orientation
+    p.x, p.y, p.z, q.x, q.y, q.z, q.w = values
+    msg.pose.covariance = pose_covariance
+    linear, angular = msg.twist.twist.linear, msg.twist.twist.angular
+    linear.x, linear.y, linear.z, angular.x, angular.y, angular.z = twist
+    msg.twist.covariance = twist_covariance
     return msg

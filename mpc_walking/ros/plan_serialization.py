@@ -1,5 +1,5 @@
 """
-The plan messages written straight as CDR bytes, for ``Publisher.publish(bytes)``.
+The plan and odometry messages written straight as CDR bytes, for ``Publisher.publish(bytes)``.
 
 Built as Python message objects, a 31-point ``walk/com_trajectory`` costs 1.2 ms and rclpy's
 conversion of those objects at publish 0.9 ms: most of the walk_planner's cycle. The same
@@ -17,10 +17,11 @@ from __future__ import annotations
 import math
 
 from builtin_interfaces.msg import Time
+from mpc_walking.core.estimation.leg_odometry import OdometryPose
 from mpc_walking.core.trajectory import WalkTrajectory
 from mpc_walking.core.walk_types import Side
 from mpc_walking.ros.cdr_writer import CdrWriter
-from mpc_walking.ros.conversions import COM_JOINTS, FOOT_JOINTS
+from mpc_walking.ros.conversions import COM_JOINTS, FOOT_JOINTS, odometry_values
 import numpy as np
 from numpy.typing import NDArray
 
@@ -138,4 +139,41 @@ def footsteps_bytes(trajectory: WalkTrajectory, stamp: Time, frame: str) -> byte
     writer.uint32(0)    # no accelerations
     writer.time(int(head['sec']), int(head['nanosec']))
     writer.append(points[1:].tobytes())
+    return writer.serialized()
+
+
+def odometry_bytes(pose: OdometryPose, stamp: Time, frame: str, child: str) -> bytes:
+    """
+    Return ``odometry_msg(pose, stamp, frame, child)`` serialised (100 Hz: 0.3 ms as objects).
+
+    :param pose: the odometry's pose and twist.
+    :param stamp: header stamp.
+    :param frame: the odometry frame.
+    :param child: the torso frame.
+    :return: the CDR bytes of the nav_msgs/Odometry.
+    """
+    values, pose_covariance, twist, twist_covariance = odometry_values(pose)
+    writer = CdrWriter()
+    writer.header(stamp, frame)
+    writer.string(child)
+    # PoseWithCovariance and TwistWithCovariance are doubles only: one run each.
+    writer.doubles(np.array(values + pose_covariance))
+    writer.doubles(np.array(twist + twist_covariance))
+    return writer.serialized()
+
+
+def transforms_bytes(stamp: Time, transforms: list[tuple[str, str, list[float]]]) -> bytes:
+    """
+    Return a tf2_msgs/TFMessage of transforms sharing a stamp, serialised.
+
+    :param stamp: the transforms' stamp.
+    :param transforms: (parent frame, child frame, ``[x, y, z, qx, qy, qz, qw]``) each.
+    :return: the CDR bytes.
+    """
+    writer = CdrWriter()
+    writer.uint32(len(transforms))
+    for parent, child, values in transforms:
+        writer.header(stamp, parent)
+        writer.string(child)
+        writer.doubles(np.array(values, dtype=np.float64))
     return writer.serialized()

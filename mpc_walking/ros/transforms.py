@@ -9,10 +9,8 @@ publishes no TF, everything else unchanged.
 from __future__ import annotations
 
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import TransformStamped
-from mpc_walking.core.geometry import rotation_quaternion
 from mpc_walking.ros import qos
-from nav_msgs.msg import Odometry
+from mpc_walking.ros.plan_serialization import transforms_bytes
 import numpy as np
 from numpy.typing import NDArray
 from rclpy.node import Node
@@ -23,47 +21,6 @@ except ImportError:  # a machine without tf2_msgs: the layer stays off
     TFMessage = None
 
 FloatArray = NDArray[np.float64]
-
-
-def transform_msg(stamp: Time, parent: str, child: str, position: FloatArray,
-                  rotation: FloatArray) -> TransformStamped:
-    """
-    Return one transform.
-
-    :param stamp: its time.
-    :param parent: the parent frame.
-    :param child: the child frame.
-    :param position: the child's origin in the parent [m].
-    :param rotation: the child's orientation in the parent (3x3).
-    :return: the message.
-    """
-    msg = TransformStamped()
-    msg.header.stamp = stamp
-    msg.header.frame_id = parent
-    msg.child_frame_id = child
-    msg.transform.translation.x, msg.transform.translation.y, msg.transform.translation.z = (
-        float(v) for v in position)
-    q = msg.transform.rotation
-    q.x, q.y, q.z, q.w = (float(v) for v in rotation_quaternion(rotation))
-    return msg
-
-
-def odometry_transform(odometry: Odometry) -> TransformStamped:
-    """
-    Return the odometry's pose as the transform ``header.frame_id -> child_frame_id``.
-
-    :param odometry: the odometry message.
-    :return: the transform, same stamp and pose.
-    """
-    msg = TransformStamped()
-    msg.header = odometry.header
-    msg.child_frame_id = odometry.child_frame_id
-    position, orientation = odometry.pose.pose.position, odometry.pose.pose.orientation
-    msg.transform.translation.x = position.x
-    msg.transform.translation.y = position.y
-    msg.transform.translation.z = position.z
-    msg.transform.rotation = orientation
-    return msg
 
 
 class TfPublisher:
@@ -86,11 +43,13 @@ class TfPublisher:
         """Return whether TF is published."""
         return self._publisher is not None
 
-    def publish(self, transforms: list[TransformStamped]) -> None:
+    def publish_poses(self, stamp: Time, transforms: list[tuple[str, str, list[float]]]
+                      ) -> None:
         """
-        Publish transforms in one message.
+        Publish transforms sharing a stamp in one message, written as CDR bytes (100 Hz).
 
-        :param transforms: the transforms.
+        :param stamp: their stamp.
+        :param transforms: (parent, child, ``[x, y, z, qx, qy, qz, qw]``) each.
         """
         if self._publisher is not None and transforms:
-            self._publisher.publish(TFMessage(transforms=transforms))
+            self._publisher.publish(transforms_bytes(stamp, transforms))

@@ -12,7 +12,7 @@ import time
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import TransformStamped, Twist, TwistStamped
+from geometry_msgs.msg import Twist, TwistStamped
 from mpc_walking.core.errors import ConfigError
 from mpc_walking.core.estimation.leg_odometry import LegOdometry
 from mpc_walking.core.estimation.state_estimator import StateEstimator
@@ -23,6 +23,7 @@ from mpc_walking.core.estimation.state_feedback import (
     JointMeasurement,
     StateFeedback,
 )
+from mpc_walking.core.geometry import rotation_quaternion
 from mpc_walking.core.planning.command_filter import CommandFilter, CommandStatus
 from mpc_walking.core.planning.command_gate import CommandGate
 from mpc_walking.core.planning.cycle_budget import require_cycle_budget
@@ -31,7 +32,7 @@ from mpc_walking.core.planning.walk_plan import PlanStatus, WalkPlan
 from mpc_walking.core.planning.walking_state import WalkingPhase, WalkingState
 from mpc_walking.core.walk_types import Footstep, Side, VelocityCommand
 from mpc_walking.ros import parameters, qos
-from mpc_walking.ros.conversions import odometry_msg, twist_to_command
+from mpc_walking.ros.conversions import odometry_values, twist_to_command
 from mpc_walking.ros.diagnostics import (
     planner_problems,
     planner_status,
@@ -42,11 +43,15 @@ from mpc_walking.ros.diagnostics import (
 from mpc_walking.ros.managed_node import ManagedNode
 from mpc_walking.ros.markers import markers_msg
 from mpc_walking.ros.node_time import NodeTime
-from mpc_walking.ros.plan_serialization import com_trajectory_bytes, footsteps_bytes
+from mpc_walking.ros.plan_serialization import (
+    com_trajectory_bytes,
+    footsteps_bytes,
+    odometry_bytes,
+)
 from mpc_walking.ros.robot_description import robot_model
 from mpc_walking.ros.run import run_node
 from mpc_walking.ros.throttled_log import ThrottledLog
-from mpc_walking.ros.transforms import odometry_transform, TfPublisher, transform_msg
+from mpc_walking.ros.transforms import TfPublisher
 from nav_msgs.msg import Odometry
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
@@ -331,21 +336,25 @@ class WalkPlannerNode(ManagedNode):
                                   self._joints, self._imu)
         if isinstance(estimate, FeedbackStatus):
             return
-        msg = odometry_msg(odometry.update(now, estimate), self.get_clock().now().to_msg(),
-                           *self._odometry_frames)
-        self._odometry_pub.publish(msg)
+        pose = odometry.update(now, estimate)
+        stamp = self.get_clock().now().to_msg()
+        frame, child = self._odometry_frames
+        # As bytes, like the plans: at 100 Hz the message objects cost 5 % of a core.
+        self._odometry_pub.publish(odometry_bytes(pose, stamp, frame, child))
         if self._tf is not None:
-            self._tf.publish([odometry_transform(msg)] + self._sole_transforms(msg))
+            values = odometry_values(pose)[0]
+            self._tf.publish_poses(stamp, [(frame, child, values)] + self._sole_poses(child))
 
-    def _sole_transforms(self, odometry: Odometry) -> list[TransformStamped]:
+    def _sole_poses(self, base: str) -> list[tuple[str, str, list[float]]]:
         """Return base_frame -> the soles from the joints the estimate used (tf_soles)."""
         if not self._values['tf_soles'] or self._joints is None:
             return []
         names = self._leg_joints
         poses = self._model.soles_in_base(
             names, np.array([self._joints.positions[n] for n in names]))
-        return [transform_msg(odometry.header.stamp, odometry.child_frame_id, spec.sole_frame,
-                              *poses[side]) for side, spec in self._model.legs.items()]
+        return [(base, spec.sole_frame, [float(v) for v in poses[side][0]]
+                 + [float(v) for v in rotation_quaternion(poses[side][1])])
+                for side, spec in self._model.legs.items()]
 
     def _publish_state(self, reference: VelocityCommand) -> None:
         """Publish walk/state when it changes (latched)."""

@@ -4,6 +4,7 @@ import struct
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from mpc_walking.core.estimation.leg_odometry import OdometryPose
 from mpc_walking.core.planning.config import MpcConfig, ROBOT_GAIT
 from mpc_walking.core.planning.planner import WalkPlanner
 from mpc_walking.core.walk_types import VelocityCommand
@@ -15,13 +16,21 @@ from mpc_walking.ros.conversions import (
     decoded_from_msg,
     duration,
     footsteps_msg,
+    odometry_msg,
     PlanMessageError,
     read_plan_bytes,
 )
 from mpc_walking.ros.diagnostics import status_array, status_array_bytes
 from mpc_walking.ros.joint_command_serialization import float64_array_bytes, JointTrajectoryBytes
-from mpc_walking.ros.plan_serialization import com_trajectory_bytes, footsteps_bytes
+from mpc_walking.ros.plan_serialization import (
+    com_trajectory_bytes,
+    footsteps_bytes,
+    odometry_bytes,
+    transforms_bytes,
+)
+from mpc_walking.ros.transforms import TFMessage
 from mpc_walking.tools.analysis import standing_feet
+from nav_msgs.msg import Odometry
 import numpy as np
 import pytest
 from rclpy.serialization import deserialize_message, serialize_message
@@ -127,3 +136,25 @@ def test_malformed_plan_bytes_are_rejected_never_raised_otherwise():
     huge = data[:44] + struct.pack('<I', 0xFFFFFFFF) + data[48:]  # the point count
     with pytest.raises(PlanMessageError):
         com_samples(read_plan_bytes(huge, 'walk/com_trajectory'))
+
+
+def test_the_odometry_and_tf_bytes_deserialise_to_the_messages():
+    rng = np.random.default_rng(5)
+    stamp = Time(sec=3, nanosec=14)
+    for yaw in (0.0, 0.7, -2.9):
+        pose = OdometryPose(rng.normal(size=3), yaw, rng.normal(size=2), 0.3, 1.2, 0.4)
+        reference = odometry_msg(pose, stamp, 'odom', 'body_link')
+        assert deserialize_message(odometry_bytes(pose, stamp, 'odom', 'body_link'),
+                                   Odometry) == reference
+    if TFMessage is None:
+        pytest.skip('tf2_msgs is not installed')
+    values = [[0.1, -0.2, 0.3, 0.0, 0.0, 0.38941834, 0.92106099],
+              [1.0, 2.0, 3.0, 0.0, 0.0, 0.0, 1.0]]
+    transforms = [('odom', 'body_link', values[0]), ('body_link', 'l_sole', values[1])]
+    message = deserialize_message(transforms_bytes(stamp, transforms), TFMessage)
+    assert len(message.transforms) == 2
+    for got, (parent, child, numbers) in zip(message.transforms, transforms):
+        assert (got.header.stamp, got.header.frame_id, got.child_frame_id) == (stamp, parent,
+                                                                              child)
+        t, q = got.transform.translation, got.transform.rotation
+        assert [t.x, t.y, t.z, q.x, q.y, q.z, q.w] == numbers
