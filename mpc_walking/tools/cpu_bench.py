@@ -39,6 +39,16 @@ def _cpu_seconds(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
 
 
+def _stopped(process: subprocess.Popen[bytes]) -> int | None:
+    """Return the exit code after SIGINT, or None (killed) when it did not exit in 10 s."""
+    try:
+        return process.wait(timeout=10.0)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        process.wait()
+        return None
+
+
 def _start(module: str, domain: int, *parameters: str) -> subprocess.Popen[bytes]:
     environment = {**os.environ, 'ROS_DOMAIN_ID': str(domain),
                    'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
@@ -126,12 +136,13 @@ def measure(seconds: float, servo_rate: float, odometry_rate: float = 100.0) -> 
     finally:
         for process in (planner, legs):
             process.send_signal(signal.SIGINT)
-        codes = [process.wait(timeout=10.0) for process in (planner, legs)]
+        codes = [_stopped(process) for process in (planner, legs)]
         executor.shutdown()
         robot.destroy_node()
         rclpy.try_shutdown(context=context)
-    if any(codes):
-        raise RuntimeError(f'a node exited with {codes} (walk_planner, leg_ik)')
+    if any(code != 0 for code in codes):
+        raise RuntimeError(f'a node exited with {codes} (walk_planner, leg_ik; None: it '
+                           'did not stop within 10 s of SIGINT and was killed)')
     return CpuLoad(100.0 * used[planner.pid] / wall, 100.0 * used[legs.pid] / wall,
                    counts.get('fallback_plans', 0), counts.get('plans_not_continuous', 0))
 
