@@ -34,9 +34,9 @@ class CdrWriter:
 
     def byte(self, value: bytes) -> None:
         """
-        Append one byte (an octet, a uint8 or a char).
+        Append one octet (a uint8 or a char).
 
-        :param value: the byte.
+        :param value: the octet, as one-element bytes.
         """
         self._buffer += value
 

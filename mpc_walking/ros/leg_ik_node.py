@@ -294,6 +294,7 @@ class LegIkNode(ManagedNode):
         self._publisher.publish(self._command_bytes(self.get_clock().now().to_msg(), positions,
                                                     velocities))
 
+
 def main(args: list[str] | None = None) -> None:
     """
     Run the node until shutdown (``ros2 run mpc_walking leg_ik``).

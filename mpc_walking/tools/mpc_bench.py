@@ -42,6 +42,7 @@ class Recorded:
     setup: list[float]
     solve: list[float]
     iterations: list[int]
+    fallbacks: int = 0
 
 
 def record(config: MpcConfig, experiment_index: int, iterations: int) -> Recorded:
@@ -80,6 +81,7 @@ def record(config: MpcConfig, experiment_index: int, iterations: int) -> Recorde
         recorded.setup.append(plan.setup_time)
         recorded.solve.append(plan.solve_time)
         recorded.iterations.append(plan.iterations)
+    recorded.fallbacks = int(getattr(solver, 'fallbacks', 0))
     return recorded
 
 
@@ -251,7 +253,8 @@ def main(argv: list[str] | None = None) -> int:
               f'm = {problems[0].m})')
         print(f'  setup                  {_stats(run.setup)}')
         print(f'  active-set solve       {_stats(run.solve)}  (iterations median '
-              f'{np.median(run.iterations):.0f}, max {max(run.iterations)})')
+              f'{np.median(run.iterations):.0f}, max {max(run.iterations)}; '
+              f'{run.fallbacks} handed to proxsuite)')
         print(f'  setup + active set     {_stats(list(active_total))}  '
               f'({_ratio(active_total, kkt)} the KKT bound)')
         print(f'  proxsuite solve        {_stats(prox_times)}')

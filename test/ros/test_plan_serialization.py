@@ -154,7 +154,7 @@ def test_the_odometry_and_tf_bytes_deserialise_to_the_messages():
     message = deserialize_message(transforms_bytes(stamp, transforms), TFMessage)
     assert len(message.transforms) == 2
     for got, (parent, child, numbers) in zip(message.transforms, transforms):
-        assert (got.header.stamp, got.header.frame_id, got.child_frame_id) == (stamp, parent,
-                                                                              child)
+        header = (got.header.stamp, got.header.frame_id, got.child_frame_id)
+        assert header == (stamp, parent, child)
         t, q = got.transform.translation, got.transform.rotation
         assert [t.x, t.y, t.z, q.x, q.y, q.z, q.w] == numbers

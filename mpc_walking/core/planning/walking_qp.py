@@ -532,8 +532,8 @@ class WalkingQpBuilder:
         cached = self._constraint_cache.get(slot)
         # Relative yaws repeat up to rounding: 1e-12 rad changes a row by 1e-12 of itself.
         support = inputs.support
-        if (cached is not None and cached.support_half == (support.half_length,
-                                                             support.half_width)
+        support_half = (support.half_length, support.half_width)
+        if (cached is not None and cached.support_half == support_half
                 and abs(cached.reach_yaw - reach_yaw) < _SAME_YAW
                 and (abs(cached.separation_yaw - separation_yaw) < _SAME_YAW
                      or (reference is None and math.isnan(cached.separation_yaw)))
@@ -623,4 +623,3 @@ class WalkingQpBuilder:
         lateral_x, lateral_y = -np.sin(yaws) * weights, np.cos(yaws) * weights
         c[self._separation_rows, self._separation_columns] = np.concatenate(
             [lateral_x, -lateral_x, lateral_y, -lateral_y])
-
