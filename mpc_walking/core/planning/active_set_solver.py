@@ -18,6 +18,7 @@ end in a status, and :class:`ActiveSetSolver` then solves with proxsuite instead
 from __future__ import annotations
 
 from dataclasses import dataclass
+import math
 import time
 
 from mpc_walking.core.planning.config import SolverConfig
@@ -120,7 +121,8 @@ class ActiveSetSolver:
         if outcome.v is None or outcome.multipliers is None:
             return self._fall_back(problem, x0, z0, start, outcome.iterations)
         x = inverse @ (outcome.v - shift)
-        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(outcome.multipliers))):
+        # NaN and infinities propagate into a sum (an overflowing one fails too: proxsuite).
+        if not math.isfinite(float(x.sum()) + float(outcome.multipliers.sum())):
             return self._fall_back(problem, x0, z0, start, outcome.iterations)
         return QpSolution(SolveStatus.SOLVED, x, outcome.multipliers, outcome.iterations,
                           time.perf_counter() - start)
@@ -178,7 +180,7 @@ def _least_distance(m_matrix: FloatArray, d: FloatArray, tolerance: float,
                 return _Outcome(SolveStatus.NOT_FINITE, iteration)
             continue
         active.multipliers = target
-        v = -(target @ m_matrix[active.rows])
+        v = -(target @ active.matrix)
         slack = d - m_matrix @ v
         worst = int(np.argmin(slack))
         drifted = active.rows and np.max(np.abs(slack[active.rows])) > tolerance
@@ -236,9 +238,12 @@ class _ActiveRows:
     def __init__(self, m_matrix: FloatArray, rows: list[int]) -> None:
         self.m_matrix = m_matrix
         self.rows = rows
+        self.matrix = m_matrix[rows]
+        """The active rows of M, in the order of ``rows``."""
         self.factor = np.zeros((0, 0))
         if not self.refactor():
             self.rows = []
+            self.matrix = m_matrix[:0]
             self.factor = np.zeros((0, 0))
         self.multipliers = np.zeros(len(self.rows))
 
@@ -246,8 +251,7 @@ class _ActiveRows:
         """Factorise the Gram matrix of the active rows afresh; False when singular."""
         if not self.rows:
             return True
-        active = self.m_matrix[self.rows]
-        factor, info = lapack.dpotrf(active @ active.T, lower=1, clean=1)
+        factor, info = lapack.dpotrf(self.matrix @ self.matrix.T, lower=1, clean=1)
         if info != 0:
             return False
         self.factor = factor
@@ -270,7 +274,7 @@ class _ActiveRows:
         norm = float(row @ row)
         size = len(self.rows)
         if size:
-            coupling = self.m_matrix[self.rows] @ row
+            coupling = self.matrix @ row
             border = lapack.dtrtrs(self.factor, coupling, lower=1)[0]
             residual = norm - float(border @ border)
         else:
@@ -284,12 +288,14 @@ class _ActiveRows:
         factor[size, size] = np.sqrt(residual)
         self.factor = factor
         self.rows.append(index)
+        self.matrix = np.vstack([self.matrix, row])
         self.multipliers = np.append(self.multipliers, 0.0)
         return None
 
     def remove(self, position: int) -> bool:
         """Remove the row at a position of the active set; False when rounding failed."""
         del self.rows[position]
+        self.matrix = np.delete(self.matrix, position, axis=0)
         self.multipliers = np.delete(self.multipliers, position)
         # L L' without row and column j: the rows after j gain the removed column's
         # contribution, L33' L33'' = L33 L33' + l32 l32'.
