@@ -51,9 +51,10 @@ class ManagedNode(LifecycleNode):
         Create a publisher as rclpy does, without its default QoS event handlers.
 
         rclpy gives each publisher two event handlers by default, and its executor walks
-        every handler at every wake-up: a third of a node's executor overhead at some 300
-        wake-ups a second. A subscriber with incompatible QoS is still reported on its own
-        side (rclpy and rclcpp warn there); the nodes' subscriptions keep their handlers.
+        every handler at every wake-up (some 300 a second here): they were 16 of
+        walk_planner's 45 wait-set entities. A subscriber with incompatible QoS is still
+        reported on its own side (rclpy and rclcpp warn there); the nodes' subscriptions
+        keep their handlers.
 
         :param msg_type: the message type.
         :param topic: the topic.

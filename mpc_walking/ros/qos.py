@@ -1,6 +1,5 @@
 """Quality-of-service profiles of every topic, in one place."""
 
-from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.qos import (
     qos_profile_sensor_data,
     QoSDurabilityPolicy,
@@ -39,17 +38,3 @@ TF = QoSProfile(depth=100, reliability=QoSReliabilityPolicy.RELIABLE,
 
 DESCRIPTION = STATE
 """robot_description: latched, as robot_state_publisher publishes it."""
-
-
-def publisher_events() -> PublisherEventCallbacks:
-    """
-    Return the event callbacks of every publisher of the nodes: none.
-
-    rclpy gives each publisher, by default, two QoS event handlers, and its executor walks
-    every handler at every wake-up: a third of the nodes' executor overhead at 300 wake-ups a
-    second. A subscriber with incompatible QoS is still reported on its own side (rclpy and
-    rclcpp both warn there), and the nodes' subscriptions keep theirs.
-
-    :return: the callbacks, with rclpy's defaults off.
-    """
-    return PublisherEventCallbacks(use_default_callbacks=False)

@@ -122,3 +122,16 @@ def test_a_destroyed_node_leaves_nothing_a_forked_child_cannot_free(node_class):
     finally:
         gc.enable()
     assert status == 0
+
+
+@pytest.mark.parametrize('make_node', [WalkPlannerNode, LegIkNode])
+def test_publishers_add_nothing_to_the_executors_wait_set(make_node):
+    # rclpy's default QoS event handlers (two per publisher) are walked at every wake-up;
+    # the nodes' publishers have none, their subscriptions keep theirs (two each).
+    ros = RosHarness(make_node)
+    try:
+        node = ros.node
+        assert len(list(node.publishers)) >= 3
+        assert len(list(node.waitables)) == 2 * len(list(node.subscriptions))
+    finally:
+        ros.close()
