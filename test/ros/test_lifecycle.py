@@ -110,6 +110,8 @@ def test_leg_ik_inactive_sends_no_command_and_resumes_without_a_jump():
 def test_a_destroyed_node_leaves_nothing_a_forked_child_cannot_free(node_class):
     # rclpy's lifecycle services hold the node's bound methods: left to the garbage
     # collector, that cycle was freed in a forked child (flake8's workers) and crashed it.
+    # Earlier tests' garbage is collected first: the child must free this node's alone.
+    gc.collect()
     ros = RosHarness(node_class)
     ros.close()
     gc.disable()
