@@ -4,15 +4,17 @@ A dual active-set QP solver for the walking QPs, hot-started from the last cycle
 With ``H = L L'`` the QP ``min 1/2 x'Hx + g'x  s.t.  C x <= upper`` is the least-distance
 problem ``min 1/2 |v|^2  s.t.  M v <= d`` in ``v = L'x + L^-1 g``, with ``M = C L^-T`` and
 ``d = upper + M L^-1 g`` (Goldfarb and Idnani 1983; Arnstrom et al. 2022, DAQP). The
-walking QP's Hessian is fixed per gait phase, so ``L^-1`` is computed once per phase and a
-cycle is one matrix product and a few active-set iterations, each a small dense solve on the
-active rows. The last cycle's multipliers, moved on one sample, name the starting set: in a
+walking QP's Hessian is fixed per gait phase, so ``L^-1`` is computed once per phase, and
+``M`` once per constraint matrix (the builder shares one while the yaws repeat); a cycle is
+a few active-set iterations on the Cholesky factor of the active rows' Gram matrix
+(LAPACK). The last cycle's multipliers, moved on one sample, name the starting set: in a
 steady walk the active set changes by a row or two per cycle.
 
-The iterates stay dual feasible (multipliers >= 0) and the dual cost rises monotonically;
-the solution is exact to rounding, not to a residual tolerance. Degenerate cases this
-method does not handle (a violated row that depends on the active ones, iteration limit)
-end in a status, and :class:`ActiveSetSolver` then solves with proxsuite instead.
+The iterates stay dual feasible (multipliers >= 0); the solution is exact to rounding, not
+to a residual tolerance. A violated row that depends on the active ones takes the place of
+one of them, or shows the QP infeasible (the status says so). The iteration limit or a
+numerical failure (a factor that rounding broke twice) ends in :class:`ActiveSetSolver`
+solving with proxsuite instead.
 """
 
 from __future__ import annotations
@@ -43,7 +45,8 @@ class ActiveSetSolver:
     """
     Dual active-set solve with a proxsuite fallback.
 
-    :param settings: iteration limit (``max_iter``) and the fallback's settings.
+    :param settings: the iteration limit (``active_set_max_iter``), the allowed constraint
+        violation (``eps_abs``) and the fallback's settings.
     """
 
     def __init__(self, settings: SolverConfig) -> None:
