@@ -594,6 +594,13 @@ class WalkingQpBuilder:
         rows, edges = self.rows, ConstraintLayout.EDGES
         shifted = z.copy()
         shifted[:rows.zmp.stop - edges] = z[edges:rows.zmp.stop]
+        # The sample entering the horizon: the gait repeats every two steps, so its edges
+        # are likely those of the sample two steps before it (the same foot, the same
+        # phase), not those of the last one (on the other foot after a step change).
+        period = 2 * self.config.samples_per_step
+        if period < self.config.horizon_samples:
+            earlier = (self.config.horizon_samples - period) * edges
+            shifted[rows.zmp.stop - edges:rows.zmp.stop] = z[earlier:earlier + edges]
         if step_completed:
             separation = rows.separation
             shifted[rows.reach] = 0.0

@@ -138,3 +138,20 @@ def test_a_violated_row_depending_on_active_ones_takes_the_place_of_one():
     assert solution.status is SolveStatus.SOLVED and solver.fallbacks == 0
     np.testing.assert_allclose(solution.x, [-0.25, -0.25, 0.0], atol=1e-12)
     np.testing.assert_allclose(solution.z, [0.0, 0.0, 22.5], atol=1e-9)
+
+
+def test_a_step_change_costs_few_iterations_walking_straight():
+    # The sample entering the horizon starts from the active edges of the sample two steps
+    # before it (the same foot): at a step change 3 iterations here, 5 from the last sample's.
+    config = MpcConfig(zmp_weight=1e-6)
+    planner = WalkPlanner(config, *standing_feet(config))
+    command = VelocityCommand(0.2, 0.0, 0.0)
+    for _ in range(20):
+        planner.step(command)
+    at_step_change = []
+    for _ in range(30):
+        phase = planner._samples_into_step
+        plan = planner.step(command)
+        if phase == 0:
+            at_step_change.append(plan.iterations)
+    assert len(at_step_change) == 6 and max(at_step_change) <= 4
