@@ -19,6 +19,7 @@ from geometry_msgs.msg import Twist
 from mpc_walking.bag.mcap_bag import BagWriter, read_bag
 from mpc_walking.core.legs.supervisor import SupervisorConfig
 from mpc_walking.core.planning.config import ROBOT_GAIT
+from mpc_walking.core.walk_types import Footstep
 from mpc_walking.harness.plan_checks import (
     diagnostic_values,
     lipm_residual,
@@ -112,6 +113,12 @@ def replay_through_planner(bag: Path, duration: float | None = None,
         ros.close()
 
 
+def _moved(before: tuple[Footstep, Footstep], after: tuple[Footstep, Footstep]) -> bool:
+    """Return whether a foot moved: by more than rounding (1e-9 m or rad), not bitwise."""
+    return any(abs(a.x - b.x) > 1e-9 or abs(a.y - b.y) > 1e-9 or abs(a.yaw - b.yaw) > 1e-9
+               for a, b in zip(before, after))
+
+
 def summary(replay: Replay) -> dict[str, Any]:
     """
     Return a few numbers that guard a bag's behaviour (its golden summary).
@@ -132,7 +139,7 @@ def summary(replay: Replay) -> dict[str, Any]:
         margins.append(min_separation_margin(trajectory, config.foot_separation))
         residuals.append(lipm_residual(trajectory, config.com_height, config.gravity))
         now = trajectory.feet_on_ground(trajectory.start)
-        if last_feet is not None and now != last_feet:
+        if last_feet is not None and _moved(last_feet, now):
             placed += 1
         last_feet = now
     assert last_feet is not None
