@@ -105,14 +105,17 @@ def yaw_quaternion(yaw: float) -> Quaternion:
     return Quaternion(x=0.0, y=0.0, z=math.sin(yaw / 2.0), w=math.cos(yaw / 2.0))
 
 
-def quaternion_yaw(q: Quaternion) -> float:
+def quaternion_yaw(x: float, y: float, z: float, w: float) -> float:
     """
     Return the yaw of a quaternion [rad].
 
-    :param q: the quaternion message.
+    :param x: its x component.
+    :param y: its y component.
+    :param z: its z component.
+    :param w: its w component.
     :return: the rotation about z, ZYX convention.
     """
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
 def _vector(x: float, y: float, z: float = 0.0) -> Vector3:
@@ -349,8 +352,7 @@ def contact_schedule(plan: DecodedTrajectory) -> ContactSchedule:
         pair = {}
         for (x, y, _, qx, qy, qz, qw), side in zip(point.transforms.tolist(), order):
             _finite([x, y, qx, qy, qz, qw], topic)
-            yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
-            pair[side] = Footstep(x, y, yaw, side)
+            pair[side] = Footstep(x, y, quaternion_yaw(qx, qy, qz, qw), side)
         times.append(start + point.time_from_start)
         feet.append(pair)
     if points == 1:

@@ -270,26 +270,6 @@ class _Constraints:
     zmp_state: FloatArray
     zmp_half_extents: FloatArray
 
-    @property
-    def reach_cos(self) -> float:
-        """Return the cosine of the reach yaw."""
-        return math.cos(self.reach_yaw)
-
-    @property
-    def reach_sin(self) -> float:
-        """Return the sine of the reach yaw."""
-        return math.sin(self.reach_yaw)
-
-    @property
-    def separation_cos(self) -> float:
-        """Return the cosine of the separation reference's yaw."""
-        return math.cos(self.separation_yaw)
-
-    @property
-    def separation_sin(self) -> float:
-        """Return the sine of the separation reference's yaw."""
-        return math.sin(self.separation_yaw)
-
 
 _EDGE_NORMALS = np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
 """Outward normals of an unrotated rectangle's edges, in the order of eq. (24)."""
@@ -455,15 +435,6 @@ class WalkingQpBuilder:
         """
         return self._phase(samples_into_step).touchdown_offsets
 
-    def schedule(self, samples_into_step: int) -> GaitSchedule:
-        """
-        Return the support sequence of a phase.
-
-        :param samples_into_step: the phase.
-        :return: the schedule (cached).
-        """
-        return self._phase(samples_into_step).schedule
-
     def build(self, inputs: MpcInputs) -> WalkingQp:
         """
         Assemble the QP for one cycle.
@@ -501,7 +472,7 @@ class WalkingQpBuilder:
         swing_x, swing_y = inputs.swing_position.tolist()
         dx, dy = swing_x - origin_x, swing_y - origin_y
         along, across = cos * dx + sin * dy, cos * dy - sin * dx
-        reach_cos, reach_sin = constraints.reach_cos, constraints.reach_sin
+        reach_cos, reach_sin = math.cos(constraints.reach_yaw), math.sin(constraints.reach_yaw)
         along, across = (reach_cos * along + reach_sin * across,
                          reach_cos * across - reach_sin * along)
         upper[self._reach_slice] = inputs.reach + np.array([along, -along, across, -across])
@@ -514,7 +485,8 @@ class WalkingQpBuilder:
             dx, dy = reference[0] - origin_x, reference[1] - origin_y
             ref_x, ref_y = cos * dx + sin * dy, cos * dy - sin * dx
             upper[separation.start] += float(inputs.first_side) * (
-                constraints.separation_sin * ref_x - constraints.separation_cos * ref_y)
+                math.sin(constraints.separation_yaw) * ref_x
+                - math.cos(constraints.separation_yaw) * ref_y)
         return WalkingQp(QpProblem(phase.H, g, constraints.matrix, upper), self.layout, origin,
                          rotation)
 
