@@ -19,9 +19,9 @@ from geometry_msgs.msg import Twist
 from mpc_walking.core.trajectory import WalkTrajectory
 from mpc_walking.ros import qos
 from mpc_walking.ros.conversions import trajectory_from_msgs
+from mpc_walking.ros.lean_executor import LeanExecutor
 from mpc_walking.ros.robot_description import robot_description_path
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
@@ -62,7 +62,7 @@ class RosHarness:
         self.node = make_node(context=self.context,
                               parameter_overrides=sim_time_override(**parameters))
         self.helper = rclpy.create_node('test_helper', context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor = LeanExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.executor.add_node(self.helper)
         self.clock_pub = self.helper.create_publisher(Clock, '/clock', 10)

@@ -7,6 +7,7 @@ from typing import Callable
 
 from mpc_walking.core.errors import MpcWalkingError
 from mpc_walking.ros import parameter_report
+from mpc_walking.ros.lean_executor import LeanExecutor
 import rclpy
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
@@ -31,10 +32,11 @@ def run_node(make_node: Callable[[], Node], name: str, args: list[str] | None = 
     """
     rclpy.init(args=args)
     node = None
+    executor = LeanExecutor()
     try:
         node = make_node()
         parameter_report.report(node, sys.argv if args is None else args)
-        rclpy.spin(node)
+        rclpy.spin(node, executor)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (MpcWalkingError, ParameterException) as error:
@@ -45,6 +47,7 @@ def run_node(make_node: Callable[[], Node], name: str, args: list[str] | None = 
             raise   # a fault of the node itself
     finally:
         try:
+            executor.shutdown()
             if node is not None:
                 node.destroy_node()
             try_shutdown()

@@ -22,6 +22,7 @@ from geometry_msgs.msg import Twist, Vector3
 from mpc_walking.bag.mcap_bag import BagWriter
 from mpc_walking.ros import qos
 from mpc_walking.ros.conversions import trajectory_from_msgs
+from mpc_walking.ros.lean_executor import LeanExecutor
 from mpc_walking.ros.leg_ik_node import LegIkNode
 from mpc_walking.ros.robot_description import robot_description_path
 from mpc_walking.ros.walk_planner_node import WalkPlannerNode
@@ -32,7 +33,6 @@ from mpc_walking.sim.walking_loop import rpy_of, WalkLog
 from nav_msgs.msg import Odometry
 import numpy as np
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import Imu, JointState
 from trajectory_msgs.msg import JointTrajectory, MultiDOFJointTrajectory
@@ -141,7 +141,7 @@ def run_physics_loop(schedule: Schedule, bag: Path | None = None,
     helper = rclpy.create_node('schedule', context=context,
                                parameter_overrides=_overrides({}, sim_time=True))
     nodes = [sim, planner, leg_ik, helper]
-    executor = SingleThreadedExecutor(context=context)
+    executor = LeanExecutor(context=context)
     for node in nodes:
         executor.add_node(node)
     run = PhysicsRun()
