@@ -8,6 +8,9 @@ this process with a kinematic robot (joint commands echoed as joint states, an u
 a 10 Hz cmd_vel walking forward, sideways and turning, and prints each node's CPU time over
 the wall time of the measurement (one core = 100 %), read from ``/proc/<pid>/stat``
 (Linux), with whether the run was nominal (no fallback plans, no plan refused by leg_ik).
+Beside them, in the same run, an idle lifecycle node subscribes to the same joint states
+and IMU and runs a timer at leg_ik's rate with empty callbacks, spun by the nodes'
+executor and by rclpy's: what rclpy costs in Python before any work is done.
 """
 
 from __future__ import annotations
@@ -26,9 +29,12 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist, Vector3
 from mpc_walking.harness.kinematic_robot import KinematicRobot
 from mpc_walking.ros import qos
+from mpc_walking.ros.lean_executor import LeanExecutor
 from mpc_walking.ros.robot_description import robot_description_path
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.lifecycle import LifecycleNode
+from sensor_msgs.msg import Imu, JointState
 
 _COMMANDS = ((0.1, 0.0, 0.0), (0.0, 0.05, 0.0), (0.05, 0.0, 0.3))
 
@@ -49,14 +55,35 @@ def _stopped(process: subprocess.Popen[bytes]) -> int | None:
         return None
 
 
-def _start(module: str, domain: int, *parameters: str) -> subprocess.Popen[bytes]:
+def _start(module: str, domain: int, *parameters: str,
+           options: tuple[str, ...] = ()) -> subprocess.Popen[bytes]:
     environment = {**os.environ, 'ROS_DOMAIN_ID': str(domain),
                    'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
     arguments = ['--ros-args', '-p', f'robot_description_file:={robot_description_path("")}']
     for parameter in parameters:
         arguments += ['-p', parameter]
-    return subprocess.Popen([sys.executable, '-m', module, *arguments], env=environment,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return subprocess.Popen([sys.executable, '-m', module, *options, *arguments],
+                            env=environment, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+
+
+def _idle_node(rate: float, executor_name: str) -> None:
+    """Spin an idle lifecycle node: leg_ik's sensor subscriptions and timer, no work."""
+    rclpy.init()
+    node = LifecycleNode(f'idle_{executor_name}')
+    node.create_subscription(JointState, 'joint_states', lambda _: None, qos.SENSOR)
+    node.create_subscription(Imu, 'imu/data', lambda _: None, qos.SENSOR)
+    node.create_timer(1.0 / rate, lambda: None)
+    executor = (LeanExecutor() if executor_name == 'lean' else SingleThreadedExecutor())
+    executor.add_node(node)
+    try:
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()
 
 
 @dataclass(frozen=True)
@@ -66,23 +93,29 @@ class CpuLoad:
 
     :param planner: walk_planner's CPU [% of one core].
     :param legs: leg_ik's.
+    :param idle: the idle nodes', by executor (``lean``: the nodes', ``rclpy``: rclpy's
+        single-threaded executor).
     :param fallback_plans: walk_planner's plans that were not the QP's optimum (its count).
     :param plans_not_continuous: plans leg_ik refused as not continuing its tracked one.
     """
 
     planner: float
     legs: float
+    idle: dict[str, float]
     fallback_plans: int
     plans_not_continuous: int
 
 
-def measure(seconds: float, servo_rate: float, odometry_rate: float = 100.0) -> CpuLoad:
+def measure(seconds: float, servo_rate: float, odometry_rate: float = 100.0,
+            idle: bool = False) -> CpuLoad:
     """
     Walk the two node processes and return their CPU loads.
 
     :param seconds: measuring time after a 5 s warm-up [s].
     :param servo_rate: leg_ik's servo rate [Hz].
     :param odometry_rate: walk_planner's odometry rate (0: off) [Hz].
+    :param idle: also run the two idle nodes (their timers at ``servo_rate``); they take
+        CPU from the nodes on a small machine, so the nodes' figures come from other runs.
     :return: the loads and the run's health (from the nodes' last diagnostics).
     """
     domain = random.randint(1, 101)
@@ -93,6 +126,10 @@ def measure(seconds: float, servo_rate: float, odometry_rate: float = 100.0) -> 
     # planner's state feedback chases it and its plans diverge (2 runs in 3 did).
     legs = _start('mpc_walking.ros.leg_ik_node', domain, f'servo_rate_hz:={servo_rate}',
                   'servo_compensation:=false')
+    idlers = {name: _start('mpc_walking.tools.cpu_bench', domain,
+                           options=('--idle-node', name, '--idle-rate', str(servo_rate)))
+              for name in (('lean', 'rclpy') if idle else ())}
+    processes = [planner, legs, *idlers.values()]
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=domain)
     robot = KinematicRobot(context=context)
@@ -127,23 +164,25 @@ def measure(seconds: float, servo_rate: float, odometry_rate: float = 100.0) -> 
     try:
         while time.monotonic() < start + 5.0:
             executor.spin_once(timeout_sec=0.01)
-        before = {p.pid: _cpu_seconds(p.pid) for p in (planner, legs)}
+        before = {p.pid: _cpu_seconds(p.pid) for p in processes}
         wall = time.monotonic()
         while time.monotonic() < wall + seconds:
             executor.spin_once(timeout_sec=0.01)
         wall = time.monotonic() - wall
-        used = {p.pid: _cpu_seconds(p.pid) - before[p.pid] for p in (planner, legs)}
+        used = {p.pid: _cpu_seconds(p.pid) - before[p.pid] for p in processes}
     finally:
-        for process in (planner, legs):
+        for process in processes:
             process.send_signal(signal.SIGINT)
-        codes = [_stopped(process) for process in (planner, legs)]
+        codes = [_stopped(process) for process in processes]
         executor.shutdown()
         robot.destroy_node()
         rclpy.try_shutdown(context=context)
     if any(code != 0 for code in codes):
-        raise RuntimeError(f'a node exited with {codes} (walk_planner, leg_ik; None: it '
-                           'did not stop within 10 s of SIGINT and was killed)')
+        raise RuntimeError(f'a node exited with {codes} (walk_planner, leg_ik, the idle '
+                           'nodes; None: it did not stop within 10 s of SIGINT and was '
+                           'killed)')
     return CpuLoad(100.0 * used[planner.pid] / wall, 100.0 * used[legs.pid] / wall,
+                   {name: 100.0 * used[p.pid] / wall for name, p in idlers.items()},
                    counts.get('fallback_plans', 0), counts.get('plans_not_continuous', 0))
 
 
@@ -156,7 +195,14 @@ def main(argv: list[str] | None = None) -> int:
     """
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--seconds', type=float, default=20.0, help='measuring time [s]')
-    args = parser.parse_args(argv)
+    parser.add_argument('--idle-node', choices=('lean', 'rclpy'),
+                        help='run as the idle node, spun by this executor (the bench does)')
+    parser.add_argument('--idle-rate', type=float, default=200.0,
+                        help="the idle node's timer rate [Hz]")
+    args, _ = parser.parse_known_args(argv)
+    if args.idle_node:
+        _idle_node(args.idle_rate, args.idle_node)
+        return 0
     for rate, odometry in ((200.0, 100.0), (200.0, 0.0), (500.0, 100.0)):
         load = measure(args.seconds, rate, odometry)
         # A run where leg_ik stopped following the plans is not the nominal load: said.
@@ -165,6 +211,10 @@ def main(argv: list[str] | None = None) -> int:
                   f'{load.plans_not_continuous} plans refused by leg_ik as discontinuous)')
         print(f'CPU walking, leg_ik at {rate:g} Hz, odometry at {odometry:g} Hz (one core = '
               f'100 %): walk_planner {load.planner:.1f} %, leg_ik {load.legs:.1f} %{health}')
+    floor = measure(args.seconds, 200.0, 100.0, idle=True).idle
+    print(f'CPU of an idle node beside them (the same sensor subscriptions, a 200 Hz timer, '
+          f'empty callbacks): {floor["lean"]:.1f} % spun by the nodes\' executor, '
+          f'{floor["rclpy"]:.1f} % by rclpy\'s single-threaded one')
     return 0
 
 

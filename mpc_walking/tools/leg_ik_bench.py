@@ -25,13 +25,13 @@ from mpc_walking.core.planning.planner import WalkPlanner
 from mpc_walking.core.trajectory import WalkTrajectory
 from mpc_walking.core.walk_types import VelocityCommand
 from mpc_walking.ros import qos
+from mpc_walking.ros.lean_executor import LeanExecutor
 from mpc_walking.ros.leg_ik_node import LegIkNode
 from mpc_walking.ros.parameters import LEFT_LEG, RIGHT_LEG
 from mpc_walking.ros.robot_description import robot_model
 from mpc_walking.tools.analysis import standing_feet
 import numpy as np
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from trajectory_msgs.msg import JointTrajectory
 
@@ -85,7 +85,7 @@ def period_errors(rate: float, seconds: float) -> list[float]:
     arrivals: list[float] = []
     helper.create_subscription(JointTrajectory, 'joint_trajectory',
                                lambda _: arrivals.append(time.perf_counter()), qos.JOINT_COMMAND)
-    executor = SingleThreadedExecutor(context=context)
+    executor = LeanExecutor(context=context)   # the one the node runs on
     executor.add_node(node)
     executor.add_node(helper)
     end = time.perf_counter() + seconds + 0.5

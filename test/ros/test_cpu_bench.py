@@ -8,3 +8,9 @@ def test_both_node_processes_run_and_stop_cleanly():
     # Alive for the measurement: a crashed node would have used no CPU (or exited non-zero).
     assert load.planner > 0.0 and load.legs > 0.0
     assert load.fallback_plans >= 0 and load.plans_not_continuous >= 0
+    assert not load.idle
+
+
+def test_the_idle_nodes_run_beside_them():
+    load = measure(seconds=1.0, servo_rate=200.0, idle=True)
+    assert set(load.idle) == {'lean', 'rclpy'} and min(load.idle.values()) > 0.0
