@@ -22,7 +22,7 @@ walk_planner:
     footstep_weight: 1000.0
     recovery_footstep_weight: 10.0
     recovery_time: 1.0
-    recovery_step_timings: 1
+    recovery_step_timings: 4
     solver_method: active_set
     solver_eps_abs: 1.0e-08
     solver_max_iter: 60

@@ -8,7 +8,8 @@ single support and in double support); for each, the largest recovered impulse f
 bisection (recovered: no fall for 3 s after the push, and when standing, the CoM at rest
 again by then). Then, in the 4 main directions, the same with re-planning between the
 samples, with the footsteps held to their nominal places (ankle and CoM feedback only) and
-with the stabiliser alone (the MPC on its prediction, no state feedback). Prints the
+with the stabiliser alone (the MPC on its prediction, no state feedback), and standing,
+with whole steps instead of the step timing adaptation. Prints the
 tables with the LIPM references of the issue and writes a polar plot. ``--grid`` runs more
 variants on a fixed grid of pushes instead.
 """
@@ -83,11 +84,12 @@ FIXED = Controller('footsteps fixed', ControllerSetup(
 nominal places."""
 STABILISER = Controller('stabiliser only', ControllerSetup(feedback_gain=None))
 """The MPC on its own prediction (no state feedback): the leg-side feedback alone acts."""
-STEP_TIMING = Controller('step timing (3)', ControllerSetup(
-    mpc=ROBOT_GAIT.with_changes(recovery_step_timings=3), push_threshold=PUSH_THRESHOLD))
-PUSH_GAIN = Controller('push gain 1, step timing', ControllerSetup(
-    mpc=ROBOT_GAIT.with_changes(recovery_step_timings=3), push_threshold=PUSH_THRESHOLD,
-    push_gain=1.0))
+WHOLE_STEPS = Controller('whole steps (no timing)', ControllerSetup(
+    mpc=ROBOT_GAIT.with_changes(recovery_step_timings=1), push_threshold=PUSH_THRESHOLD))
+"""Without step timing adaptation: a standing robot pushed takes a whole step (it acts on
+the steps from standing only)."""
+PUSH_GAIN = Controller('push gain 1', ControllerSetup(
+    push_threshold=PUSH_THRESHOLD, push_gain=1.0))
 """Re-planning from the measured state itself when pushed."""
 GRID_CASES = (('forward-left', 'double support'), ('backward-left', 'double support'),
               ('left', 'double support'), ('left', 'single support'),
@@ -294,7 +296,7 @@ def grid(jobs: int) -> None:
 
     :param jobs: parallel processes.
     """
-    variants = (FREE, BETWEEN_SAMPLES, STEP_TIMING, PUSH_GAIN, FIXED, STABILISER)
+    variants = (FREE, BETWEEN_SAMPLES, WHOLE_STEPS, PUSH_GAIN, FIXED, STABILISER)
     runs = [(v, d, p, i) for v in variants for d, p in GRID_CASES for i in GRID_IMPULSES]
     with ProcessPoolExecutor(max(1, jobs)) as pool:
         results = list(pool.map(_grid_run, runs))
@@ -349,12 +351,13 @@ def main(argv: list[str] | None = None) -> int:
         print(push_picture(args.out / 'push_recovery.png'))
         return 0
     directions = MAIN_DIRECTIONS if args.quick else tuple(DIRECTIONS)
-    variants = (BETWEEN_SAMPLES, FIXED, STABILISER)
+    variants = (BETWEEN_SAMPLES, FIXED, STABILISER, WHOLE_STEPS)
     cases = [PushCase(d, p) for d in directions for p in PHASES]
     compare = not (args.quick or args.free_only)
     if compare:
+        # Step timing acts on the steps from standing only: the whole steps stand.
         cases += [PushCase(d, p, c) for c in variants for d in MAIN_DIRECTIONS
-                  for p in PHASES]
+                  for p in PHASES if c is not WHOLE_STEPS or p == 'standing']
     if args.only:
         cases = [PushCase(d, p, c) for d, p in args.only
                  for c in (FREE,) + variants]

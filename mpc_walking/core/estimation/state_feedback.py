@@ -162,7 +162,7 @@ class StateFeedback:
             # it would only free the footsteps for ever.
             if not self._outlasted(planner):
                 self.pushes += 1
-                planner.begin_recovery(error)
+                planner.begin_recovery(error, (position, velocity))
                 self._blend(planner, position, velocity, pushed=True)
                 return status
             else:
@@ -210,7 +210,7 @@ class StateFeedback:
             return False
         self.replans += 1
         self._blend(planner, position, velocity, pushed=True)
-        planner.begin_recovery(error)
+        planner.begin_recovery(error, (position, velocity))
         return True
 
     def _blend(self, planner: WalkPlanner, position: FloatArray, velocity: FloatArray,

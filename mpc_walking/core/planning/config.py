@@ -106,9 +106,9 @@ class MpcConfig:
         needs them rather than where the command puts them [1/m^2].
     :param recovery_time: how long a recovery lasts after the last push detected [s].
     :param recovery_step_timings: a standing robot that must step to catch a push tries
-        this many durations for that step, from a whole step down one sample at a time,
-        with each foot, and takes the one whose QP costs least (1: a whole step only, with
-        the foot on the push's side) [-].
+        this many durations for that step (at most the samples in a step), from a whole
+        step down one sample at a time, with each foot, and takes the one whose QP costs
+        least (1: a whole step only, with the foot on the push's side) [-].
     :param solver: QP solver settings.
     """
 
@@ -131,7 +131,7 @@ class MpcConfig:
     footstep_weight: float = 0.0
     recovery_footstep_weight: float = 0.0
     recovery_time: float = 1.0
-    recovery_step_timings: int = 1
+    recovery_step_timings: int = 4
     solver: SolverConfig = field(default_factory=SolverConfig)
 
     def __post_init__(self) -> None:
@@ -164,9 +164,9 @@ class MpcConfig:
             raise ConfigError('mean_velocity_window', self.mean_velocity_window,
                               f'<= the horizon ({self.horizon_samples * self.sample_period} s)')
         if (not isinstance(self.recovery_step_timings, int)
-                or not 1 <= self.recovery_step_timings <= samples_per_step):
+                or not 1 <= self.recovery_step_timings <= 100):
             raise ConfigError('recovery_step_timings', self.recovery_step_timings,
-                              f'an integer in [1, {samples_per_step}] (samples per step)')
+                              'an integer in [1, 100]')
         if not isinstance(self.solver, SolverConfig):
             raise ConfigError('solver', self.solver, 'a SolverConfig')
 

@@ -126,6 +126,7 @@ class WalkPlanner:
         self._previous: _Previous | None = None
         self._recover_until = -math.inf
         self._push_toward: FloatArray | None = None
+        self._pushed_state: FloatArray | None = None
         self._interval = config.sample_period
         self._last_sample: _SampleState | None = None
         self._lift_off_after = -math.inf
@@ -258,19 +259,27 @@ class WalkPlanner:
                 and 0.0 <= velocity_gain <= 1.0):
             self._com[1] += velocity_gain * (np.asarray(velocity) - self._com[1])
 
-    def begin_recovery(self, toward: FloatArray | None = None) -> None:
+    def begin_recovery(self, toward: FloatArray | None = None,
+                       measured: tuple[FloatArray, FloatArray] | None = None) -> None:
         """
         Plan the next ``recovery_time`` with the recovery footstep weight (a push).
 
         Standing, the ankles hold what they can: the robot steps only when the standing QP
         cannot keep the ZMP in the feet, then with the foot on the side the push sends the
-        CoM to.
+        CoM to. The measured state decides when given: the state feedback's blend reaches
+        a pushed CoM only over several samples (0.4 s for a 1.7 N s push forward, the
+        feet tipping on their toes by then), and the step must not wait for it.
 
         :param toward: where the push sends the CoM, world ``[x, y]``, or None.
+        :param measured: the measured CoM position and velocity, world ``[x, y]`` [m],
+            ``[vx, vy]`` [m/s], or None.
         """
         self._recover_until = self._time + self.config.recovery_time
         if toward is not None and np.all(np.isfinite(toward)):
             self._push_toward = np.asarray(toward, dtype=float)
+        self._pushed_state = None
+        if measured is not None and all(np.all(np.isfinite(m)) for m in measured):
+            self._pushed_state = np.vstack([measured[0], measured[1], self._com[2]])
 
     @property
     def recovering(self) -> bool:
@@ -324,6 +333,12 @@ class WalkPlanner:
 
     def _plan_cycle(self, command: VelocityCommand) -> WalkPlan:
         if self._mode is GaitMode.STANDING:
+            pushed, self._pushed_state = self._pushed_state, None
+            if command.is_zero and pushed is not None and not self._holds(pushed):
+                # The ankles cannot hold the measured state: step now, from it.
+                self._com = pushed
+                self._resume_walking(command)
+                return self._walk(command)
             if command.is_zero:
                 plan = self._stand()
                 if plan.status is PlanStatus.OPTIMAL:
@@ -435,7 +450,8 @@ class WalkPlanner:
         # Pushed, the foot on the side the CoM goes steps; otherwise the last landed foot
         # supports, the other one swings next.
         sides = [self._swing.side]
-        timings = self.config.recovery_step_timings if self.recovering else 1
+        timings = (min(self.config.recovery_step_timings, self.config.samples_per_step)
+                   if self.recovering else 1)
         if self.recovering and self._push_toward is not None:
             forward, lateral = rotate_planar(-self._heading, self._push_toward)
             if lateral != 0.0:
@@ -554,6 +570,12 @@ class WalkPlanner:
                           prediction)
         self._advance_com(plan)
         return plan
+
+    def _holds(self, state: FloatArray) -> bool:
+        """Return whether the standing QP keeps the ZMP in the feet from this CoM state."""
+        standing_qp = self._between_builders()[1] if self.between_samples else self._standing_qp
+        return self._solver.solve(standing_qp.build(state, self.support_polygon).problem
+                                  ).x is not None
 
     def _inputs(self, schedule: GaitSchedule, command: VelocityCommand) -> MpcInputs:
         cfg = self.config

@@ -32,6 +32,8 @@ def test_defaults_are_the_papers():
     ('mean_velocity_window', 0.25, 'multiple of sample_period'),
     ('mean_velocity_window', 4.0, '<= the horizon'),
     ('max_foot_speed_x', 0.0, '> 0'),
+    ('recovery_step_timings', 0, '[1, 100]'),
+    ('recovery_step_timings', 2.0, '[1, 100]'),
 ])
 def test_bad_value_raises_naming_field_and_bound(field, value, bound):
     with pytest.raises(ConfigError) as caught:

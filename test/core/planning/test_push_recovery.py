@@ -139,3 +139,29 @@ def test_with_step_timing_a_sideways_push_still_steps_with_the_foot_on_its_side(
         step = plan.trajectory.steps[0]
         assert step.side is side
         assert step.touchdown - plan.time < ROBOT_GAIT.step_duration
+
+
+def test_a_standing_robot_steps_on_the_measured_state_not_on_the_blend():
+    # 0.45 m/s forward measured, blended at 0.3: the planner's own state the ankles still
+    # hold, the measured one they do not. The step is taken now, from the measured state.
+    velocity = np.array([0.45, 0.0])
+    blended, measured = (WalkPlanner(ROBOT_GAIT, LEFT, RIGHT) for _ in range(2))
+    for planner, given in ((blended, None), (measured, velocity)):
+        planner.step(VelocityCommand())
+        state = planner.com_state
+        planner.correct_com(state[0], 0.3, velocity, 0.3)
+        planner.begin_recovery(velocity / 10.0,
+                               None if given is None else (state[0], given))
+        planner.step(VelocityCommand())
+    assert blended.mode is GaitMode.STANDING
+    assert measured.mode is GaitMode.WALKING
+    np.testing.assert_allclose(measured.com_state[1], velocity, atol=0.1)
+
+
+def test_a_measured_state_the_ankles_hold_keeps_the_robot_standing():
+    planner = WalkPlanner(ROBOT_GAIT, LEFT, RIGHT)
+    planner.step(VelocityCommand())
+    state = planner.com_state
+    planner.begin_recovery(np.array([0.01, 0.0]), (state[0], np.array([0.05, 0.0])))
+    planner.step(VelocityCommand())
+    assert planner.mode is GaitMode.STANDING
