@@ -255,6 +255,10 @@ LEG_IK_PARAMETERS = (
           'weight of the gyro rate in the tilt error [s]', 0.0, 1.0),
     _spec('balance_max_tilt', _BALANCE.max_tilt, 'bound on the tilt error used [rad]',
           0.01, 1.0),
+    _spec('balance_swing_ramp', _BALANCE.swing_ramp,
+          'the swing foot is placed through the measured torso tilt, not the commanded '
+          'counter-tilt, passing between the two over this time after lift-off and '
+          'touchdown (0: through the commanded tilt) [s]', 0.0, 1.0),
     _spec('ground_slope', _LEGS.ground_slope,
           "land the swing foot on the floor's slope measured under the stance foot"),
     _spec('com_gain', _LEGS.com_gain,
@@ -365,7 +369,8 @@ def leg_controller_config(values: dict[str, Any]) -> LegControllerConfig:
         balance = BalanceConfig(tilt_gain=values['balance_tilt_gain'],
                                 com_gain=values['balance_com_gain'],
                                 rate_time=values['balance_rate_time'],
-                                max_tilt=values['balance_max_tilt'])
+                                max_tilt=values['balance_max_tilt'],
+                                swing_ramp=values['balance_swing_ramp'])
     return LegControllerConfig(
         joint_order=tuple(values['joint_order']), com_height=values['com_height'],
         stance_width=values['stance_width'], com_iterations=values['com_iterations'],

@@ -14,7 +14,7 @@ import math
 
 from mpc_walking.core.estimation.ground_slope import GroundSlope
 from mpc_walking.core.estimation.state_estimator import StateEstimate, StateEstimator
-from mpc_walking.core.geometry import yaw_rotation
+from mpc_walking.core.geometry import tilt_rotation, yaw_rotation
 from mpc_walking.core.legs.balance import BalanceFeedback, TorsoAttitude
 from mpc_walking.core.legs.robot_model import IkStatus, ModelError, RobotModel
 from mpc_walking.core.legs.sampler import BodyTargets, FootTarget
@@ -56,13 +56,19 @@ class WholeBodyIk:
         self._com_from_base = model.com(model.neutral) - model.neutral[:3]
         self._q = model.neutral.copy()
 
-    def solve(self, targets: BodyTargets, torso_tilt: FloatArray | None = None) -> PoseSolution:
+    def solve(self, targets: BodyTargets, torso_tilt: FloatArray | None = None,
+              placed_through: tuple[Side, FloatArray] | None = None) -> PoseSolution:
         """
         Return the leg joint angles for the targets.
 
         :param targets: CoM, soles and torso yaw in the world frame.
         :param torso_tilt: a roll-pitch rotation of the torso applied before its yaw (the
             balance feedback's), or None for an upright torso.
+        :param placed_through: a leg and the torso tilt (roll-pitch, before the yaw) its
+            sole is placed through, from the other sole, instead of ``torso_tilt``; None
+            for none. A foot in the air goes where the torso's actual tilt takes it: placed
+            through the commanded counter-tilt, it is off by the sum of the two (a torso
+            pitched 0.15 rad forward put a swing foot 4 cm short, toe down).
         :return: the solution (finite, within the joint limits).
         """
         torso = targets.torso_yaw
@@ -76,9 +82,17 @@ class WholeBodyIk:
             # Soles parallel to the floor: its tilt (world) before each sole's yaw.
             in_torso = rotation.T @ targets.sole_tilt @ rotation
             soles = {side: (p, in_torso @ r) for side, (p, r) in soles.items()}
+        heading = rotation
         if torso_tilt is not None:
             rotation = rotation @ torso_tilt
             soles = {side: (p, torso_tilt.T @ r) for side, (p, r) in soles.items()}
+        through = None
+        if placed_through is not None:
+            side, tilt = placed_through
+            p_sole, r_base_sole = soles[side]
+            if torso_tilt is not None:
+                r_base_sole = torso_tilt @ r_base_sole   # back to the upright torso's
+            through = (side, heading @ tilt, tilt.T @ r_base_sole)
         p_base = targets.com - rotation @ self._com_from_base
         legs: dict[Side, FloatArray] = {}
         status: dict[Side, IkStatus] = {}
@@ -87,8 +101,14 @@ class WholeBodyIk:
         for _ in range(self.com_iterations):
             for side in Side:
                 p_sole, r_base_sole = soles[side]
-                legs[side], status[side] = self.model.leg_ik(
-                    side, inverse @ (p_sole - p_base), r_base_sole)
+                p_base_sole = inverse @ (p_sole - p_base)
+                if through is not None and through[0] is side:
+                    # From the other sole, as the legs put it, through the given tilt.
+                    p_other = soles[side.other][0]
+                    p_base_sole = (inverse @ (p_other - p_base)
+                                   + through[1].T @ (p_sole - p_other))
+                    r_base_sole = through[2]
+                legs[side], status[side] = self.model.leg_ik(side, p_base_sole, r_base_sole)
             self._q = self.model.configuration(p_base, rotation, legs, self._q)
             com = self.model.com(self._q)
             delta = targets.com - com
@@ -136,16 +156,17 @@ class JointSpacePose:
                          for side, names in legs.items()}
         self._rest = np.clip(np.zeros(len(joint_order)), self.lower, self.upper)
 
-    def __call__(self, targets: BodyTargets, torso_tilt: FloatArray | None = None
-                 ) -> FloatArray:
+    def __call__(self, targets: BodyTargets, torso_tilt: FloatArray | None = None,
+                 placed_through: tuple[Side, FloatArray] | None = None) -> FloatArray:
         """
         Return the joint positions realising the targets.
 
         :param targets: CoM, soles and torso yaw in the world frame.
         :param torso_tilt: the torso's roll-pitch rotation, or None for upright.
+        :param placed_through: a leg placed through another tilt (:meth:`WholeBodyIk.solve`).
         :return: joint positions, configured order [rad].
         """
-        solution = self.whole_body.solve(targets, torso_tilt)
+        solution = self.whole_body.solve(targets, torso_tilt, placed_through)
         q = self._rest.copy()
         for side, columns in self._columns.items():
             q[columns] = solution.legs[side]
@@ -211,6 +232,7 @@ class BalancedPose:
         self.com_rate_time = com_rate_time
         self._com_error: FloatArray | None = None
         self._com_error_rate = np.zeros(2)
+        self._through_weight = dict.fromkeys(Side, 0.0)
         self.balanced = balanced
         self.balance = balance
         self.ground = ground
@@ -225,6 +247,7 @@ class BalancedPose:
         self._yaw_offset = None
         self._com_error = None
         self._com_error_rate = np.zeros(2)
+        self._through_weight = dict.fromkeys(Side, 0.0)
 
     def __call__(self, targets: BodyTargets, attitude: TorsoAttitude | None,
                  measured: FloatArray | None = None) -> PoseCommand:
@@ -257,8 +280,38 @@ class BalancedPose:
             return PoseCommand(planned, np.zeros_like(planned), targets.left_share,
                                acceleration)
         corrected, torso = self.balance.correct(targets, attitude)
-        feedback = self.balanced(corrected, torso) - planned
+        through = self._swing_placement(targets.swing, torso, attitude, estimate)
+        feedback = self.balanced(corrected, torso, through) - planned
         return PoseCommand(planned, feedback, targets.left_share, acceleration)
+
+    def _swing_placement(self, swing: Side | None, torso: FloatArray,
+                         attitude: TorsoAttitude, estimate: StateEstimate | None
+                         ) -> tuple[Side, FloatArray] | None:
+        """Return the leg placed through the stance sole's measured tilt (ramped), or None."""
+        assert self.balance is not None
+        ramp = self.balance.config.swing_ramp
+        if ramp <= 0.0:
+            return None
+        step = self.period / ramp
+        for side in Side:
+            target = 1.0 if side is swing else 0.0
+            weight = self._through_weight[side]
+            self._through_weight[side] = weight + max(-step, min(step, target - weight))
+        side = max(Side, key=lambda s: self._through_weight[s])
+        weight = self._through_weight[side]
+        if weight <= 0.0 or estimate is None or estimate.support is side:
+            return None
+        # The torso's tilt over the stance sole's (its normal, measured: a sole rolling on
+        # its edge carries the body with it), by angles, against the commanded
+        # counter-tilt (R_x R_y, as tilt_rotation builds it).
+        normal = estimate.support_normal
+        sole_pitch = math.asin(max(-1.0, min(1.0, float(normal[0]))))
+        sole_roll = math.atan2(-float(normal[1]), float(normal[2]))
+        roll = math.atan2(torso[2, 1], torso[1, 1])
+        pitch = math.atan2(torso[0, 2], torso[0, 0])
+        return side, tilt_rotation(
+            roll + weight * (attitude.roll - sole_roll - roll),
+            pitch + weight * (attitude.pitch - sole_pitch - pitch))
 
     def _hold_heading(self, targets: BodyTargets, attitude: TorsoAttitude) -> BodyTargets:
         """Land the swing foot turned back by the heading error the IMU measures."""

@@ -1,8 +1,11 @@
 """Closed-form leg IK against Pinocchio forward kinematics; unreachable and bad input."""
 
+from dataclasses import replace
 from pathlib import Path
 
+from mpc_walking.core.geometry import tilt_rotation
 from mpc_walking.core.legs.robot_model import IkStatus, LegSpec, ModelError, RobotModel
+from mpc_walking.core.legs.sampler import FootTarget
 from mpc_walking.core.legs.whole_body import standing_targets, WholeBodyIk
 from mpc_walking.core.walk_types import Side
 import numpy as np
@@ -92,3 +95,25 @@ def test_a_leg_of_another_structure_is_refused():
         RobotModel(URDF, LegSpec(LEFT.joints[:5], 'l_sole'), RIGHT)  # type: ignore[arg-type]
     with pytest.raises(ModelError, match='no frame'):
         RobotModel(URDF, LegSpec(LEFT.joints, 'l_toe'), RIGHT)
+
+
+def test_a_leg_placed_through_the_actual_tilt_lands_where_planned(model):
+    solver = WholeBodyIk(model, com_iterations=3)
+    # The left foot in the air ahead; the torso commanded pitched back by 0.1 rad (the
+    # hip strategy) while it is in fact pitched 0.1 rad forward.
+    targets = replace(standing_targets(0.24, 0.1), left=FootTarget(0.04, 0.05, 0.02, 0.0),
+                      swing=Side.LEFT)
+    commanded, actual = tilt_rotation(0.0, -0.1), tilt_rotation(0.0, 0.1)
+    names = model.legs[Side.LEFT].joints + model.legs[Side.RIGHT].joints
+    offset = np.array([0.04, 0.1, 0.02])   # left minus right sole, world [m]
+    for through, tilt in ((None, commanded), ((Side.LEFT, actual), actual)):
+        for _ in range(3):
+            solution = solver.solve(targets, commanded, through)
+        assert all(status is IkStatus.OK for status in solution.status.values())
+        soles = model.soles_in_base(names, np.concatenate(
+            [solution.legs[Side.LEFT], solution.legs[Side.RIGHT]]))
+        # From the right sole, through the tilt the leg was placed with: the planned step,
+        # and a level sole.
+        np.testing.assert_allclose(tilt @ (soles[Side.LEFT][0] - soles[Side.RIGHT][0]),
+                                   offset, atol=1e-6)
+        np.testing.assert_allclose(tilt @ soles[Side.LEFT][1], np.eye(3), atol=1e-6)
