@@ -1,12 +1,22 @@
 """Servo compensation, IMU balance feedback and the swing path, without ROS or physics."""
 
+from dataclasses import replace
 import math
 
+from mpc_walking.core.estimation.state_estimator import StateEstimator
+from mpc_walking.core.geometry import tilt_rotation
 from mpc_walking.core.legs.balance import BalanceConfig, BalanceFeedback, TorsoAttitude
 from mpc_walking.core.legs.robot_model import LegSpec, RobotModel
+from mpc_walking.core.legs.sampler import FootTarget
 from mpc_walking.core.legs.servo_compensation import ServoCompensation, ServoModel
 from mpc_walking.core.legs.swing import SwingPath, trapezoid_share
-from mpc_walking.core.legs.whole_body import standing_targets
+from mpc_walking.core.legs.whole_body import (
+    BalancedPose,
+    JointSpacePose,
+    standing_targets,
+    WholeBodyIk,
+)
+from mpc_walking.core.walk_types import Side
 from mpc_walking.ros.parameters import LEFT_LEG, RIGHT_LEG
 from mpc_walking.ros.robot_description import robot_description_path
 import numpy as np
@@ -99,3 +109,28 @@ def test_swing_path_is_smooth_reaches_its_goal_and_follows_a_moved_goal():
     path.retarget(0.2, np.array([0.12, 0.01, 0.0]))
     np.testing.assert_allclose(path.evaluate(0.2), before, atol=1e-12)
     np.testing.assert_allclose(path.evaluate(0.4), [0.12, 0.01, 0.0], atol=1e-12)
+
+
+def test_the_swing_foot_lands_where_planned_under_a_pitched_torso(model):
+    # The left foot in the air ahead; the torso pitched 0.1 rad forward over a flat right
+    # sole (the measured joints say so).
+    targets = replace(standing_targets(0.22, 0.1), left=FootTarget(0.04, 0.05, 0.02, 0.0),
+                      swing=Side.LEFT, swing_phase=0.5)
+    actual = tilt_rotation(0.0, 0.1)
+    measured = JointSpacePose(WholeBodyIk(model, 5), ORDER)(targets, actual)
+    attitude = TorsoAttitude(0.0, 0.1, 0.0, 0.0, 0.0, actual)
+    offset = np.array([0.04, 0.1, 0.02])   # the planned left sole from the right one [m]
+    errors = {}
+    for ramp in (0.0, 0.05):
+        pose = BalancedPose(JointSpacePose(WholeBodyIk(model, 5), ORDER),
+                            JointSpacePose(WholeBodyIk(model, 5), ORDER),
+                            BalanceFeedback(BalanceConfig(swing_ramp=ramp), 0.22),
+                            estimator=StateEstimator(model), period=0.005)
+        for _ in range(12):   # the ramp in: 10 periods
+            command = pose(targets, attitude, measured)
+        soles = model.soles_in_base(ORDER, command.positions)
+        errors[ramp] = np.linalg.norm(
+            actual @ (soles[Side.LEFT][0] - soles[Side.RIGHT][0]) - offset)
+    # Through the commanded counter-tilt, the foot is off by the pitch twice over.
+    assert errors[0.0] > 0.005
+    assert errors[0.05] < 1e-3
