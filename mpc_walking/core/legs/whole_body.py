@@ -210,7 +210,10 @@ class BalancedPose:
     Body targets and the torso attitude to joint targets, with the balance feedback.
 
     Two IK solutions per call: the plan's (its joint rates drive the servo compensation)
-    and the corrected one; their difference is the feedback.
+    and the corrected one; their difference is the feedback. In the corrected one the
+    stance leg pushes the torso back with the balance feedback's counter-tilt, and a foot
+    in the air is placed from the stance sole through the torso's measured tilt over that
+    sole (``BalanceConfig.swing_ramp``), so that it lands where planned.
 
     :param plan: the IK for the planned targets.
     :param balanced: a second IK (its own warm start) for the corrected targets, or None
