@@ -164,39 +164,33 @@ class LeanExecutor(SingleThreadedExecutor):
         self._dispatch(layout, wait_set)
 
     def _dispatch(self, layout: _Layout, wait_set: Any) -> None:
-        ready = layout.by_pointer
         deferred: list[tuple[Any, Node, Callable[[Any], Any]]] = []
         for waitable, node in layout.waitables:
             if waitable.is_ready(wait_set):
                 deferred.append((waitable, node, self._take_waitable))
-        for pointer in wait_set.get_ready_entities('timer'):
-            timer, node = ready[('timer', pointer)]
-            if timer.handle.is_timer_ready():
-                if _inline(timer.callback):
-                    self._run(timer, self._call_timer)
+        inline = (('timer', self._call_timer, self._take_timer),
+                  ('subscription', self._call_subscription, self._take_subscription),
+                  ('service', self._call_service, self._take_service),
+                  ('client', None, self._take_client))
+        for kind, call, take in inline:
+            for pointer in wait_set.get_ready_entities(kind):
+                # A waitable's own entities are its business (is_ready above).
+                found = layout.by_pointer.get((kind, pointer))
+                if found is None:
+                    continue
+                entity, node = found
+                if kind == 'timer' and not entity.handle.is_timer_ready():
+                    continue   # cancelled meanwhile (rclpy checks it too)
+                if call is not None and _inline(entity.callback):
+                    self._run(entity, call)
                 else:
-                    deferred.append((timer, node, self._take_timer))
-        for pointer in wait_set.get_ready_entities('subscription'):
-            subscription, node = ready[('subscription', pointer)]
-            if _inline(subscription.callback):
-                self._run(subscription, self._call_subscription)
-            else:
-                deferred.append((subscription, node, self._take_subscription))
-        for pointer in wait_set.get_ready_entities('service'):
-            service, node = ready[('service', pointer)]
-            if _inline(service.callback):
-                self._run(service, self._call_service)
-            else:
-                deferred.append((service, node, self._take_service))
-        for pointer in wait_set.get_ready_entities('client'):
-            client, node = ready[('client', pointer)]
-            deferred.append((client, node, self._take_client))
+                    deferred.append((entity, node, take))
         guards_ready = wait_set.get_ready_entities('guard_condition')
         for guard in layout.guards:
             if guard.handle.pointer in guards_ready and guard.callback is not None:
                 guard._executor_triggered = True
-                deferred.append((guard, ready[('guard_condition', guard.handle.pointer)][1],
-                                 self._take_guard_condition))
+                deferred.append((guard, layout.by_pointer[
+                    ('guard_condition', guard.handle.pointer)][1], self._take_guard_condition))
         for entity, node, take in deferred:
             handler = self._make_handler(entity, node, take)
             handler()
