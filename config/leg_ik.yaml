@@ -35,7 +35,6 @@ leg_ik:
     balance_rate_time: 0.05
     balance_max_tilt: 0.3
     balance_swing_ramp: 0.2
-    balance_swing_dead_band: 0.06
     ground_slope: true
     com_gain: 0.25
     heading_gain: 1.0

@@ -256,13 +256,9 @@ LEG_IK_PARAMETERS = (
     _spec('balance_max_tilt', _BALANCE.max_tilt, 'bound on the tilt error used [rad]',
           0.01, 1.0),
     _spec('balance_swing_ramp', _BALANCE.swing_ramp,
-          "the swing foot is placed through the torso's measured tilt over the stance "
-          'sole, not through the commanded counter-tilt, passing between the two over '
-          'this time after lift-off and touchdown (0: through the commanded tilt) [s]',
-          0.0, 1.0),
-    _spec('balance_swing_dead_band', _BALANCE.swing_dead_band,
-          'of the difference between the measured and the commanded tilt, the swing leg '
-          'takes only what exceeds this, per axis [rad]', 0.0, 1.0),
+          'the swing foot is placed through the measured torso tilt, not the commanded '
+          'counter-tilt, passing between the two over this time after lift-off and '
+          'touchdown (0: through the commanded tilt) [s]', 0.0, 1.0),
     _spec('ground_slope', _LEGS.ground_slope,
           "land the swing foot on the floor's slope measured under the stance foot"),
     _spec('com_gain', _LEGS.com_gain,
@@ -374,8 +370,7 @@ def leg_controller_config(values: dict[str, Any]) -> LegControllerConfig:
                                 com_gain=values['balance_com_gain'],
                                 rate_time=values['balance_rate_time'],
                                 max_tilt=values['balance_max_tilt'],
-                                swing_ramp=values['balance_swing_ramp'],
-                                swing_dead_band=values['balance_swing_dead_band'])
+                                swing_ramp=values['balance_swing_ramp'])
     return LegControllerConfig(
         joint_order=tuple(values['joint_order']), com_height=values['com_height'],
         stance_width=values['stance_width'], com_iterations=values['com_iterations'],

@@ -38,16 +38,11 @@ class BalanceConfig:
     :param com_gain: CoM target shift per CoM-height-times-tilt-error [-].
     :param rate_time: weight of the tilt rate in the error, a derivative time [s].
     :param max_tilt: bound on the tilt error used [rad].
-    :param swing_ramp: a foot in the air is placed from the stance sole through the
-        torso's measured tilt over that sole, not through the commanded counter-tilt the
-        stance leg pushes the torso with (through that, a torso pitched forward put the
-        swing foot short and toe down by twice the pitch); the swing leg passes between
-        the two over this time after lift-off and after touchdown (0: the swing leg
-        through the commanded tilt too) [s].
-    :param swing_dead_band: of the difference between the two tilts, per axis, the swing
-        leg takes only what exceeds this: walking's own sway stays with the commanded
-        tilt (all of it made the swing leg follow the IMU's noise and the sway: 9 % of
-        the targets clipped at 0.2 m/s) [rad].
+    :param swing_ramp: a foot in the air is placed through the measured torso tilt, not
+        the commanded counter-tilt the stance leg pushes the torso with (through that, a
+        torso pitched forward put the swing foot short and toe down by twice the pitch);
+        the swing leg passes between the two over this time after lift-off and after
+        touchdown (0: the swing leg through the commanded tilt too) [s].
     """
 
     tilt_gain: float = 1.0
@@ -55,10 +50,9 @@ class BalanceConfig:
     rate_time: float = 0.05
     max_tilt: float = 0.3
     swing_ramp: float = 0.2
-    swing_dead_band: float = 0.06
 
     def __post_init__(self) -> None:
-        for name in ('tilt_gain', 'com_gain', 'rate_time', 'swing_ramp', 'swing_dead_band'):
+        for name in ('tilt_gain', 'com_gain', 'rate_time', 'swing_ramp'):
             require_non_negative(name, getattr(self, name))
         require_positive('max_tilt', self.max_tilt)
         if self.max_tilt > 1.0:

@@ -173,11 +173,6 @@ class JointSpacePose:
         return q
 
 
-def _shrink(value: float, band: float) -> float:
-    """Return ``value`` moved towards 0 by ``band``, 0 within it."""
-    return math.copysign(max(0.0, abs(value) - band), value)
-
-
 @dataclass(frozen=True)
 class PoseCommand:
     """
@@ -317,12 +312,9 @@ class BalancedPose:
         sole_roll = math.atan2(-float(normal[1]), float(normal[2]))
         roll = math.atan2(torso[2, 1], torso[1, 1])
         pitch = math.atan2(torso[0, 2], torso[0, 0])
-        # Only what exceeds the dead band: walking's own sway (a degree or two, and the
-        # IMU's noise) stays the hip strategy's; a push's tilt moves the foot.
-        band = self.balance.config.swing_dead_band
         return side, tilt_rotation(
-            roll + weight * _shrink(attitude.roll - sole_roll - roll, band),
-            pitch + weight * _shrink(attitude.pitch - sole_pitch - pitch, band))
+            roll + weight * (attitude.roll - sole_roll - roll),
+            pitch + weight * (attitude.pitch - sole_pitch - pitch))
 
     def _hold_heading(self, targets: BodyTargets, attitude: TorsoAttitude) -> BodyTargets:
         """Land the swing foot turned back by the heading error the IMU measures."""

@@ -121,18 +121,16 @@ def test_the_swing_foot_lands_where_planned_under_a_pitched_torso(model):
     attitude = TorsoAttitude(0.0, 0.1, 0.0, 0.0, 0.0, actual)
     offset = np.array([0.04, 0.1, 0.02])   # the planned left sole from the right one [m]
     errors = {}
-    for ramp, band in ((0.0, 0.0), (0.05, 0.0), (0.05, 0.06)):
+    for ramp in (0.0, 0.05):
         pose = BalancedPose(JointSpacePose(WholeBodyIk(model, 5), ORDER),
                             JointSpacePose(WholeBodyIk(model, 5), ORDER),
-                            BalanceFeedback(BalanceConfig(swing_ramp=ramp, swing_dead_band=band), 0.22),
+                            BalanceFeedback(BalanceConfig(swing_ramp=ramp), 0.22),
                             estimator=StateEstimator(model), period=0.005)
         for _ in range(12):   # the ramp in: 10 periods
             command = pose(targets, attitude, measured)
         soles = model.soles_in_base(ORDER, command.positions)
-        errors[ramp, band] = np.linalg.norm(
+        errors[ramp] = np.linalg.norm(
             actual @ (soles[Side.LEFT][0] - soles[Side.RIGHT][0]) - offset)
     # Through the commanded counter-tilt, the foot is off by the pitch twice over.
-    assert errors[0.0, 0.0] > 0.005
-    assert errors[0.05, 0.0] < 1e-3
-    # With the dead band, the part of the 0.2 rad difference beyond it.
-    assert 1e-3 < errors[0.05, 0.06] < errors[0.0, 0.0]
+    assert errors[0.0] > 0.005
+    assert errors[0.05] < 1e-3
