@@ -34,7 +34,7 @@ leg_ik:
     balance_com_gain: 1.0
     balance_rate_time: 0.05
     balance_max_tilt: 0.3
-    balance_swing_ramp: 0.2
+    balance_swing_ramp: 0.0
     ground_slope: true
     com_gain: 0.25
     heading_gain: 1.0

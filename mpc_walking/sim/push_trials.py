@@ -23,6 +23,7 @@ import math
 from pathlib import Path
 import sys
 
+from mpc_walking.core.legs.balance import BalanceConfig
 from mpc_walking.core.planning.config import ROBOT_GAIT
 from mpc_walking.core.walk_types import VelocityCommand
 from mpc_walking.sim.config import SimConfig
@@ -73,23 +74,33 @@ PUSH_THRESHOLD = 0.02
 measurement noise) [m]."""
 REPLAN_PERIOD = 0.02
 """How often a push is looked for between the MPC samples [s]."""
-FREE = Controller('footsteps free', ControllerSetup(push_threshold=PUSH_THRESHOLD))
+SWING_RAMP = 0.2
+"""The swing foot placed from the torso's measured tilt over the stance sole, in every
+variant (``BalanceConfig.swing_ramp``, off in the nodes' defaults like the push detection)
+[s]."""
+_DEFAULT_LEGS = ControllerSetup().legs
+PUSH_LEGS = replace(_DEFAULT_LEGS, balance=replace(_DEFAULT_LEGS.balance or BalanceConfig(),
+                                                   swing_ramp=SWING_RAMP))
+FREE = Controller('footsteps free', ControllerSetup(push_threshold=PUSH_THRESHOLD,
+                                                    legs=PUSH_LEGS))
 BETWEEN_SAMPLES = Controller('re-planning at 50 Hz', ControllerSetup(
-    push_threshold=PUSH_THRESHOLD, replan_period=REPLAN_PERIOD))
+    push_threshold=PUSH_THRESHOLD, replan_period=REPLAN_PERIOD, legs=PUSH_LEGS))
 """The package, a push also looked for (and re-planned for) between the 10 Hz samples."""
 FIXED = Controller('footsteps fixed', ControllerSetup(
     mpc=replace(ROBOT_GAIT, footstep_weight=1e8, recovery_footstep_weight=1e8),
-    push_threshold=PUSH_THRESHOLD))
+    push_threshold=PUSH_THRESHOLD, legs=PUSH_LEGS))
 """The footstep displacement cost so high (recovering too) the footsteps stay at their
 nominal places."""
-STABILISER = Controller('stabiliser only', ControllerSetup(feedback_gain=None))
+STABILISER = Controller('stabiliser only', ControllerSetup(feedback_gain=None,
+                                                          legs=PUSH_LEGS))
 """The MPC on its own prediction (no state feedback): the leg-side feedback alone acts."""
 WHOLE_STEPS = Controller('whole steps (no timing)', ControllerSetup(
-    mpc=ROBOT_GAIT.with_changes(recovery_step_timings=1), push_threshold=PUSH_THRESHOLD))
+    mpc=ROBOT_GAIT.with_changes(recovery_step_timings=1), push_threshold=PUSH_THRESHOLD,
+    legs=PUSH_LEGS))
 """Without step timing adaptation: a standing robot pushed takes a whole step (it acts on
 the steps from standing only)."""
 PUSH_GAIN = Controller('push gain 1', ControllerSetup(
-    push_threshold=PUSH_THRESHOLD, push_gain=1.0))
+    push_threshold=PUSH_THRESHOLD, push_gain=1.0, legs=PUSH_LEGS))
 """Re-planning from the measured state itself when pushed."""
 GRID_CASES = (('forward-left', 'double support'), ('backward-left', 'double support'),
               ('left', 'double support'), ('left', 'single support'),

@@ -49,7 +49,7 @@ class BalanceConfig:
     com_gain: float = 1.0
     rate_time: float = 0.05
     max_tilt: float = 0.3
-    swing_ramp: float = 0.2
+    swing_ramp: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ('tilt_gain', 'com_gain', 'rate_time', 'swing_ramp'):
