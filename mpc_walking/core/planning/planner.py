@@ -332,8 +332,9 @@ class WalkPlanner:
         return plan
 
     def _plan_cycle(self, command: VelocityCommand) -> WalkPlan:
+        # This cycle's measured state after a push, if any; used once, standing only.
+        pushed, self._pushed_state = self._pushed_state, None
         if self._mode is GaitMode.STANDING:
-            pushed, self._pushed_state = self._pushed_state, None
             if command.is_zero and pushed is not None and not self._holds(pushed):
                 # The ankles cannot hold the measured state: step now, from it.
                 self._com = pushed

@@ -165,3 +165,16 @@ def test_a_measured_state_the_ankles_hold_keeps_the_robot_standing():
     planner.begin_recovery(np.array([0.01, 0.0]), (state[0], np.array([0.05, 0.0])))
     planner.step(VelocityCommand())
     assert planner.mode is GaitMode.STANDING
+
+
+def test_a_measured_state_given_while_walking_is_not_used_once_standing_later():
+    planner = WalkPlanner(ROBOT_GAIT, LEFT, RIGHT)
+    for _ in range(5):
+        planner.step(VelocityCommand(0.1))
+    state = planner.com_state
+    # A push's measured state while walking (far beyond the ankles, if it were standing).
+    planner.begin_recovery(np.array([0.05, 0.0]), (state[0], np.array([0.6, 0.0])))
+    planner.step(VelocityCommand(0.1))
+    for _ in range(60):
+        planner.step(VelocityCommand())
+    assert planner.mode is GaitMode.STANDING
