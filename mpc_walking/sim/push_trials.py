@@ -91,8 +91,8 @@ FIXED = Controller('footsteps fixed', ControllerSetup(
     push_threshold=PUSH_THRESHOLD, legs=PUSH_LEGS))
 """The footstep displacement cost so high (recovering too) the footsteps stay at their
 nominal places."""
-STABILISER = Controller('stabiliser only', ControllerSetup(feedback_gain=None,
-                                                          legs=PUSH_LEGS))
+STABILISER = Controller('stabiliser only', ControllerSetup(
+    feedback_gain=None, legs=PUSH_LEGS))
 """The MPC on its own prediction (no state feedback): the leg-side feedback alone acts."""
 WHOLE_STEPS = Controller('whole steps (no timing)', ControllerSetup(
     mpc=ROBOT_GAIT.with_changes(recovery_step_timings=1), push_threshold=PUSH_THRESHOLD,
