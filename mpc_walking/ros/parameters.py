@@ -256,9 +256,10 @@ LEG_IK_PARAMETERS = (
     _spec('balance_max_tilt', _BALANCE.max_tilt, 'bound on the tilt error used [rad]',
           0.01, 1.0),
     _spec('balance_swing_ramp', _BALANCE.swing_ramp,
-          'the swing foot is placed through the measured torso tilt, not the commanded '
-          'counter-tilt, passing between the two over this time after lift-off and '
-          'touchdown (0: through the commanded tilt) [s]', 0.0, 1.0),
+          "the swing foot is placed through the torso's measured tilt over the stance "
+          'sole, not through the commanded counter-tilt, passing between the two over '
+          'this time after lift-off and touchdown (0: off, through the commanded tilt; '
+          'the push trials use 0.2) [s]', 0.0, 1.0),
     _spec('ground_slope', _LEGS.ground_slope,
           "land the swing foot on the floor's slope measured under the stance foot"),
     _spec('com_gain', _LEGS.com_gain,
