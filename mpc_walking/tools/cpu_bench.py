@@ -8,9 +8,9 @@ this process with a kinematic robot (joint commands echoed as joint states, an u
 a 10 Hz cmd_vel walking forward, sideways and turning, and prints each node's CPU time over
 the wall time of the measurement (one core = 100 %), read from ``/proc/<pid>/stat``
 (Linux), with whether the run was nominal (no fallback plans, no plan refused by leg_ik).
-Beside them, in the same run, an idle lifecycle node subscribes to the same joint states
-and IMU and runs a timer at leg_ik's rate with empty callbacks, spun by the nodes'
-executor and by rclpy's: what rclpy costs in Python before any work is done.
+Then, in a walk of its own beside the nodes, two idle lifecycle nodes subscribe to the same
+joint states and IMU and run a timer at leg_ik's rate with empty callbacks, one spun by
+the nodes' executor, one by rclpy's: what rclpy costs in Python before any work is done.
 """
 
 from __future__ import annotations
