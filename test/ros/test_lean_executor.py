@@ -133,18 +133,12 @@ def test_spin_until_future_complete_and_timeout(graph):
     assert not never.done() and time.monotonic() - start < 2.0
 
 
-def test_a_context_shut_down_from_elsewhere_ends_spin():
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=next(_DOMAINS))
-    node = rclpy.create_node('lean_executor_shutdown', context=context)
-    executor = LeanExecutor(context=context)
-    executor.add_node(node)
-    stopper = threading.Timer(0.2, context.shutdown)
+def test_a_context_shut_down_from_elsewhere_ends_spin(graph):
+    node, executor = graph
+    stopper = threading.Timer(0.2, node.context.shutdown)
     stopper.start()
     try:
         with pytest.raises(ExternalShutdownException):
             executor.spin()
     finally:
         stopper.join()
-        executor.shutdown()
-        node.destroy_node()
