@@ -547,9 +547,7 @@ class WalkPlanner:
             jerks, status = np.zeros((n, 2)), PlanStatus.OPTIMAL
             setup_time = time.perf_counter() - setup_start
         else:
-            standing_qp = (self._between_builders()[1] if self.between_samples
-                           else self._standing_qp)
-            qp = standing_qp.build(self._com, hull)
+            qp = self._standing_builder().build(self._com, hull)
             setup_time = time.perf_counter() - setup_start
             guess = dual = None
             if self._previous is not None:
@@ -565,18 +563,19 @@ class WalkPlanner:
                                   self._standing_qp.prediction)
             jerks, status = qp.jerks(solution.x), PlanStatus.OPTIMAL
         self._previous = _Previous(jerks, np.zeros((0, 2)), solution.z)
-        prediction = (self._between_builders()[1].prediction if self.between_samples
-                      else self._standing_qp.prediction)
         plan = self._plan(jerks, (), np.zeros(0), hull, status, solution, setup_time,
-                          prediction)
+                          self._standing_builder().prediction)
         self._advance_com(plan)
         return plan
 
+    def _standing_builder(self) -> StandingQpBuilder:
+        """Return this cycle's standing QP (the first interval shortened between samples)."""
+        return self._between_builders()[1] if self.between_samples else self._standing_qp
+
     def _holds(self, state: FloatArray) -> bool:
         """Return whether the standing QP keeps the ZMP in the feet from this CoM state."""
-        standing_qp = self._between_builders()[1] if self.between_samples else self._standing_qp
-        return self._solver.solve(standing_qp.build(state, self.support_polygon).problem
-                                  ).x is not None
+        qp = self._standing_builder().build(state, self.support_polygon)
+        return self._solver.solve(qp.problem).x is not None
 
     def _inputs(self, schedule: GaitSchedule, command: VelocityCommand) -> MpcInputs:
         cfg = self.config
