@@ -6,8 +6,8 @@ new wait set and wrap each ready callback in a Task (a coroutine) at every wake-
 nodes wake some 300 (walk_planner) and 650 (leg_ik) times a second, and that bookkeeping
 cost about as much CPU as their own work. This executor builds the wait set's layout once,
 rebuilds it only when an entity is created or destroyed (rclpy's nodes then call the
-executor's ``wake``) or a node is added or removed, and
-calls plain-function callbacks of subscriptions, timers and services directly. What it
+executor's ``wake``) or a node is added or removed, and calls plain-function callbacks of
+subscriptions, timers and services directly. What it
 does not handle itself goes through rclpy's own machinery, unchanged: coroutine callbacks
 and pending tasks (``create_task``), clients, waitables (QoS event handlers) and guard
 conditions with callbacks. Callback groups are honoured (a callback whose group refuses it
