@@ -74,7 +74,7 @@ class _SampleState:
 
 _SAMPLE_FIELDS = ('_com', '_time', '_mode', '_samples_into_step', '_idle_samples', '_support',
                   '_swing', '_lift_off', '_feet', '_heading', '_history', '_previous',
-                  'steps_taken', '_lift_off_after')
+                  'steps_taken', '_lift_off_after', '_recovery_step')
 """What a step changes: restored by :meth:`WalkPlanner.rewind`."""
 SAGITTAL_PUSH = 0.5
 """A push with less sideways than this share of its forward part may be stepped after with
@@ -125,6 +125,7 @@ class WalkPlanner:
             [midpoint.copy() for _ in range(max(window - 1, 0))], maxlen=max(window - 1, 1))
         self._previous: _Previous | None = None
         self._recover_until = -math.inf
+        self._recovery_step = False
         self._push_toward: FloatArray | None = None
         self._pushed_state: FloatArray | None = None
         self._interval = config.sample_period
@@ -283,8 +284,16 @@ class WalkPlanner:
 
     @property
     def recovering(self) -> bool:
-        """Return True while planning a recovery from a push."""
-        return self._time < self._recover_until
+        """
+        Return True while planning a recovery from a push.
+
+        A recovery lasts ``recovery_time`` after the last push, and to the end of the step
+        it is in then: the footstep weight changes at a touchdown only, so it never pulls
+        a foot in the air back towards the command's footstep (logged: a foot placed wide
+        to catch the CoM's sway pulled 2 cm in mid-swing, the ZMP then on the sole's edge
+        and the next measurement past what the plan can hold).
+        """
+        return self._time < self._recover_until or self._recovery_step
 
     @property
     def swing_foot_in_air(self) -> bool:
@@ -504,6 +513,7 @@ class WalkPlanner:
                                 self.config.horizon_samples)
         inputs = self._inputs(schedule, command)
         builder = self._builder(command)
+        self._recovery_step = self.recovering and self._mode is GaitMode.WALKING
         qp = builder.build(inputs)
         setup_time = time.perf_counter() - setup_start
         guess, dual_guess = self._shifted_previous(qp)
@@ -760,6 +770,7 @@ class WalkPlanner:
         self._swing = self._lift_off = self._support
         self._support = landed
         self._samples_into_step = 0
+        self._recovery_step = False
         was_starting = self._mode is GaitMode.STARTING
         self._mode = GaitMode.WALKING
         if not was_starting and self._can_stop():

@@ -178,3 +178,26 @@ def test_a_measured_state_given_while_walking_is_not_used_once_standing_later():
     for _ in range(60):
         planner.step(VelocityCommand())
     assert planner.mode is GaitMode.STANDING
+
+
+def test_a_recovery_ends_at_a_touchdown_not_with_a_foot_in_the_air():
+    # Pushed two samples into a step: the recovery time (a whole number of steps here)
+    # runs out two samples into a later step, whose foot was placed by the recovery QP.
+    planner = WalkPlanner(ROBOT_GAIT, LEFT, RIGHT)
+    for _ in range(22):
+        planner.step(VelocityCommand(0.1))
+    assert planner._samples_into_step == 2
+    state = planner.com_state
+    planner.correct_com(state[0], 1.0, state[1] + np.array([0.0, -0.08]), 1.0)
+    planner.begin_recovery(np.array([0.0, -0.04]))
+    cycles = round(ROBOT_GAIT.recovery_time / ROBOT_GAIT.sample_period)
+    for _ in range(cycles):
+        planner.step(VelocityCommand(0.1))
+    assert planner._samples_into_step == 2
+    # Past the recovery time, mid-step: still recovering (the same footstep weight) until
+    # the foot in the air has landed.
+    landed = planner.steps_taken
+    while planner.steps_taken == landed:
+        assert planner.recovering
+        planner.step(VelocityCommand(0.1))
+    assert not planner.recovering
