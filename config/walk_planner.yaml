@@ -14,6 +14,8 @@ walk_planner:
     foot_separation: 0.1
     max_foot_speed_x: 1.0
     max_foot_speed_y: 1.0
+    max_step_length: 0.2
+    max_step_width: 0.25
     jerk_weight: 1.0e-06
     velocity_weight: 1.0
     zmp_weight: 10.0

@@ -10,6 +10,7 @@ checked by building the core configuration, which raises a ConfigError with a re
 from __future__ import annotations
 
 from dataclasses import dataclass
+import math
 from typing import Any, Iterable
 
 from mpc_walking.core.errors import ConfigError
@@ -86,6 +87,12 @@ MPC_PARAMETERS = (
           'swing foot speed limit along the support foot [m/s]', 1e-3, 10.0),
     _spec('max_foot_speed_y', _MPC.max_foot_speed_y,
           'swing foot speed limit across the support foot [m/s]', 1e-3, 10.0),
+    _spec('max_step_length', _MPC.max_step_length,
+          'how far a footstep may land ahead of or behind the one before it, along it '
+          '(the reach of the legs; not in the paper, .inf: no limit) [m]', 0.01, math.inf),
+    _spec('max_step_width', _MPC.max_step_width,
+          'how far apart sideways two successive footsteps may land, more than '
+          'foot_separation (.inf: no limit) [m]', 0.01, math.inf),
     _spec('jerk_weight', _MPC.jerk_weight, 'alpha, CoM jerk cost weight [s^6/m^2]',
           1e-12, 1e6, read_only=False),
     _spec('velocity_weight', _MPC.velocity_weight, 'beta, CoM velocity error weight [s^2/m^2]',

@@ -150,8 +150,8 @@ def test_parameters_are_validated_and_applied_at_the_next_cycle(ros):
 
 def test_infeasible_problem_still_publishes_a_valid_plan():
     # Feet start 0.1 m apart, must be 1 m apart and may move 1 mm/s: infeasible.
-    ros = RosHarness(WalkPlannerNode, foot_separation=1.0, max_foot_speed_x=1e-3,
-                     max_foot_speed_y=1e-3, stance_width=0.1)
+    ros = RosHarness(WalkPlannerNode, foot_separation=1.0, max_step_width=1.5,
+                     max_foot_speed_x=1e-3, max_foot_speed_y=1e-3, stance_width=0.1)
     try:
         ros.listen_to_plans()
         ros.send(twist(0.2))

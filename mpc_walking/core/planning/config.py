@@ -87,6 +87,11 @@ class MpcConfig:
     :param foot_separation: minimum lateral distance y_sep between footsteps [m].
     :param max_foot_speed_x: swing foot speed limit along the support foot v_x,max [m/s].
     :param max_foot_speed_y: swing foot speed limit across the support foot v_y,max [m/s].
+    :param max_step_length: how far each footstep may land ahead of or behind the one
+        before it, along that one (not in the paper, which has no step length limit; the
+        legs' reach, as Herdt et al.'s footstep polygons) [m].
+    :param max_step_width: how far apart sideways two successive footsteps may land, in
+        the frame of the first (``foot_separation`` is the least) [m].
     :param jerk_weight: alpha, weight of the squared CoM jerk [1/(m/s^3)^2].
     :param velocity_weight: beta, weight of the squared CoM velocity error [1/(m/s)^2].
     :param zmp_weight: gamma, weight of the squared ZMP-to-foot-centre distance [1/m^2].
@@ -123,6 +128,8 @@ class MpcConfig:
     foot_separation: float = 0.1
     max_foot_speed_x: float = 1.0
     max_foot_speed_y: float = 1.0
+    max_step_length: float = math.inf
+    max_step_width: float = math.inf
     jerk_weight: float = 1e-6
     velocity_weight: float = 1.0
     zmp_weight: float = 1e-6
@@ -142,6 +149,13 @@ class MpcConfig:
                      'instant_velocity_weight', 'footstep_weight',
                      'recovery_footstep_weight', 'recovery_time'):
             require_non_negative(name, getattr(self, name))
+        for name in ('max_step_length', 'max_step_width'):
+            value = getattr(self, name)
+            if not value > 0.0:  # NaN too
+                raise ConfigError(name, value, '> 0 (inf: no limit)')
+        if self.max_step_width <= self.foot_separation:
+            raise ConfigError('max_step_width', self.max_step_width,
+                              f'> foot_separation ({self.foot_separation} m)')
         # Both must be strictly positive: alpha pins the jerks and gamma the footsteps,
         # otherwise the Hessian is singular and the footsteps are not unique.
         require_positive('jerk_weight', self.jerk_weight)
@@ -212,7 +226,8 @@ class MpcConfig:
 
 ROBOT_GAIT = MpcConfig(com_height=0.22, double_support_ratio=0.1, foot_length=0.09,
                        foot_width=0.05, zmp_weight=10.0, footstep_weight=1000.0,
-                       recovery_footstep_weight=10.0)
+                       recovery_footstep_weight=10.0, max_step_length=0.2,
+                       max_step_width=0.25)
 """
 The gait the package ships (the nodes' defaults), for a kid-size robot on 5 rad/s servos.
 

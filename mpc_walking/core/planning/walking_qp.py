@@ -76,17 +76,22 @@ class ConstraintLayout:
     """
     Where each block of inequality rows lives.
 
-    ZMP rows (eqs. 21-24), then the swing reach (eq. 25), then the separation (eqs. 26-28).
+    ZMP rows (eqs. 21-24), then the swing reach (eq. 25), then the separation (eqs. 26-28),
+    then, with a step span limit, the step span rows (not in the paper).
 
     :param horizon: N.
     :param footstep_count: N_f.
+    :param step_span: whether the step span rows are there.
     """
 
     horizon: int
     footstep_count: int
+    step_span: bool = False
 
     EDGES = 4
     """Rows per rectangle: one per edge."""
+    SPAN_ROWS = 3
+    """Step span rows per footstep: forward, backward, outward."""
 
     @property
     def zmp(self) -> slice:
@@ -106,14 +111,26 @@ class ConstraintLayout:
         return slice(start, start + self.footstep_count)
 
     @property
+    def span(self) -> slice:
+        """
+        Return the step span rows: footstep j against footstep j - 1, as separation.
+
+        Three blocks of N_f rows: along the previous footstep forwards, backwards, and
+        the distance across it (empty without a step span limit).
+        """
+        start = self.separation.stop
+        return slice(start, start + (self.SPAN_ROWS * self.footstep_count
+                                     if self.step_span else 0))
+
+    @property
     def footstep_rows(self) -> slice:
-        """Return the reach and separation rows together (the soft ones of a fallback)."""
-        return slice(self.reach.start, self.separation.stop)
+        """Return the reach, separation and span rows (the soft ones of a fallback)."""
+        return slice(self.reach.start, self.span.stop)
 
     @property
     def size(self) -> int:
         """Return m, the number of rows."""
-        return int(self.separation.stop)
+        return int(self.span.stop)
 
 
 @dataclass(frozen=True)
@@ -305,7 +322,9 @@ class WalkingQpBuilder:
         self.config = config
         n_samples = config.horizon_samples
         self.layout = VariableLayout(n_samples, config.footstep_count)
-        self.rows = ConstraintLayout(n_samples, config.footstep_count)
+        self._span = (config.max_step_length, config.max_step_width)
+        spans = math.isfinite(config.max_step_length) or math.isfinite(config.max_step_width)
+        self.rows = ConstraintLayout(n_samples, config.footstep_count, spans)
         axis = LipmAxis(config.sample_period, config.com_height, config.gravity)
         self.prediction = PredictionMatrices.build(axis, n_samples, first_interval)
         window = config.mean_velocity_samples
@@ -352,6 +371,18 @@ class WalkingQpBuilder:
         self._separation_rows = np.concatenate([first + j] * 4)
         self._separation_columns = np.concatenate([fx.start + j, fx.start + j - 1,
                                                    fy.start + j, fy.start + j - 1])
+        # The span rows: block b (forward, backward, across), footstep j against j - 1.
+        span = self.rows.span.start
+        self._span_rows = np.concatenate([span + b * n_f + j for b in range(3)
+                                          for _ in range(4)])
+        self._span_columns = np.tile(self._separation_columns, 3)
+        self._span_first = [span + b * n_f for b in range(3)]
+        self._span_upper = np.repeat([config.max_step_length, config.max_step_length,
+                                      config.max_step_width], n_f)
+        # An unlimited direction: a zero row, always inactive.
+        unlimited = ~np.isfinite(self._span_upper)
+        self._span_unlimited = span + np.flatnonzero(unlimited)
+        self._span_upper[unlimited] = 1.0
         # What each cycle reads, as plain attributes (the layouts' properties recompute).
         self._footstep_count = n_f
         past = window - 1 if window else 0
@@ -360,6 +391,7 @@ class WalkingQpBuilder:
         self._velocity_rows = slice(3 + past, 3 + past + n_samples)
         self._zmp_slice, self._reach_slice = self.rows.zmp, self.rows.reach
         self._separation_slice = self.rows.separation
+        self._span_slice = self.rows.span
 
     def _phase(self, samples_into_step: int) -> _PhaseTerms:
         phase = self._phases.get(samples_into_step)
@@ -479,14 +511,27 @@ class WalkingQpBuilder:
         separation = self._separation_slice
         upper[separation] = -self.config.foot_separation
         reference = inputs.separation_reference
+        span = self._span_slice
+        if span.stop > span.start:
+            upper[span] = self._span_upper
         if reference is None:
             upper[separation.start] = 0.0
         else:
             dx, dy = reference[0] - origin_x, reference[1] - origin_y
             ref_x, ref_y = cos * dx + sin * dy, cos * dy - sin * dx
-            upper[separation.start] += float(inputs.first_side) * (
-                math.sin(constraints.separation_yaw) * ref_x
-                - math.cos(constraints.separation_yaw) * ref_y)
+            ref_cos = math.cos(constraints.separation_yaw)
+            ref_sin = math.sin(constraints.separation_yaw)
+            # The reference's coordinates along and across itself (the separation row's
+            # frame, the span rows' too).
+            ref_along = ref_cos * ref_x + ref_sin * ref_y
+            ref_across = ref_cos * ref_y - ref_sin * ref_x
+            side = float(inputs.first_side)
+            upper[separation.start] -= side * ref_across
+            if span.stop > span.start:
+                forward, backward, outward = self._span_first
+                upper[forward] += ref_along
+                upper[backward] -= ref_along
+                upper[outward] += side * ref_across
         return WalkingQp(QpProblem(phase.H, g, constraints.matrix, upper), self.layout, origin,
                          rotation)
 
@@ -529,12 +574,15 @@ class WalkingQpBuilder:
 
     def soften(self, qp: WalkingQp, slack_weight: float = 1e4) -> WalkingQp:
         """
-        Return the QP with the footstep rows (reach, separation) made soft.
+        Return the QP with the footstep rows (reach, separation, span) made soft.
 
-        Each of those rows gets a slack variable s >= 0 with cost ``slack_weight / 2 s^2``;
-        the ZMP rows stay hard. The ZMP rows alone are always feasible (the ZMP can be put
-        on the foot centres), so this QP always has a solution: it is the fallback when the
-        footstep constraints cannot all hold, e.g. feet too close for y_sep to be reachable.
+        Each of those rows gets a slack variable s >= 0 with cost ``slack_weight / 2 s^2``,
+        the separation rows 100 times that (feet too close collide; a step too long or too
+        wide is only beyond the comfortable reach); the ZMP rows stay hard. The ZMP rows
+        alone are always feasible (the ZMP can be put on the foot centres), so this QP
+        always has a solution: it is the fallback when the footstep constraints cannot all
+        hold, e.g. feet too close for y_sep to be reachable, or a state that needs a step
+        beyond the span limits.
 
         :param qp: a walking QP from :meth:`build`.
         :param slack_weight: penalty on the squared slacks [1/m^2].
@@ -546,7 +594,10 @@ class WalkingQpBuilder:
         soft = soft_rows.stop - soft_rows.start
         hessian = np.zeros((n + soft, n + soft))
         hessian[:n, :n] = problem.H
-        hessian[n:, n:] = slack_weight * np.eye(soft)
+        weights = np.full(soft, slack_weight)
+        separation = self.rows.separation
+        weights[separation.start - soft_rows.start:separation.stop - soft_rows.start] *= 100.0
+        hessian[n:, n:] = np.diag(weights)
         c = np.zeros((m + soft, n + soft))
         c[:m, :n] = problem.C
         c[soft_rows, n:] = -np.eye(soft)
@@ -577,6 +628,10 @@ class WalkingQpBuilder:
             separation = rows.separation
             shifted[rows.reach] = 0.0
             shifted[separation] = np.append(z[separation][1:], z[separation][-1])
+            n_f = self.rows.footstep_count
+            for first in self._span_first if rows.step_span else ():
+                block = z[first:first + n_f]
+                shifted[first:first + n_f] = np.append(block[1:], block[-1])
         return shifted
 
     def _footstep_rows(self, c: FloatArray, reach_yaw: float, separation_yaw: float | None,
@@ -593,7 +648,7 @@ class WalkingQpBuilder:
         # ones footstep j + 1 against footstep j; the sign (-1)^(j+b) makes a left foot land
         # left of the other. Without a reference (first step, footstep 1 pinned) the first
         # row stays 0 <= 0.
-        sides = float(first_side) * self._alternation
+        sides = np.asarray(float(first_side) * self._alternation, dtype=np.float64)
         if separation_yaw is not None:
             c[first, fx] = sides[0] * math.sin(separation_yaw)
             c[first, fy] = -sides[0] * math.cos(separation_yaw)
@@ -602,3 +657,24 @@ class WalkingQpBuilder:
         lateral_x, lateral_y = -np.sin(yaws) * weights, np.cos(yaws) * weights
         c[self._separation_rows, self._separation_columns] = np.concatenate(
             [lateral_x, -lateral_x, lateral_y, -lateral_y])
+        if self._span_slice.stop > self._span_slice.start:
+            self._span_matrix_rows(c, separation_yaw, yaws, sides)
+
+    def _span_matrix_rows(self, c: FloatArray, separation_yaw: float | None,
+                          yaws: FloatArray, sides: FloatArray) -> None:
+        """Step span rows: footstep j's displacement from j - 1 in j - 1's frame."""
+        layout = self.layout
+        fx, fy = layout.footsteps(0).start, layout.footsteps(1).start
+        cos, sin = np.cos(yaws), np.sin(yaws)
+        # Forward (along), backward (-along), outward (the stepping foot's side across).
+        blocks = ((cos, sin), (-cos, -sin), (-sin * sides[1:], cos * sides[1:]))
+        c[self._span_rows, self._span_columns] = np.concatenate(
+            [np.concatenate([bx, -bx, by, -by]) for bx, by in blocks])
+        if separation_yaw is not None:
+            ref_cos, ref_sin = math.cos(separation_yaw), math.sin(separation_yaw)
+            side = sides[0]
+            for row, (bx, by) in zip(self._span_first,
+                                     ((ref_cos, ref_sin), (-ref_cos, -ref_sin),
+                                      (-ref_sin * side, ref_cos * side))):
+                c[row, fx], c[row, fy] = bx, by
+        c[self._span_unlimited] = 0.0

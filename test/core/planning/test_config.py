@@ -12,6 +12,8 @@ def test_defaults_are_the_papers():
     assert (config.sample_period, config.horizon_samples, config.com_height) == (0.1, 30, 0.24)
     assert config.samples_per_step == 5
     assert config.footstep_count == 6
+    # The paper has no step length limit.
+    assert math.isinf(config.max_step_length) and math.isinf(config.max_step_width)
 
 
 @pytest.mark.parametrize('field, value, bound', [
@@ -34,6 +36,10 @@ def test_defaults_are_the_papers():
     ('max_foot_speed_x', 0.0, '> 0'),
     ('recovery_step_timings', 0, '[1, 100]'),
     ('recovery_step_timings', 2.0, '[1, 100]'),
+    ('max_step_length', 0.0, '> 0 (inf: no limit)'),
+    ('max_step_length', math.nan, '> 0 (inf: no limit)'),
+    ('max_step_width', -0.2, '> 0 (inf: no limit)'),
+    ('max_step_width', 0.1, '> foot_separation'),
 ])
 def test_bad_value_raises_naming_field_and_bound(field, value, bound):
     with pytest.raises(ConfigError) as caught:

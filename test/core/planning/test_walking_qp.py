@@ -162,3 +162,50 @@ def test_the_constraint_matrix_is_shared_while_the_relative_yaws_repeat(yaw_rate
     assert _qp(planner, walk).problem.C is first
     other = VelocityCommand(0.2, 0.0, yaw_rate + 0.2)
     assert _qp(planner, other).problem.C is not first
+
+
+def test_the_step_span_rows_come_only_with_a_step_span_limit():
+    planner, command = _planner_after(7, max_step_length=0.12, max_step_width=0.25)
+    problem = _qp(planner, command).problem
+    # 3 rows per footstep (forward, backward, outward) after the paper's 130.
+    assert (problem.n, problem.m) == (72, 130 + 3 * 6)
+    planner, command = _planner_after(7, max_step_length=0.12)
+    assert _qp(planner, command).problem.m == 130 + 3 * 6
+    # An unlimited direction's rows are empty.
+    assert not np.any(_qp(planner, command).problem.C[130 + 2 * 6:])
+
+
+@pytest.mark.parametrize('command, limits', [
+    (VelocityCommand(0.5, 0.0, 0.0), {'max_step_length': 0.12}),
+    (VelocityCommand(-0.5, 0.0, 0.0), {'max_step_length': 0.08}),
+    (VelocityCommand(0.1, 0.4, 0.3), {'max_step_width': 0.18}),
+    (VelocityCommand(0.3, -0.4, -0.4), {'max_step_length': 0.1, 'max_step_width': 0.2}),
+])
+def test_footsteps_stay_within_the_step_span_the_command_would_exceed(command, limits):
+    # The command asks for longer (wider) steps than the limits: without them the footsteps
+    # go beyond; with them every footstep stays within its predecessor's span, in that
+    # footstep's frame.
+    free, _ = _planner_after(12, command)
+    limited, _ = _planner_after(12, command, **limits)
+    length = limits.get('max_step_length', np.inf)
+    width = limits.get('max_step_width', np.inf)
+
+    def spans(planner):
+        plan = planner.step(command)
+        feet = [plan.support_foot] + list(plan.footsteps)
+        along, across = [], []
+        for before, after in zip(feet[:-1], feet[1:]):
+            d = after.position - before.position
+            c, s = np.cos(before.yaw), np.sin(before.yaw)
+            along.append(c * d[0] + s * d[1])
+            across.append(float(after.side) * (c * d[1] - s * d[0]))
+        return np.abs(along), np.array(across), plan
+
+    along, across, _ = spans(free)
+    assert along.max() > length + 0.01 or across.max() > width + 0.01
+    for _ in range(10):
+        along, across, plan = spans(limited)
+        assert plan.status is PlanStatus.OPTIMAL
+        assert along.max() <= length + 1e-7
+        assert across.max() <= width + 1e-7
+        assert across.min() >= limited.config.foot_separation - 1e-7
