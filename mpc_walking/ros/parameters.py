@@ -112,7 +112,8 @@ MPC_PARAMETERS = (
           'footstep weight while recovering from a push: the footsteps go where the state '
           'needs them [1/m^2]', 0.0, 1e9, read_only=False),
     _spec('recovery_time', _MPC.recovery_time,
-          'a push recovery lasts this long after the last push detected [s]', 0.0, 10.0,
+          'a push recovery lasts this long after the last push detected, and to the end of '
+          'the step it is in then [s]', 0.0, 10.0,
           read_only=False),
     _spec('recovery_step_timings', _MPC.recovery_step_timings,
           'a standing robot that must step to catch a push tries this many durations for '

@@ -109,7 +109,8 @@ class MpcConfig:
     :param recovery_footstep_weight: the footstep weight while recovering from a push
         (:meth:`WalkPlanner.begin_recovery`): low, so the footsteps go where the state
         needs them rather than where the command puts them [1/m^2].
-    :param recovery_time: how long a recovery lasts after the last push detected [s].
+    :param recovery_time: how long a recovery lasts after the last push detected (then to
+        the end of the step it is in) [s].
     :param recovery_step_timings: a standing robot that must step to catch a push tries
         this many durations for that step (at most the samples in a step), from a whole
         step down one sample at a time, with each foot, and takes the one whose QP costs

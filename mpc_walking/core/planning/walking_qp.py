@@ -27,6 +27,10 @@ from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
 
+SEPARATION_SLACK_SCALE = 100.0
+"""How much stiffer the separation rows' slack is than the other footstep rows' in the
+softened fallback QP [-]."""
+
 
 @dataclass(frozen=True)
 class VariableLayout:
@@ -322,7 +326,6 @@ class WalkingQpBuilder:
         self.config = config
         n_samples = config.horizon_samples
         self.layout = VariableLayout(n_samples, config.footstep_count)
-        self._span = (config.max_step_length, config.max_step_width)
         spans = math.isfinite(config.max_step_length) or math.isfinite(config.max_step_width)
         self.rows = ConstraintLayout(n_samples, config.footstep_count, spans)
         axis = LipmAxis(config.sample_period, config.com_height, config.gravity)
@@ -373,10 +376,10 @@ class WalkingQpBuilder:
                                                    fy.start + j, fy.start + j - 1])
         # The span rows: block b (forward, backward, across), footstep j against j - 1.
         span = self.rows.span.start
-        self._span_rows = np.concatenate([span + b * n_f + j for b in range(3)
-                                          for _ in range(4)])
-        self._span_columns = np.tile(self._separation_columns, 3)
-        self._span_first = [span + b * n_f for b in range(3)]
+        blocks = range(ConstraintLayout.SPAN_ROWS)
+        self._span_rows = np.concatenate([span + b * n_f + j for b in blocks for _ in range(4)])
+        self._span_columns = np.tile(self._separation_columns, len(blocks))
+        self._span_first = [span + b * n_f for b in blocks]
         self._span_upper = np.repeat([config.max_step_length, config.max_step_length,
                                       config.max_step_width], n_f)
         # An unlimited direction: a zero row, always inactive.
@@ -577,12 +580,12 @@ class WalkingQpBuilder:
         Return the QP with the footstep rows (reach, separation, span) made soft.
 
         Each of those rows gets a slack variable s >= 0 with cost ``slack_weight / 2 s^2``,
-        the separation rows 100 times that (feet too close collide; a step too long or too
-        wide is only beyond the comfortable reach); the ZMP rows stay hard. The ZMP rows
-        alone are always feasible (the ZMP can be put on the foot centres), so this QP
-        always has a solution: it is the fallback when the footstep constraints cannot all
-        hold, e.g. feet too close for y_sep to be reachable, or a state that needs a step
-        beyond the span limits.
+        the separation rows :data:`SEPARATION_SLACK_SCALE` times that (feet too close
+        collide; a step too long or too wide is only beyond the comfortable reach); the ZMP
+        rows stay hard. The ZMP rows alone are always feasible (the ZMP can be put on the
+        foot centres), so this QP always has a solution: it is the fallback when the
+        footstep constraints cannot all hold, e.g. feet too close for y_sep to be
+        reachable, or a state that needs a step beyond the span limits.
 
         :param qp: a walking QP from :meth:`build`.
         :param slack_weight: penalty on the squared slacks [1/m^2].
@@ -596,7 +599,8 @@ class WalkingQpBuilder:
         hessian[:n, :n] = problem.H
         weights = np.full(soft, slack_weight)
         separation = self.rows.separation
-        weights[separation.start - soft_rows.start:separation.stop - soft_rows.start] *= 100.0
+        weights[separation.start - soft_rows.start:separation.stop - soft_rows.start] *= (
+            SEPARATION_SLACK_SCALE)
         hessian[n:, n:] = np.diag(weights)
         c = np.zeros((m + soft, n + soft))
         c[:m, :n] = problem.C
