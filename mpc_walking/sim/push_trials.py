@@ -18,11 +18,12 @@ from __future__ import annotations
 
 import argparse
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, fields, replace
 import math
 from pathlib import Path
 import sys
 
+from mpc_walking.core.errors import ConfigError
 from mpc_walking.core.legs.balance import BalanceConfig
 from mpc_walking.core.planning.config import ROBOT_GAIT
 from mpc_walking.core.walk_types import VelocityCommand
@@ -119,14 +120,16 @@ class PushCase:
     :param direction: a key of :data:`DIRECTIONS`.
     :param phase: one of :data:`PHASES`.
     :param controller: the controller variant.
+    :param sim: the simulated robot (a variation: weaker servos, latency, friction).
     """
 
     direction: str
     phase: str
     controller: Controller = FREE
+    sim: SimConfig = field(default_factory=SimConfig)
 
 
-def push_time(phase: str, setup: ControllerSetup) -> float:
+def push_time(phase: str, setup: ControllerSetup, sim: SimConfig | None = None) -> float:
     """
     Return when to push for a gait phase [s].
 
@@ -136,11 +139,12 @@ def push_time(phase: str, setup: ControllerSetup) -> float:
 
     :param phase: one of :data:`PHASES`.
     :param setup: the controller (its step timing).
+    :param sim: the simulated robot (default: nominal).
     :return: the time.
     """
     if phase == 'standing':
         return SETTLE
-    loop = WalkingLoop(setup, SimConfig())
+    loop = WalkingLoop(setup, sim or SimConfig())
     log = loop.run(constant(VelocityCommand(WALK_SPEED, 0.0, 0.0),
                             SETTLE + WALK_BEFORE_PUSH + 1.0, settle=SETTLE))
     touchdown = next(t for t, _ in log.footsteps if t >= SETTLE + WALK_BEFORE_PUSH)
@@ -185,7 +189,7 @@ def push_run(case: PushCase, impulse: float, at: float) -> tuple[bool, WalkLog]:
     force = impulse / PUSH_DURATION * np.array([math.cos(angle), math.sin(angle), 0.0])
     standing = case.phase == 'standing'
     command = VelocityCommand() if standing else VelocityCommand(WALK_SPEED, 0.0, 0.0)
-    loop = WalkingLoop(case.controller.setup, SimConfig())
+    loop = WalkingLoop(case.controller.setup, case.sim)
     log = loop.run(constant(command, at + AFTER_PUSH, settle=SETTLE),
                    pushes=[Push(at, force, PUSH_DURATION)])
     return recovered(log, at, standing), log
@@ -199,7 +203,7 @@ def largest_recovered(case: PushCase) -> tuple[PushCase, float, int]:
     :return: the case, the largest impulse recovered [N s], and the runs with a NaN or an
         out-of-limit joint command (must be 0).
     """
-    at = push_time(case.phase, case.controller.setup)
+    at = push_time(case.phase, case.controller.setup, case.sim)
     low, high, faults = 0.0, MAX_IMPULSE, 0
     ok, log = push_run(case, high, at)
     faults += log.non_finite_commands + log.out_of_limit_commands
@@ -332,6 +336,26 @@ def _parse_case(text: str) -> tuple[str, str]:
     return direction, phases[0]
 
 
+def _parse_sim(text: str) -> SimConfig:
+    """Return the SimConfig of ``name=value,...`` (numeric fields)."""
+    nominal = SimConfig()
+    known = {f.name for f in fields(SimConfig)}
+    values: dict[str, float | int] = {}
+    for item in filter(None, text.split(',')):
+        name, _, value = item.partition('=')
+        if name not in known:
+            raise argparse.ArgumentTypeError(f'{name}: not a SimConfig field ({sorted(known)})')
+        kind = int if isinstance(getattr(nominal, name), int) else float
+        try:
+            values[name] = kind(value)
+        except ValueError as error:
+            raise argparse.ArgumentTypeError(f'{item}: expected NAME=NUMBER') from error
+    try:
+        return replace(nominal, **values)
+    except ConfigError as error:
+        raise argparse.ArgumentTypeError(str(error)) from error
+
+
 def main(argv: list[str] | None = None) -> int:
     """
     Run the trials and print the tables.
@@ -353,6 +377,9 @@ def main(argv: list[str] | None = None) -> int:
                         help='every variant on a grid of cases and impulses (no bisection)')
     parser.add_argument('--picture', action='store_true',
                         help='only plot one recovered push (push_recovery.png)')
+    parser.add_argument('--sim', type=_parse_sim, default=SimConfig(), metavar='NAME=VALUE,...',
+                        help='a variation of the simulated robot, SimConfig fields (e.g. '
+                        'servo_gain_scale=0.8,command_latency=0.01)')
     args = parser.parse_args(argv)
     if args.grid:
         grid(args.jobs)
@@ -363,14 +390,14 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     directions = MAIN_DIRECTIONS if args.quick else tuple(DIRECTIONS)
     variants = (BETWEEN_SAMPLES, FIXED, STABILISER, WHOLE_STEPS)
-    cases = [PushCase(d, p) for d in directions for p in PHASES]
+    cases = [PushCase(d, p, sim=args.sim) for d in directions for p in PHASES]
     compare = not (args.quick or args.free_only)
     if compare:
         # Step timing acts on the steps from standing only: the whole steps stand.
-        cases += [PushCase(d, p, c) for c in variants for d in MAIN_DIRECTIONS
+        cases += [PushCase(d, p, c, args.sim) for c in variants for d in MAIN_DIRECTIONS
                   for p in PHASES if c is not WHOLE_STEPS or p == 'standing']
     if args.only:
-        cases = [PushCase(d, p, c) for d, p in args.only
+        cases = [PushCase(d, p, c, args.sim) for d, p in args.only
                  for c in (FREE,) + variants]
         directions = tuple(dict.fromkeys(c.direction for c in cases))
         compare = True
@@ -380,6 +407,8 @@ def main(argv: list[str] | None = None) -> int:
     faults = sum(f for _, _, f in rows)
     print(f'largest recovered impulse [N s] (0.1 s pushes; walking at {WALK_SPEED} m/s; '
           f'bisection to {MAX_IMPULSE / 2 ** BISECTIONS:.3f} N s)')
+    if args.sim != SimConfig():
+        print(f'simulated robot: {args.sim}')
     controllers = [FREE] + (list(variants) if compare else [])
     for controller in controllers:
         print(f'\n{controller.name}')

@@ -1,6 +1,16 @@
 """Push recovery on the simulated robot, a reduced set of the push trials."""
 
-from mpc_walking.sim.push_trials import BETWEEN_SAMPLES, FREE, push_run, push_time, PushCase
+import argparse
+
+from mpc_walking.sim.push_trials import (
+    _parse_sim,
+    BETWEEN_SAMPLES,
+    FREE,
+    push_run,
+    push_time,
+    PushCase,
+)
+import pytest
 
 
 def test_a_sideways_push_in_single_support_is_detected_and_recovered():
@@ -14,3 +24,11 @@ def test_a_sideways_push_in_single_support_is_detected_and_recovered():
     assert between.replans_between_samples > 0
     for run in (log, between):
         assert run.non_finite_commands == 0 and run.out_of_limit_commands == 0
+
+
+def test_the_simulated_robot_variation_is_parsed_and_checked():
+    sim = _parse_sim('servo_gain_scale=0.8,command_latency=0.01,seed=3')
+    assert (sim.servo_gain_scale, sim.command_latency, sim.seed) == (0.8, 0.01, 3)
+    for bad in ('servo_gain=0.8', 'friction=high', 'floor_tilt=1.0'):
+        with pytest.raises(argparse.ArgumentTypeError):
+            _parse_sim(bad)
