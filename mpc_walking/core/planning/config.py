@@ -245,6 +245,10 @@ It differs from the paper's settings (``MpcConfig()``) where a physical robot ne
   margin; with the paper's 0.06 x 0.03 m a measured state that the real foot still
   holds already has its capture point outside the MPC's rectangle, and the re-plan
   diverges (footsteps metres away);
+- ``max_step_length`` 0.2 m and ``max_step_width`` 0.25 m (the paper has no such limit):
+  each footstep within the legs' reach of the one before (each foot 0.1 m from under its
+  hip at this height); without them a pushed plan asked for 0.27 m wide steps the legs
+  did not take, and a state past recovery was "solved" with footsteps metres away;
 - ``zmp_weight`` 10: the ZMP stays near the sole centres (the paper's experiment 2) rather
   than on the rectangle's edges, which leaves the stabiliser room on the real foot.
 """
