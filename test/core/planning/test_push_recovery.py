@@ -16,27 +16,31 @@ import numpy as np
 import pytest
 
 LEFT, RIGHT = Footstep(0.0, 0.05, 0.0, Side.LEFT), Footstep(0.0, -0.05, 0.0, Side.RIGHT)
+WALK = VelocityCommand(0.1)
+
+
+def _walked(cycles):
+    """Return a planner that has walked at 0.1 m/s for some MPC cycles."""
+    planner = WalkPlanner(ROBOT_GAIT, LEFT, RIGHT)
+    for _ in range(cycles):
+        planner.step(WALK)
+    return planner
 
 
 def test_a_recovery_lasts_its_time_and_frees_the_footsteps():
-    planner = WalkPlanner(ROBOT_GAIT, LEFT, RIGHT)
-    for _ in range(20):
-        planner.step(VelocityCommand(0.1))
-    twin = WalkPlanner(ROBOT_GAIT, LEFT, RIGHT)
-    for _ in range(20):
-        twin.step(VelocityCommand(0.1))
+    planner, twin = _walked(20), _walked(20)
     # The same push (a CoM moving sideways) on both; only one recovers with free footsteps.
     for p in (planner, twin):
         state = p.com_state
         p.correct_com(state[0], 1.0, state[1] + np.array([0.0, -0.05]), 1.0)
     planner.begin_recovery(np.array([0.0, -0.04]))
     assert planner.recovering
-    free, pinned = planner.step(VelocityCommand(0.1)), twin.step(VelocityCommand(0.1))
+    free, pinned = planner.step(WALK), twin.step(WALK)
     # Freed, the next footstep (the right foot) goes further out to catch the CoM.
     assert free.trajectory.steps[0].side is Side.RIGHT
     assert free.trajectory.steps[0].target.y < pinned.trajectory.steps[0].target.y - 0.01
     for _ in range(round(ROBOT_GAIT.recovery_time / ROBOT_GAIT.sample_period)):
-        planner.step(VelocityCommand(0.1))
+        planner.step(WALK)
     assert not planner.recovering
 
 
@@ -92,7 +96,7 @@ def test_an_error_that_outlasts_a_push_is_a_robot_not_following_the_plan():
         now = 0.1 * k
         statuses.append(feedback.correct(planner, now, JointMeasurement(now, {}, {}),
                                          ImuMeasurement(now, np.array([0.0, 0.0, 0.0, 1.0]))))
-        planner.step(VelocityCommand(0.1) if feedback.restarts == 0 else VelocityCommand())
+        planner.step(WALK if feedback.restarts == 0 else VelocityCommand())
     per_recovery = round(ROBOT_GAIT.recovery_time / ROBOT_GAIT.sample_period)
     assert statuses[:4] == [FeedbackStatus.OK] * 4
     # The first recovery's worth of cycles are pushes; the error outlasting it is not.
@@ -168,13 +172,11 @@ def test_a_measured_state_the_ankles_hold_keeps_the_robot_standing():
 
 
 def test_a_measured_state_given_while_walking_is_not_used_once_standing_later():
-    planner = WalkPlanner(ROBOT_GAIT, LEFT, RIGHT)
-    for _ in range(5):
-        planner.step(VelocityCommand(0.1))
+    planner = _walked(5)
     state = planner.com_state
     # A push's measured state while walking (far beyond the ankles, if it were standing).
     planner.begin_recovery(np.array([0.05, 0.0]), (state[0], np.array([0.6, 0.0])))
-    planner.step(VelocityCommand(0.1))
+    planner.step(WALK)
     for _ in range(60):
         planner.step(VelocityCommand())
     assert planner.mode is GaitMode.STANDING
@@ -183,21 +185,19 @@ def test_a_measured_state_given_while_walking_is_not_used_once_standing_later():
 def test_a_recovery_ends_at_a_touchdown_not_with_a_foot_in_the_air():
     # Pushed two samples into a step: the recovery time (a whole number of steps here)
     # runs out two samples into a later step, whose foot was placed by the recovery QP.
-    planner = WalkPlanner(ROBOT_GAIT, LEFT, RIGHT)
-    for _ in range(22):
-        planner.step(VelocityCommand(0.1))
+    planner = _walked(22)
     assert planner._samples_into_step == 2
     state = planner.com_state
     planner.correct_com(state[0], 1.0, state[1] + np.array([0.0, -0.08]), 1.0)
     planner.begin_recovery(np.array([0.0, -0.04]))
     cycles = round(ROBOT_GAIT.recovery_time / ROBOT_GAIT.sample_period)
     for _ in range(cycles):
-        planner.step(VelocityCommand(0.1))
+        planner.step(WALK)
     assert planner._samples_into_step == 2
     # Past the recovery time, mid-step: still recovering (the same footstep weight) until
     # the foot in the air has landed.
     landed = planner.steps_taken
     while planner.steps_taken == landed:
         assert planner.recovering
-        planner.step(VelocityCommand(0.1))
+        planner.step(WALK)
     assert not planner.recovering
