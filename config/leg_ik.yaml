@@ -16,6 +16,8 @@ leg_ik:
     com_height: 0.22
     stance_width: 0.1
     step_height: 0.02
+    quick_step_height: 0.03
+    quick_swing_duration: 0.35
     blend_time: 0.1
     com_iterations: 1
     plan_timeout: 0.5

@@ -234,6 +234,11 @@ LEG_IK_PARAMETERS = (
     _spec('stance_width', _MPC.foot_separation, 'distance between the soles standing [m]',
           0.0, 1.0),
     _spec('step_height', _SAMPLER.step_height, 'swing foot apex height [m]', 0.0, 0.2),
+    _spec('quick_step_height', _SAMPLER.quick_step_height,
+          'apex height of a swing shorter than quick_swing_duration (a recovery step) [m]',
+          0.0, 0.2),
+    _spec('quick_swing_duration', _SAMPLER.quick_swing_duration,
+          'a swing shorter than this is quick (0: none) [s]', 0.0, 2.0),
     _spec('blend_time', _SAMPLER.blend_time, 'CoM blend time when a new plan arrives [s]',
           0.0, 1.0),
     _spec('com_iterations', 1, 'pelvis-from-CoM fixed-point iterations per command [-]', 1, 10),
@@ -356,7 +361,9 @@ def sampler_config(values: dict[str, Any]) -> SamplerConfig:
     :param values: name -> value.
     :return: the validated settings.
     """
-    return SamplerConfig(step_height=values['step_height'], blend_time=values['blend_time'])
+    return SamplerConfig(step_height=values['step_height'], blend_time=values['blend_time'],
+                         quick_step_height=values['quick_step_height'],
+                         quick_swing_duration=values['quick_swing_duration'])
 
 
 def leg_controller_config(values: dict[str, Any]) -> LegControllerConfig:

@@ -1,12 +1,13 @@
 """
 The walk trajectory evaluated at servo times: CoM, both feet and the torso yaw.
 
-The CoM comes exactly from the trajectory. The swing foot follows a quintic from lift-off to
-touchdown (zero velocity and acceleration at both ends) with a smooth lift of
-``step_height``; the support foot stays put. When a new trajectory arrives the CoM offset
-between the two decays over ``blend_time`` and a swing in the air is re-planned from its
-current position, velocity and acceleration, so nothing jumps. The step timing is the
-trajectory's: the sampler has none of its own.
+The CoM comes exactly from the trajectory. The swing foot follows a jerk-limited trapezoid
+from lift-off to touchdown (zero velocity and acceleration at both ends) with a smooth lift
+of ``step_height`` (``quick_step_height`` for a quick recovery step); the support foot stays
+put. When a new trajectory arrives the CoM offset between the two decays over
+``blend_time`` and a swing in the air is re-planned from its current position, velocity and
+acceleration, so nothing jumps. The step timing is the trajectory's: the sampler has none
+of its own.
 """
 
 from __future__ import annotations
@@ -98,14 +99,35 @@ class SamplerConfig:
 
     :param step_height: swing foot apex height [m].
     :param blend_time: time over which a new trajectory's CoM offset decays [s].
+    :param quick_step_height: apex height of a swing shorter than ``quick_swing_duration``
+        [m]. Such swings are the step timing's recovery steps, taken while a push pitches
+        the body: tilted by p, the swing sole's heel is some ``p`` times half a foot
+        lower, and a 0.2 s swing's lift (the same profile in half the time) is low for
+        longer. Logged at a 1.75 N s push backwards standing, with the walking apex: the
+        heel touched down 0.06 s early, 4.4 cm short, and the robot fell over it.
+    :param quick_swing_duration: a swing shorter than this is quick [s] (0: none is).
     """
 
     step_height: float = 0.02
     blend_time: float = 0.1
+    quick_step_height: float = 0.03
+    quick_swing_duration: float = 0.35
 
     def __post_init__(self) -> None:
-        require_non_negative('step_height', self.step_height)
-        require_non_negative('blend_time', self.blend_time)
+        for name in ('step_height', 'blend_time', 'quick_step_height',
+                     'quick_swing_duration'):
+            require_non_negative(name, getattr(self, name))
+
+    def apex(self, swing_duration: float) -> float:
+        """
+        Return the apex height of a swing that lasts this long.
+
+        :param swing_duration: lift-off to touchdown [s].
+        :return: [m].
+        """
+        if swing_duration < self.quick_swing_duration:
+            return self.quick_step_height
+        return self.step_height
 
 
 @dataclass
@@ -213,10 +235,10 @@ class TrajectorySampler:
         phase = 0.0
         if swing is not None and swing.step.in_air(t):
             x, y, yaw = swing.path.evaluate(t)
-            phase = (t - swing.step.lift_off) / swing.step.duration
-            targets[swing.step.side] = FootTarget(x, y,
-                                                  lift_height(phase, self.config.step_height),
-                                                  yaw)
+            duration = swing.step.duration
+            phase = (t - swing.step.lift_off) / duration
+            targets[swing.step.side] = FootTarget(
+                x, y, lift_height(phase, self.config.apex(duration)), yaw)
             in_air = swing.step.side
         torso_yaw = mean_yaw(targets[Side.LEFT].yaw, targets[Side.RIGHT].yaw)
         if in_air is not None:

@@ -1,7 +1,10 @@
 """Trajectory sampling: exact CoM between samples, smooth swing, plan changes without jumps."""
 
+import math
+
+from mpc_walking.core.errors import ConfigError
 from mpc_walking.core.legs.sampler import SamplerConfig, TrajectorySampler
-from mpc_walking.core.planning.config import MpcConfig
+from mpc_walking.core.planning.config import MpcConfig, ROBOT_GAIT
 from mpc_walking.core.planning.planner import WalkPlanner
 from mpc_walking.core.walk_types import Footstep, Side, VelocityCommand
 from mpc_walking.tools.analysis import standing_feet
@@ -76,3 +79,36 @@ def test_no_plan_gives_no_targets():
     assert TrajectorySampler(SamplerConfig()).sample(0.0) is None
     foot = Footstep(0.0, 0.0, 0.0, Side.LEFT)
     assert foot.side is Side.LEFT
+
+
+def _pushed_standing_plan(timings):
+    """Return the plan of a standing planner pushed 0.45 m/s forward (it must step)."""
+    left, right = Footstep(0.0, 0.05, 0.0, Side.LEFT), Footstep(0.0, -0.05, 0.0, Side.RIGHT)
+    planner = WalkPlanner(ROBOT_GAIT.with_changes(recovery_step_timings=timings), left, right)
+    planner.step(VelocityCommand())
+    velocity = np.array([0.45, 0.0])
+    planner.correct_com(planner.com_state[0], 1.0, velocity, 1.0)
+    planner.begin_recovery(velocity / 10.0)
+    return planner.step(VelocityCommand())
+
+
+@pytest.mark.parametrize('timings', [1, 4])
+def test_a_quick_recovery_step_lifts_to_its_own_apex(timings):
+    config = SamplerConfig(step_height=0.02, quick_step_height=0.035, quick_swing_duration=0.35)
+    plan = _pushed_standing_plan(timings)
+    step = plan.trajectory.steps[0]
+    sampler = TrajectorySampler(config)
+    sampler.set_trajectory(plan.trajectory, plan.time)
+    apex = sampler.sample((step.lift_off + step.touchdown) / 2.0)
+    quick = step.duration < 0.35
+    assert quick is (timings > 1)  # the step timing's quicker step, a whole one without
+    assert apex.foot(step.side).z == pytest.approx(0.035 if quick else 0.02, abs=1e-12)
+    assert config.apex(0.4) == 0.02
+    assert SamplerConfig(quick_swing_duration=0.0).apex(0.2) == SamplerConfig().step_height
+
+
+@pytest.mark.parametrize('field', ['quick_step_height', 'quick_swing_duration'])
+@pytest.mark.parametrize('value', [-0.01, math.nan, math.inf])
+def test_quick_step_settings_are_validated(field, value):
+    with pytest.raises(ConfigError):
+        SamplerConfig(**{field: value})
