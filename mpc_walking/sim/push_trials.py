@@ -110,6 +110,10 @@ GRID_CASES = (('forward-left', 'double support'), ('backward-left', 'double supp
 GRID_IMPULSES = (0.6, 0.9, 1.2, 1.5, 1.8, 2.1)
 """The grid: every variant, every case, every impulse [N s] (a bisection assumes that
 recovery is monotonic in the impulse; it is not quite)."""
+DENSE_CASES = tuple((d, p) for d in MAIN_DIRECTIONS for p in PHASES if p != 'standing')
+DENSE_IMPULSES = tuple(round(0.9 + 0.1 * k, 1) for k in range(13))
+"""The dense grid: the package against the fixed footsteps walking, 0.9 to 2.1 N s by 0.1
+(the pushes recovered counted, not a bisection's reading) [N s]."""
 
 
 @dataclass(frozen=True)
@@ -305,23 +309,28 @@ def _grid_run(job: tuple[Controller, str, str, float]) -> tuple[str, str, str, f
     return controller.name, direction, phase, impulse, recovered_
 
 
-def grid(jobs: int) -> None:
+def grid(jobs: int, variants: tuple[Controller, ...] = (FREE, BETWEEN_SAMPLES, WHOLE_STEPS,
+                                                        PUSH_GAIN, FIXED, STABILISER),
+         cases: tuple[tuple[str, str], ...] = GRID_CASES,
+         impulses: tuple[float, ...] = GRID_IMPULSES) -> None:
     """
     Print, per variant, which grid pushes it recovers (o) and how many.
 
     :param jobs: parallel processes.
+    :param variants: the controllers.
+    :param cases: (direction, phase) pairs.
+    :param impulses: the pushes of each case [N s].
     """
-    variants = (FREE, BETWEEN_SAMPLES, WHOLE_STEPS, PUSH_GAIN, FIXED, STABILISER)
-    runs = [(v, d, p, i) for v in variants for d, p in GRID_CASES for i in GRID_IMPULSES]
+    runs = [(v, d, p, i) for v in variants for d, p in cases for i in impulses]
     with ProcessPoolExecutor(max(1, jobs)) as pool:
         results = list(pool.map(_grid_run, runs))
-    print(f'recovered pushes, impulses {", ".join(map(str, GRID_IMPULSES))} N s per case')
-    names = [f'{d[:9]}/{p.split()[0][:6]:6s}' for d, p in GRID_CASES]
+    print(f'recovered pushes, impulses {", ".join(map(str, impulses))} N s per case')
+    names = [f'{d[:9]}/{p.split()[0][:6]:6s}' for d, p in cases]
     print(f'{"":26s} {"":>6s} ' + ' '.join(names))
     for variant in variants:
         mine = [r for r in results if r[0] == variant.name]
         cells = [''.join('o' if r[4] else '.' for r in mine if (r[1], r[2]) == case)
-                 for case in GRID_CASES]
+                 for case in cases]
         print(f'{variant.name:26s} {sum(r[4] for r in mine):3d}/{len(mine):<3d}'
               + ' '.join(f'{c:>16s}' for c in cells))
 
@@ -375,6 +384,9 @@ def main(argv: list[str] | None = None) -> int:
                         'every controller variant')
     parser.add_argument('--grid', action='store_true',
                         help='every variant on a grid of cases and impulses (no bisection)')
+    parser.add_argument('--dense', action='store_true',
+                        help='the package against the fixed footsteps walking, every '
+                        'impulse from 0.9 to 2.1 N s by 0.1 (no bisection)')
     parser.add_argument('--picture', action='store_true',
                         help='only plot one recovered push (push_recovery.png)')
     parser.add_argument('--sim', type=_parse_sim, default=SimConfig(), metavar='NAME=VALUE,...',
@@ -383,6 +395,9 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.grid:
         grid(args.jobs)
+        return 0
+    if args.dense:
+        grid(args.jobs, (FREE, FIXED), DENSE_CASES, DENSE_IMPULSES)
         return 0
     if args.picture:
         args.out.mkdir(parents=True, exist_ok=True)

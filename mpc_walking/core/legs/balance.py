@@ -39,13 +39,14 @@ class BalanceConfig:
     :param rate_time: weight of the tilt rate in the error, a derivative time [s].
     :param max_tilt: bound on the tilt error used [rad].
     :param swing_ramp: a foot in the air is placed from the stance sole through the
-        torso's measured tilt over that sole, not through the commanded counter-tilt the
-        stance leg pushes the torso with (through that, a torso pitched forward put the
-        swing foot short and toe down by about twice the pitch); the swing leg passes
-        between the two over this time after lift-off and after touchdown. 0, the
-        default: off, the swing leg through the commanded tilt too (on in the walking
-        trials, the swing leg followed walking's own sway: 1-9 % of the targets clipped
-        where none were; the push trials turn it on, 0.2 s) [s].
+        torso's measured tilt over that sole, levelled in the world, not
+        through the commanded counter-tilt the stance leg pushes the torso with
+        (through that, a torso pitched forward put the swing foot short and toe down by
+        about twice the pitch); the swing leg passes between the two over this time
+        after lift-off and after touchdown. 0, the default: off, the swing leg through
+        the commanded tilt too (on in the walking trials, the swing leg followed
+        walking's own sway: 1-9 % of the targets clipped where none were; the push trials
+        turn it on, 0.2 s) [s].
     """
 
     tilt_gain: float = 1.0

@@ -42,6 +42,27 @@ class PoseSolution:
     com_error: float
 
 
+@dataclass(frozen=True)
+class SwingPlacement:
+    """
+    How a foot in the air is placed, from the stance sole, by the torso's measured tilts.
+
+    :param side: the leg in the air.
+    :param over_stance: the torso's tilt over the stance sole (roll-pitch, before the yaw):
+        the sole's position goes from the stance sole through it, as the legs put it (a
+        stance sole rolling on its edge carries the body with it).
+    :param in_world: the torso's tilt in the world (roll-pitch): the sole's orientation
+        is levelled through it, so that the foot meets the floor flat whatever the stance
+        sole does (levelled from the stance sole, a stance foot tipping 0.24 rad onto its
+        toe under a push forward tipped the foot in the air as much: its toe touched down
+        0.07 s early, 2.4 cm short).
+    """
+
+    side: Side
+    over_stance: FloatArray
+    in_world: FloatArray
+
+
 class WholeBodyIk:
     """
     Place the pelvis under the planned CoM and solve both legs.
@@ -57,18 +78,18 @@ class WholeBodyIk:
         self._q = model.neutral.copy()
 
     def solve(self, targets: BodyTargets, torso_tilt: FloatArray | None = None,
-              placed_through: tuple[Side, FloatArray] | None = None) -> PoseSolution:
+              placed_through: SwingPlacement | None = None) -> PoseSolution:
         """
         Return the leg joint angles for the targets.
 
         :param targets: CoM, soles and torso yaw in the world frame.
         :param torso_tilt: a roll-pitch rotation of the torso applied before its yaw (the
             balance feedback's), or None for an upright torso.
-        :param placed_through: a leg and the torso tilt (roll-pitch, before the yaw) its
-            sole is placed through, from the other sole, instead of ``torso_tilt``; None
-            for none. A foot in the air goes where the torso's actual tilt takes it: placed
-            through the commanded counter-tilt, it is off by the sum of the two (a torso
-            pitched 0.15 rad forward put a swing foot 4 cm short, toe down).
+        :param placed_through: a leg placed from the other sole through the torso's
+            measured tilts instead of ``torso_tilt``; None for none. A foot in the air goes
+            where the torso's actual tilt takes it: placed through the commanded
+            counter-tilt, it is off by the sum of the two (a torso pitched 0.15 rad forward
+            put a swing foot 4 cm short, toe down).
         :return: the solution (finite, within the joint limits).
         """
         torso = targets.torso_yaw
@@ -88,11 +109,12 @@ class WholeBodyIk:
             soles = {side: (p, torso_tilt.T @ r) for side, (p, r) in soles.items()}
         through = None
         if placed_through is not None:
-            side, tilt = placed_through
+            side = placed_through.side
             p_sole, r_base_sole = soles[side]
             if torso_tilt is not None:
                 r_base_sole = torso_tilt @ r_base_sole   # back to the upright torso's
-            through = (side, heading @ tilt, tilt.T @ r_base_sole)
+            through = (side, heading @ placed_through.over_stance,
+                       placed_through.in_world.T @ r_base_sole)
         p_base = targets.com - rotation @ self._com_from_base
         legs: dict[Side, FloatArray] = {}
         status: dict[Side, IkStatus] = {}
@@ -157,13 +179,14 @@ class JointSpacePose:
         self._rest = np.clip(np.zeros(len(joint_order)), self.lower, self.upper)
 
     def __call__(self, targets: BodyTargets, torso_tilt: FloatArray | None = None,
-                 placed_through: tuple[Side, FloatArray] | None = None) -> FloatArray:
+                 placed_through: SwingPlacement | None = None) -> FloatArray:
         """
         Return the joint positions realising the targets.
 
         :param targets: CoM, soles and torso yaw in the world frame.
         :param torso_tilt: the torso's roll-pitch rotation, or None for upright.
-        :param placed_through: a leg placed through another tilt (:meth:`WholeBodyIk.solve`).
+        :param placed_through: a leg placed through the measured tilts
+            (:meth:`WholeBodyIk.solve`).
         :return: joint positions, configured order [rad].
         """
         solution = self.whole_body.solve(targets, torso_tilt, placed_through)
@@ -213,7 +236,8 @@ class BalancedPose:
     and the corrected one; their difference is the feedback. In the corrected one the
     stance leg pushes the torso back with the balance feedback's counter-tilt, and a foot
     in the air is placed from the stance sole through the torso's measured tilt over that
-    sole (``BalanceConfig.swing_ramp``), so that it lands where planned.
+    sole and levelled in the world (``BalanceConfig.swing_ramp``), so that it lands where
+    planned, flat.
 
     :param plan: the IK for the planned targets.
     :param balanced: a second IK (its own warm start) for the corrected targets, or None
@@ -289,8 +313,8 @@ class BalancedPose:
 
     def _swing_placement(self, swing: Side | None, torso: FloatArray,
                          attitude: TorsoAttitude, estimate: StateEstimate | None
-                         ) -> tuple[Side, FloatArray] | None:
-        """Return the leg placed through the stance sole's measured tilt (ramped), or None."""
+                         ) -> SwingPlacement | None:
+        """Return the leg placed through the torso's measured tilts (ramped), or None."""
         assert self.balance is not None
         ramp = self.balance.config.swing_ramp
         if ramp <= 0.0:
@@ -312,9 +336,12 @@ class BalancedPose:
         sole_roll = math.atan2(-float(normal[1]), float(normal[2]))
         roll = math.atan2(torso[2, 1], torso[1, 1])
         pitch = math.atan2(torso[0, 2], torso[0, 0])
-        return side, tilt_rotation(
-            roll + weight * (attitude.roll - sole_roll - roll),
-            pitch + weight * (attitude.pitch - sole_pitch - pitch))
+        return SwingPlacement(
+            side,
+            over_stance=tilt_rotation(roll + weight * (attitude.roll - sole_roll - roll),
+                                      pitch + weight * (attitude.pitch - sole_pitch - pitch)),
+            in_world=tilt_rotation(roll + weight * (attitude.roll - roll),
+                                   pitch + weight * (attitude.pitch - pitch)))
 
     def _hold_heading(self, targets: BodyTargets, attitude: TorsoAttitude) -> BodyTargets:
         """Land the swing foot turned back by the heading error the IMU measures."""

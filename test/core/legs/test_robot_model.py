@@ -6,7 +6,7 @@ from pathlib import Path
 from mpc_walking.core.geometry import tilt_rotation
 from mpc_walking.core.legs.robot_model import IkStatus, LegSpec, ModelError, RobotModel
 from mpc_walking.core.legs.sampler import FootTarget
-from mpc_walking.core.legs.whole_body import standing_targets, WholeBodyIk
+from mpc_walking.core.legs.whole_body import standing_targets, SwingPlacement, WholeBodyIk
 from mpc_walking.core.walk_types import Side
 import numpy as np
 import pytest
@@ -106,7 +106,8 @@ def test_a_leg_placed_through_the_actual_tilt_lands_where_planned(model):
     commanded, actual = tilt_rotation(0.0, -0.1), tilt_rotation(0.0, 0.1)
     names = model.legs[Side.LEFT].joints + model.legs[Side.RIGHT].joints
     offset = np.array([0.04, 0.1, 0.02])   # left minus right sole, world [m]
-    for through, tilt in ((None, commanded), ((Side.LEFT, actual), actual)):
+    for through, tilt in ((None, commanded), (SwingPlacement(Side.LEFT, actual, actual),
+                                              actual)):
         for _ in range(3):
             solution = solver.solve(targets, commanded, through)
         assert all(status is IkStatus.OK for status in solution.status.values())
@@ -117,3 +118,22 @@ def test_a_leg_placed_through_the_actual_tilt_lands_where_planned(model):
         np.testing.assert_allclose(tilt @ (soles[Side.LEFT][0] - soles[Side.RIGHT][0]),
                                    offset, atol=1e-6)
         np.testing.assert_allclose(tilt @ soles[Side.LEFT][1], np.eye(3), atol=1e-6)
+
+
+def test_a_leg_in_the_air_is_placed_over_the_stance_sole_and_levelled_in_the_world(model):
+    # The torso upright over its stance sole, which is tipped 0.2 rad onto its toe: the
+    # torso is pitched 0.2 rad in the world. The foot in the air goes where the stance
+    # sole puts it, but flat on the floor, not tipped with the stance sole.
+    solver = WholeBodyIk(model, com_iterations=3)
+    targets = replace(standing_targets(0.24, 0.1), left=FootTarget(0.04, 0.05, 0.02, 0.0),
+                      swing=Side.LEFT)
+    over, world = tilt_rotation(0.0, 0.0), tilt_rotation(0.0, 0.2)
+    for _ in range(3):
+        solution = solver.solve(targets, None, SwingPlacement(Side.LEFT, over, world))
+    names = model.legs[Side.LEFT].joints + model.legs[Side.RIGHT].joints
+    soles = model.soles_in_base(names, np.concatenate(
+        [solution.legs[Side.LEFT], solution.legs[Side.RIGHT]]))
+    np.testing.assert_allclose(soles[Side.LEFT][0] - soles[Side.RIGHT][0], [0.04, 0.1, 0.02],
+                               atol=1e-6)
+    np.testing.assert_allclose(world @ soles[Side.LEFT][1], np.eye(3), atol=1e-6)
+    assert not np.allclose(soles[Side.LEFT][1], np.eye(3), atol=0.1)

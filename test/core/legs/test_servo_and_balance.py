@@ -134,3 +134,22 @@ def test_the_swing_foot_lands_where_planned_under_a_pitched_torso(model):
     # Through the commanded counter-tilt, the foot is off by the pitch twice over.
     assert errors[0.0] > 0.005
     assert errors[0.05] < 1e-3
+
+
+def test_the_swing_foot_is_levelled_in_the_world_over_a_tipped_stance_sole(model):
+    # The joints say the torso is upright over the right sole; the IMU says it is pitched
+    # 0.1 rad forward: the right sole is tipped onto its toe. The foot in the air stays
+    # flat in the world rather than tipping with the stance sole.
+    targets = replace(standing_targets(0.22, 0.1), left=FootTarget(0.04, 0.05, 0.02, 0.0),
+                      swing=Side.LEFT, swing_phase=0.5)
+    actual = tilt_rotation(0.0, 0.1)
+    measured = JointSpacePose(WholeBodyIk(model, 5), ORDER)(targets)
+    attitude = TorsoAttitude(0.0, 0.1, 0.0, 0.0, 0.0, actual)
+    pose = BalancedPose(JointSpacePose(WholeBodyIk(model, 5), ORDER),
+                        JointSpacePose(WholeBodyIk(model, 5), ORDER),
+                        BalanceFeedback(BalanceConfig(swing_ramp=0.05), 0.22),
+                        estimator=StateEstimator(model), period=0.005)
+    for _ in range(12):   # the ramp in: 10 periods
+        command = pose(targets, attitude, measured)
+    soles = model.soles_in_base(ORDER, command.positions)
+    np.testing.assert_allclose(actual @ soles[Side.LEFT][1], np.eye(3), atol=2e-3)
