@@ -5,7 +5,10 @@ import argparse
 from mpc_walking.sim.push_trials import (
     _parse_sim,
     BETWEEN_SAMPLES,
+    DENSE_CASES,
+    DENSE_IMPULSES,
     FREE,
+    grid,
     push_run,
     push_time,
     PushCase,
@@ -32,3 +35,13 @@ def test_the_simulated_robot_variation_is_parsed_and_checked():
     for bad in ('servo_gain=0.8', 'friction=high', 'floor_tilt=1.0'):
         with pytest.raises(argparse.ArgumentTypeError):
             _parse_sim(bad)
+
+
+def test_the_grid_counts_the_pushes_recovered_per_variant_and_case(capsys):
+    grid(1, (FREE,), (('left', 'single support'),), (0.5, 3.0))
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0] == 'recovered pushes, impulses 0.5, 3.0 N s per case'
+    # 0.5 N s is recovered (1.0 is, above), 3.0 N s, beyond any table entry, is not.
+    assert lines[2].split()[-2:] == ['1/2', 'o.']
+    assert len(DENSE_CASES) == 8 and all(p != 'standing' for _, p in DENSE_CASES)
+    assert DENSE_IMPULSES[0] == 0.9 and DENSE_IMPULSES[-1] == 2.1

@@ -101,10 +101,10 @@ class SamplerConfig:
     :param blend_time: time over which a new trajectory's CoM offset decays [s].
     :param quick_step_height: apex height of a swing shorter than ``quick_swing_duration``
         [m]. Such swings are the step timing's recovery steps, taken while a push pitches
-        the body: tilted by p, the swing sole's heel is some ``p`` times half a foot
-        lower, and a 0.2 s swing's lift (the same profile in half the time) is low for
-        longer. Logged at a 1.75 N s push backwards standing, with the walking apex: the
-        heel touched down 0.06 s early, 4.4 cm short, and the robot fell over it.
+        the body: tilted by p, a sole's heel or toe hangs about p times half a foot
+        (0.064 m) lower. Logged at a 1.75 N s push backwards standing, with the walking
+        apex: the 0.2 s step's heel touched down 0.06 s early, 4.4 cm short, and the robot
+        fell back over it.
     :param quick_swing_duration: a swing shorter than this is quick [s] (0: none is).
     """
 
