@@ -374,12 +374,14 @@ class WalkingQpBuilder:
         self._separation_rows = np.concatenate([first + j] * 4)
         self._separation_columns = np.concatenate([fx.start + j, fx.start + j - 1,
                                                    fy.start + j, fy.start + j - 1])
-        # The span rows: block b (forward, backward, across), footstep j against j - 1.
+        # The span rows: block b (forward, backward, across), footstep j against j - 1; the
+        # entries of the forward and backward ones (across: the separation rows negated).
         span = self.rows.span.start
         blocks = range(ConstraintLayout.SPAN_ROWS)
-        self._span_rows = np.concatenate([span + b * n_f + j for b in blocks for _ in range(4)])
-        self._span_columns = np.tile(self._separation_columns, len(blocks))
         self._span_first = [span + b * n_f for b in blocks]
+        self._along_rows = np.concatenate([span + b * n_f + j for b in (0, 1)
+                                           for _ in range(4)])
+        self._along_columns = np.tile(self._separation_columns, 2)
         self._span_upper = np.repeat([config.max_step_length, config.max_step_length,
                                       config.max_step_width], n_f)
         # An unlimited direction: a zero row, always inactive.
@@ -658,27 +660,30 @@ class WalkingQpBuilder:
             c[first, fy] = -sides[0] * math.cos(separation_yaw)
         yaws = footstep_yaws[:-1]
         weights = -sides[1:]
-        lateral_x, lateral_y = -np.sin(yaws) * weights, np.cos(yaws) * weights
+        cos, sin = np.cos(yaws), np.sin(yaws)
+        lateral_x, lateral_y = -sin * weights, cos * weights
         c[self._separation_rows, self._separation_columns] = np.concatenate(
             [lateral_x, -lateral_x, lateral_y, -lateral_y])
         if self._span_slice.stop > self._span_slice.start:
-            self._span_matrix_rows(c, separation_yaw, yaws, sides)
+            self._span_matrix_rows(c, separation_yaw, cos, sin)
 
     def _span_matrix_rows(self, c: FloatArray, separation_yaw: float | None,
-                          yaws: FloatArray, sides: FloatArray) -> None:
-        """Step span rows: footstep j's displacement from j - 1 in j - 1's frame."""
+                          cos: FloatArray, sin: FloatArray) -> None:
+        """
+        Step span rows: footstep j's displacement from j - 1 in j - 1's frame.
+
+        Forward (along j - 1), backward (against it) and outward: the separation rows with
+        their sign turned (the distance across, bounded above instead of below).
+        """
         layout = self.layout
         fx, fy = layout.footsteps(0).start, layout.footsteps(1).start
-        cos, sin = np.cos(yaws), np.sin(yaws)
-        # Forward (along), backward (-along), outward (the stepping foot's side across).
-        blocks = ((cos, sin), (-cos, -sin), (-sin * sides[1:], cos * sides[1:]))
-        c[self._span_rows, self._span_columns] = np.concatenate(
-            [np.concatenate([bx, -bx, by, -by]) for bx, by in blocks])
+        forward, backward, outward = self._span_first
+        separation = self._separation_slice
+        c[self._along_rows, self._along_columns] = np.concatenate(
+            [cos, -cos, sin, -sin, -cos, cos, -sin, sin])
+        c[outward:outward + self._footstep_count] = -c[separation]
         if separation_yaw is not None:
             ref_cos, ref_sin = math.cos(separation_yaw), math.sin(separation_yaw)
-            side = sides[0]
-            for row, (bx, by) in zip(self._span_first,
-                                     ((ref_cos, ref_sin), (-ref_cos, -ref_sin),
-                                      (-ref_sin * side, ref_cos * side))):
-                c[row, fx], c[row, fy] = bx, by
+            c[forward, fx], c[forward, fy] = ref_cos, ref_sin
+            c[backward, fx], c[backward, fy] = -ref_cos, -ref_sin
         c[self._span_unlimited] = 0.0
