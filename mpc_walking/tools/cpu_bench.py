@@ -31,8 +31,9 @@ from mpc_walking.harness.kinematic_robot import KinematicRobot
 from mpc_walking.ros import qos
 from mpc_walking.ros.lean_executor import LeanExecutor
 from mpc_walking.ros.robot_description import robot_description_path
+from mpc_walking.ros.run import run_node
 import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.lifecycle import LifecycleNode
 from sensor_msgs.msg import Imu, JointState
 
@@ -59,7 +60,7 @@ def _start(module: str, domain: int, *parameters: str,
            options: tuple[str, ...] = ()) -> subprocess.Popen[bytes]:
     environment = {**os.environ, 'ROS_DOMAIN_ID': str(domain),
                    'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
-    arguments = ['--ros-args', '-p', f'robot_description_file:={robot_description_path("")}']
+    arguments = ['--ros-args']
     for parameter in parameters:
         arguments += ['-p', parameter]
     return subprocess.Popen([sys.executable, '-m', module, *options, *arguments],
@@ -67,23 +68,19 @@ def _start(module: str, domain: int, *parameters: str,
                             stderr=subprocess.DEVNULL)
 
 
-def _idle_node(rate: float, executor_name: str) -> None:
+def _idle_node(rate: float, executor_name: str, args: list[str]) -> None:
     """Spin an idle lifecycle node: leg_ik's sensor subscriptions and timer, no work."""
-    rclpy.init()
-    node = LifecycleNode(f'idle_{executor_name}')
-    node.create_subscription(JointState, 'joint_states', lambda _: None, qos.SENSOR)
-    node.create_subscription(Imu, 'imu/data', lambda _: None, qos.SENSOR)
-    node.create_timer(1.0 / rate, lambda: None)
-    executor = (LeanExecutor() if executor_name == 'lean' else SingleThreadedExecutor())
-    executor.add_node(node)
-    try:
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown()
+
+    def make() -> LifecycleNode:
+        node = LifecycleNode(f'idle_{executor_name}')
+        node.create_subscription(JointState, 'joint_states', lambda _: None, qos.SENSOR)
+        node.create_subscription(Imu, 'imu/data', lambda _: None, qos.SENSOR)
+        node.create_timer(1.0 / rate, lambda: None)
+        return node
+
+    # Run and stopped as the nodes are, so it exits as cleanly on SIGINT (the bench checks).
+    run_node(make, f'idle_{executor_name}', args,
+             LeanExecutor if executor_name == 'lean' else SingleThreadedExecutor)
 
 
 @dataclass(frozen=True)
@@ -119,12 +116,14 @@ def measure(seconds: float, servo_rate: float, odometry_rate: float = 100.0,
     :return: the loads and the run's health (from the nodes' last diagnostics).
     """
     domain = random.randint(1, 101)
-    planner = _start('mpc_walking.ros.walk_planner_node', domain,
+    description = f'robot_description_file:={robot_description_path("")}'
+    planner = _start('mpc_walking.ros.walk_planner_node', domain, description,
                      f'odometry_rate:={odometry_rate}')
     # The kinematic robot's joints are where commanded: no servo sag to compensate. With
     # the compensation on, its lead shows as a measured CoM centimetres off the plan, the
     # planner's state feedback chases it and its plans diverge (2 runs in 3 did).
-    legs = _start('mpc_walking.ros.leg_ik_node', domain, f'servo_rate_hz:={servo_rate}',
+    legs = _start('mpc_walking.ros.leg_ik_node', domain, description,
+                  f'servo_rate_hz:={servo_rate}',
                   'servo_compensation:=false')
     idlers = {name: _start('mpc_walking.tools.cpu_bench', domain,
                            options=('--idle-node', name, '--idle-rate', str(servo_rate)))
@@ -199,9 +198,9 @@ def main(argv: list[str] | None = None) -> int:
                         help='run as the idle node, spun by this executor (the bench does)')
     parser.add_argument('--idle-rate', type=float, default=200.0,
                         help="the idle node's timer rate [Hz]")
-    args, _ = parser.parse_known_args(argv)
+    args, ros_args = parser.parse_known_args(argv)
     if args.idle_node:
-        _idle_node(args.idle_rate, args.idle_node)
+        _idle_node(args.idle_rate, args.idle_node, ros_args)
         return 0
     for rate, odometry in ((200.0, 100.0), (200.0, 0.0), (500.0, 100.0)):
         load = measure(args.seconds, rate, odometry)

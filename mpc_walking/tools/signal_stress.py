@@ -3,7 +3,9 @@ Signal the nodes at random points of their cycle: every exit must be clean (code
 
 Starts ``walk_planner`` or ``leg_ik`` (``python -m``, this source tree) again and again,
 waits until it runs, sends SIGINT or SIGTERM after a random delay and records the exit code
-and whether a traceback was printed::
+and whether a traceback was printed. Meanwhile this process publishes joint states and IMU
+samples at 1 kHz, so the signal also lands while a message is being taken (a robot's
+sensors do not stop for a shutdown)::
 
     python -m mpc_walking.tools.signal_stress --count 100
 """
@@ -18,7 +20,13 @@ import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
+
+from mpc_walking.ros import qos
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from sensor_msgs.msg import Imu, JointState
 
 NODES = {
     'walk_planner': ('mpc_walking.ros.walk_planner_node', 'standing until cmd_vel',
@@ -89,6 +97,48 @@ def signal_once(node: str, signum: int, delay: float, env: dict[str, str]) -> Si
     return SignalRun(node, signal.Signals(signum).name, delay, code, 'Traceback' in text)
 
 
+class SensorFeed:
+    """
+    Joint states and IMU samples at 1 kHz on the nodes' topics, from a thread of this process.
+
+    :param domain: the ROS domain of the nodes under test.
+    """
+
+    def __init__(self, domain: int) -> None:
+        self._context = rclpy.Context()
+        rclpy.init(context=self._context, domain_id=domain)
+        self._node = rclpy.create_node('signal_stress_feed', context=self._context)
+        joints = self._node.create_publisher(JointState, 'joint_states', qos.SENSOR)
+        imu = self._node.create_publisher(Imu, 'imu/data', qos.SENSOR)
+        state = JointState(name=['j'], position=[0.0])
+        sample = Imu()
+        sample.orientation.w = 1.0
+
+        def publish() -> None:
+            joints.publish(state)
+            imu.publish(sample)
+
+        self._node.create_timer(0.001, publish)
+        self._executor = SingleThreadedExecutor(context=self._context)
+        self._executor.add_node(self._node)
+        self._thread = threading.Thread(target=self._spin, daemon=True)
+        self._thread.start()
+
+    def _spin(self) -> None:
+        try:
+            while self._context.ok():
+                self._executor.spin_once(timeout_sec=0.1)
+        except ExternalShutdownException:
+            pass   # stop() shut the context down during a wait
+
+    def stop(self) -> None:
+        """Stop publishing and release the context."""
+        rclpy.try_shutdown(context=self._context)
+        self._thread.join()
+        self._executor.shutdown()
+        self._node.destroy_node()
+
+
 def stress(nodes: list[str], count: int, seed: int = 0) -> list[SignalRun]:
     """
     Signal each node ``count`` times at random delays, alternating SIGINT and SIGTERM.
@@ -100,14 +150,19 @@ def stress(nodes: list[str], count: int, seed: int = 0) -> list[SignalRun]:
     """
     rng = random.Random(seed)
     home = tempfile.mkdtemp(prefix='signal_stress_')
+    domain = int(os.environ.get('ROS_DOMAIN_ID', 77))
     env = dict(os.environ, ROS_HOME=home, ROS_LOG_DIR=os.path.join(home, 'log'),
                ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', PYTHONUNBUFFERED='1',
-               ROS_DOMAIN_ID=str(os.environ.get('ROS_DOMAIN_ID', 77)))
+               ROS_DOMAIN_ID=str(domain))
     runs = []
-    for node in nodes:
-        for i in range(count):
-            signum = signal.SIGINT if i % 2 == 0 else signal.SIGTERM
-            runs.append(signal_once(node, signum, rng.uniform(0.0, 1.0), env))
+    feed = SensorFeed(domain)
+    try:
+        for node in nodes:
+            for i in range(count):
+                signum = signal.SIGINT if i % 2 == 0 else signal.SIGTERM
+                runs.append(signal_once(node, signum, rng.uniform(0.0, 1.0), env))
+    finally:
+        feed.stop()
     return runs
 
 
@@ -118,6 +173,8 @@ def main() -> None:
     parser.add_argument('--nodes', nargs='+', default=list(NODES), choices=list(NODES))
     parser.add_argument('--seed', type=int, default=0)
     args = parser.parse_args()
+    # The sensor feed in this process must find the nodes, which discover on localhost.
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     runs = stress(args.nodes, args.count, args.seed)
     print(f'{"node":14s} {"signal":8s} {"runs":>5s} {"exit 0":>7s} {"other":>6s} '
           f'{"traceback":>9s}')
