@@ -186,11 +186,11 @@ def planner_problems(plan: WalkPlan, recent: Mapping[str, int], cycles: int,
                         'recovery steps')
     half = max(1, cycles // 2)
     if recent.get('fallback_plans', 0) >= half:
-        errors.append(f'QP failing: {recent["fallback_plans"]} of {cycles} recent cycles '
-                      'reuse the previous plan')
+        errors.append(f'QP failing: {recent["fallback_plans"]} of {cycles} recent plans '
+                      'not its optimum (a reduced correction, softened, or the previous one)')
     elif plan.status is not PlanStatus.OPTIMAL or recent.get('fallback_plans', 0):
-        warnings.append(f'QP {plan.solve_status.value}: previous plan '
-                        f'({recent.get("fallback_plans", 0)} recently)')
+        warnings.append(f'plan {plan.status.value} (QP {plan.solve_status.value}; '
+                        f'{recent.get("fallback_plans", 0)} not optimal recently)')
     if recent.get('deadline_misses', 0) >= half:
         errors.append(f'cannot keep its rate: {recent["deadline_misses"]} deadline misses '
                       f'in {cycles} cycles')

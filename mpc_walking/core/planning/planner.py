@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from collections import deque
 import copy
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import math
 import time
 
@@ -79,6 +79,13 @@ _SAMPLE_FIELDS = ('_com', '_time', '_mode', '_samples_into_step', '_idle_samples
 SAGITTAL_PUSH = 0.5
 """A push with less sideways than this share of its forward part may be stepped after with
 either foot (a sideways one: with the foot on its side, the other would cross) [-]."""
+CORRECTION_SHARES = (0.5, 0.25, 0.0)
+"""When this cycle's measured correction makes the QP infeasible, the shares of it tried,
+in turn, before the footstep rows are softened [-]. A pushed state the ZMP rectangles
+and the step spans cannot hold was otherwise "solved" with the spans soft: a step 0.45 m
+wide (logged, 1.75 N s right in single support), which the swing leg chased while the
+stance foot still carried the robot, and it fell. The share left out stays for the legs'
+stabiliser, and the next cycle measures what is left of it."""
 MIN_INTERVAL = 1e-3
 """A re-plan closer than this to the next sample is not worth one [s]."""
 
@@ -131,6 +138,7 @@ class WalkPlanner:
         self._interval = config.sample_period
         self._last_sample: _SampleState | None = None
         self._lift_off_after = -math.inf
+        self._uncorrected: FloatArray | None = None
 
     def stand_again(self) -> None:
         """
@@ -248,6 +256,10 @@ class WalkPlanner:
         """
         Blend a measured CoM position (and velocity) into the predicted state.
 
+        The state before the cycle's first correction is kept until its plan: when the QP
+        cannot hold the corrected state, a share of the correction is tried
+        (:data:`CORRECTION_SHARES`).
+
         :param position: measured CoM ``[x, y]`` [m]; ignored unless finite.
         :param gain: blend gain in [0, 1]; 0 keeps the prediction, 1 takes the measurement.
         :param velocity: measured CoM velocity ``[vx, vy]`` [m/s], or None.
@@ -255,6 +267,8 @@ class WalkPlanner:
         """
         if not (np.all(np.isfinite(position)) and 0.0 <= gain <= 1.0):
             return
+        if self._uncorrected is None:
+            self._uncorrected = self._com.copy()
         self._com[0] += gain * (np.asarray(position) - self._com[0])
         if (velocity is not None and np.all(np.isfinite(velocity))
                 and 0.0 <= velocity_gain <= 1.0):
@@ -319,9 +333,10 @@ class WalkPlanner:
         """
         Plan at the current state, then advance the state by one sample.
 
-        Never raises on a solver failure: an infeasible QP is re-solved with its footstep
-        constraints softened, and when even that fails the previous plan, shifted, is used;
-        the plan's status says which.
+        Never raises on a solver failure: an infeasible QP is re-solved from the state with
+        a share of this cycle's measured correction (when there is one), then with its
+        footstep constraints softened, and when even that fails the previous plan, shifted,
+        is used; the plan's status says which.
 
         :param command: the velocity reference, robot frame; must be finite (see
             :class:`~mpc_walking.core.planning.command_filter.CommandFilter`).
@@ -336,6 +351,7 @@ class WalkPlanner:
         before['_feet'] = dict(self._feet)
         interval = self._interval
         plan = self._plan_cycle(command)
+        self._uncorrected = None
         self._last_sample = _SampleState(before, plan.jerks[0].copy(), interval)
         self._interval = self.config.sample_period
         return plan
@@ -519,6 +535,12 @@ class WalkPlanner:
         guess, dual_guess = self._shifted_previous(qp)
         solution = self._solve(qp.problem, guess, dual_guess)
         status = PlanStatus.OPTIMAL
+        if solution.x is None and self._uncorrected is not None:
+            solution, reduced = self._solve_with_less_correction(builder, schedule, command,
+                                                                 solution)
+            if reduced is not None:
+                qp, inputs = reduced
+                status = PlanStatus.CORRECTION_REDUCED
         if solution.x is None:
             softened = self._solver.solve(builder.soften(qp).problem)
             if softened.x is not None:
@@ -543,6 +565,36 @@ class WalkPlanner:
         self._idle_samples = self._idle_samples + 1 if command.is_zero else 0
         self._advance(plan, command.yaw_rate)
         return plan
+
+    def _solve_with_less_correction(
+            self, builder: WalkingQpBuilder, schedule: GaitSchedule, command: VelocityCommand,
+            failed: QpSolution) -> tuple[QpSolution, tuple[WalkingQp, MpcInputs] | None]:
+        """
+        Re-solve from the state with a share of this cycle's correction, the largest first.
+
+        :param builder: this cycle's QP builder.
+        :param schedule: this cycle's gait schedule.
+        :param command: this cycle's command.
+        :param failed: the infeasible solution from the corrected state.
+        :return: the first share's solution (or the failed one when none solved), with every
+            attempt's iterations and time, and that share's QP and inputs (None: none
+            solved, the corrected state kept).
+        """
+        assert self._uncorrected is not None
+        corrected = self._com
+        iterations, solve_time = failed.iterations, failed.solve_time
+        for share in CORRECTION_SHARES:
+            self._com = self._uncorrected + share * (corrected - self._uncorrected)
+            inputs = self._inputs(schedule, command)
+            qp = builder.build(inputs)
+            solution = self._solver.solve(qp.problem)
+            iterations += solution.iterations
+            solve_time += solution.solve_time
+            if solution.x is not None:
+                return replace(solution, iterations=iterations, solve_time=solve_time), (
+                    qp, inputs)
+        self._com = corrected
+        return replace(failed, iterations=iterations, solve_time=solve_time), None
 
     def _stand(self) -> WalkPlan:
         setup_start = time.perf_counter()

@@ -9,8 +9,10 @@ from mpc_walking.core.estimation.state_feedback import (
     JointMeasurement,
     StateFeedback,
 )
+from mpc_walking.core.planning import planner as planner_module
 from mpc_walking.core.planning.config import ROBOT_GAIT
 from mpc_walking.core.planning.planner import WalkPlanner
+from mpc_walking.core.planning.walk_plan import PlanStatus
 from mpc_walking.core.walk_types import Footstep, GaitMode, Side, VelocityCommand
 import numpy as np
 import pytest
@@ -42,6 +44,37 @@ def test_a_recovery_lasts_its_time_and_frees_the_footsteps():
     for _ in range(round(ROBOT_GAIT.recovery_time / ROBOT_GAIT.sample_period)):
         planner.step(WALK)
     assert not planner.recovering
+
+
+def _pushed_sideways_in_single_support():
+    """Return a planner whose measured CoM moves 0.4 m/s right of the plan, and its plan."""
+    planner = _walked(22)
+    state = planner.com_state
+    planner.correct_com(state[0], 1.0, state[1] + np.array([0.0, -0.4]), 1.0)
+    planner.begin_recovery(np.array([0.0, -0.06]))
+    support = planner.support_foot
+    predicted, measured = state[1, 1], state[1, 1] - 0.4
+    return planner.step(WALK), support, predicted, measured
+
+
+def _widest_step(plan, support):
+    lateral = [support.y] + [footstep.y for footstep in plan.footsteps]
+    return max(abs(b - a) for a, b in zip(lateral, lateral[1:]))
+
+
+def test_a_correction_the_qp_cannot_hold_is_reduced_not_met_with_unreachable_steps(
+        monkeypatch):
+    plan, support, predicted, measured = _pushed_sideways_in_single_support()
+    assert plan.status is PlanStatus.CORRECTION_REDUCED
+    # Planned from part of the measured velocity, every step within the legs' span.
+    assert measured < plan.com_velocity[0][1] < predicted
+    assert _widest_step(plan, support) <= ROBOT_GAIT.max_step_width + 1e-6
+    # Without it, the softened QP takes the whole measurement with a step the legs lack.
+    monkeypatch.setattr(planner_module, 'CORRECTION_SHARES', ())
+    plan, support, _, measured = _pushed_sideways_in_single_support()
+    assert plan.status is PlanStatus.SOFTENED
+    assert plan.com_velocity[0][1] == pytest.approx(measured)
+    assert _widest_step(plan, support) > ROBOT_GAIT.max_step_width + 0.05
 
 
 def test_a_standing_robot_pushed_beyond_its_ankles_steps_with_the_foot_on_the_push_side():
