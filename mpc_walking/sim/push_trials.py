@@ -2,16 +2,17 @@
 The push trials: the largest impulse the controller recovers from, by direction and phase.
 
 Usage: ``python -m mpc_walking.sim.push_trials [--quick | --free-only | --only CASE... |
---grid | --picture] [--jobs N] [--out DIR]``. A force on the torso for 0.1 s, in 8
-directions, while standing and while walking at 0.1 m/s forward (pushed in the middle of
-single support and in double support); for each, the largest recovered impulse found by
-bisection (recovered: no fall for 3 s after the push, and when standing, the CoM at rest
-again by then). Then, in the 4 main directions, the same with re-planning between the
-samples, with the footsteps held to their nominal places (ankle and CoM feedback only) and
-with the stabiliser alone (the MPC on its prediction, no state feedback), and standing,
-with whole steps instead of the step timing adaptation. Prints the
-tables with the LIPM references of the issue and writes a polar plot. ``--grid`` runs more
-variants on a fixed grid of pushes instead.
+--grid | --dense | --picture] [--sim NAME=VALUE,...] [--jobs N] [--out DIR]``. A force on
+the torso for 0.1 s, in 8 directions, while standing and while walking at 0.1 m/s forward
+(pushed in the middle of single support and in double support); for each, the largest
+recovered impulse found by bisection (recovered: no fall for 3 s after the push, and when
+standing, the CoM at rest again by then). Then, in the 4 main directions, the same with
+re-planning between the samples, with the footsteps held to their nominal places (ankle
+and CoM feedback only) and with the stabiliser alone (the MPC on its prediction, no state
+feedback), and standing, with whole steps instead of the step timing adaptation. Prints
+the tables with the LIPM references of the issue and writes a polar plot. ``--grid`` runs
+more variants on a fixed grid of pushes instead, ``--dense`` the package, the fixed
+footsteps and the stabiliser alone walking on a finer one.
 """
 
 from __future__ import annotations
@@ -112,8 +113,8 @@ GRID_IMPULSES = (0.6, 0.9, 1.2, 1.5, 1.8, 2.1)
 recovery is monotonic in the impulse; it is not quite)."""
 DENSE_CASES = tuple((d, p) for d in MAIN_DIRECTIONS for p in PHASES if p != 'standing')
 DENSE_IMPULSES = tuple(round(0.9 + 0.1 * k, 1) for k in range(13))
-"""The dense grid: the package against the fixed footsteps walking, 0.9 to 2.1 N s by 0.1
-(the pushes recovered counted, not a bisection's reading) [N s]."""
+"""The dense grid: the package against the fixed footsteps and the stabiliser alone walking,
+0.9 to 2.1 N s by 0.1 (the pushes recovered counted, not a bisection's reading) [N s]."""
 
 
 @dataclass(frozen=True)
@@ -385,8 +386,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--grid', action='store_true',
                         help='every variant on a grid of cases and impulses (no bisection)')
     parser.add_argument('--dense', action='store_true',
-                        help='the package against the fixed footsteps walking, every '
-                        'impulse from 0.9 to 2.1 N s by 0.1 (no bisection)')
+                        help='the package against the fixed footsteps and the stabiliser '
+                        'alone walking, every impulse from 0.9 to 2.1 N s by 0.1 (no '
+                        'bisection)')
     parser.add_argument('--picture', action='store_true',
                         help='only plot one recovered push (push_recovery.png)')
     parser.add_argument('--sim', type=_parse_sim, default=SimConfig(), metavar='NAME=VALUE,...',
@@ -397,7 +399,7 @@ def main(argv: list[str] | None = None) -> int:
         grid(args.jobs)
         return 0
     if args.dense:
-        grid(args.jobs, (FREE, FIXED), DENSE_CASES, DENSE_IMPULSES)
+        grid(args.jobs, (FREE, FIXED, STABILISER), DENSE_CASES, DENSE_IMPULSES)
         return 0
     if args.picture:
         args.out.mkdir(parents=True, exist_ok=True)
