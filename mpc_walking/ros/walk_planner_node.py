@@ -318,8 +318,8 @@ class WalkPlannerNode(ManagedNode):
         plan = self.planner.step(reference)
         if plan.status is not PlanStatus.OPTIMAL:
             self.counters.fallback_plans += 1
-            self._log.warning('fallback', f'QP {plan.solve_status.value}: reusing the previous '
-                              'plan')
+            self._log.warning('fallback', f'plan {plan.status.value}, not the optimum of the '
+                              f'QP (solver: {plan.solve_status.value})')
         self._publish(plan, now)
         self._publish_state(reference)
         elapsed = time.perf_counter() - start
