@@ -186,8 +186,8 @@ def planner_problems(plan: WalkPlan, recent: Mapping[str, int], cycles: int,
                         'recovery steps')
     half = max(1, cycles // 2)
     if recent.get('fallback_plans', 0) >= half:
-        errors.append(f'QP failing: {recent["fallback_plans"]} of {cycles} recent plans '
-                      'not its optimum (a reduced correction, softened, or the previous one)')
+        errors.append(f'QP failing: {recent["fallback_plans"]} of {cycles} recent plans not '
+                      "the QP's optimum (a reduced correction, softened, the previous one)")
     elif plan.status is not PlanStatus.OPTIMAL or recent.get('fallback_plans', 0):
         warnings.append(f'plan {plan.status.value} (QP {plan.solve_status.value}; '
                         f'{recent.get("fallback_plans", 0)} not optimal recently)')
