@@ -98,10 +98,19 @@ class WalkPlanner:
     :param left_foot: initial left foot pose.
     :param right_foot: initial right foot pose.
     :param start_time: time of the first sample [s].
+    :param correction_shares: the shares of a measured correction the QP cannot hold that
+        are tried before softening, largest first, each in [0, 1] (default
+        :data:`CORRECTION_SHARES`; empty: softened at once) [-].
+    :raises ConfigError: when a share is outside [0, 1].
     """
 
     def __init__(self, config: MpcConfig, left_foot: Footstep, right_foot: Footstep,
-                 start_time: float = 0.0) -> None:
+                 start_time: float = 0.0,
+                 correction_shares: tuple[float, ...] = CORRECTION_SHARES) -> None:
+        for share in correction_shares:
+            if not 0.0 <= share <= 1.0:
+                raise ConfigError('correction_shares', correction_shares, 'each in [0, 1]')
+        self.correction_shares = tuple(correction_shares)
         self.config = config
         self._solver = solver_for(config.solver)
         self._build_problems(config)
@@ -258,7 +267,7 @@ class WalkPlanner:
 
         The state before the cycle's first correction is kept until its plan: when the QP
         cannot hold the corrected state, a share of the correction is tried
-        (:data:`CORRECTION_SHARES`).
+        (``correction_shares``).
 
         :param position: measured CoM ``[x, y]`` [m]; ignored unless finite.
         :param gain: blend gain in [0, 1]; 0 keeps the prediction, 1 takes the measurement.
@@ -583,7 +592,7 @@ class WalkPlanner:
         assert self._uncorrected is not None
         corrected = self._com
         iterations, solve_time = failed.iterations, failed.solve_time
-        for share in CORRECTION_SHARES:
+        for share in self.correction_shares:
             self._com = self._uncorrected + share * (corrected - self._uncorrected)
             inputs = self._inputs(schedule, command)
             qp = builder.build(inputs)

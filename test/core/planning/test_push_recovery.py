@@ -3,13 +3,13 @@
 import math
 from types import SimpleNamespace
 
+from mpc_walking.core.errors import ConfigError
 from mpc_walking.core.estimation.state_feedback import (
     FeedbackStatus,
     ImuMeasurement,
     JointMeasurement,
     StateFeedback,
 )
-from mpc_walking.core.planning import planner as planner_module
 from mpc_walking.core.planning.config import ROBOT_GAIT
 from mpc_walking.core.planning.planner import WalkPlanner
 from mpc_walking.core.planning.walk_plan import PlanStatus
@@ -46,9 +46,11 @@ def test_a_recovery_lasts_its_time_and_frees_the_footsteps():
     assert not planner.recovering
 
 
-def _pushed_sideways_in_single_support():
-    """Return a planner whose measured CoM moves 0.4 m/s right of the plan, and its plan."""
-    planner = _walked(22)
+def _pushed_sideways_in_single_support(**planner_options):
+    """Return the plan of a planner whose measured CoM moves 0.4 m/s right of its own."""
+    planner = WalkPlanner(ROBOT_GAIT, LEFT, RIGHT, **planner_options)
+    for _ in range(22):
+        planner.step(WALK)
     state = planner.com_state
     planner.correct_com(state[0], 1.0, state[1] + np.array([0.0, -0.4]), 1.0)
     planner.begin_recovery(np.array([0.0, -0.06]))
@@ -62,19 +64,22 @@ def _widest_step(plan, support):
     return max(abs(b - a) for a, b in zip(lateral, lateral[1:]))
 
 
-def test_a_correction_the_qp_cannot_hold_is_reduced_not_met_with_unreachable_steps(
-        monkeypatch):
+def test_a_correction_the_qp_cannot_hold_is_reduced_not_met_with_unreachable_steps():
     plan, support, predicted, measured = _pushed_sideways_in_single_support()
     assert plan.status is PlanStatus.CORRECTION_REDUCED
     # Planned from part of the measured velocity, every step within the legs' span.
     assert measured < plan.com_velocity[0][1] < predicted
     assert _widest_step(plan, support) <= ROBOT_GAIT.max_step_width + 1e-6
     # Without it, the softened QP takes the whole measurement with a step the legs lack.
-    monkeypatch.setattr(planner_module, 'CORRECTION_SHARES', ())
-    plan, support, _, measured = _pushed_sideways_in_single_support()
+    plan, support, _, measured = _pushed_sideways_in_single_support(correction_shares=())
     assert plan.status is PlanStatus.SOFTENED
     assert plan.com_velocity[0][1] == pytest.approx(measured)
     assert _widest_step(plan, support) > ROBOT_GAIT.max_step_width + 0.05
+
+
+def test_correction_shares_are_validated():
+    with pytest.raises(ConfigError, match='correction_shares'):
+        WalkPlanner(ROBOT_GAIT, LEFT, RIGHT, correction_shares=(0.5, 1.5))
 
 
 def test_a_standing_robot_pushed_beyond_its_ankles_steps_with_the_foot_on_the_push_side():
