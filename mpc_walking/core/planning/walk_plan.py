@@ -27,7 +27,7 @@ class PlanStatus(enum.Enum):
     """The QP was solved."""
     CORRECTION_REDUCED = 'correction_reduced'
     """The QP from the measured state was infeasible; solved from the state with a share of
-    this cycle's correction (``planner.CORRECTION_SHARES``), the rest left to the legs."""
+    this cycle's correction (``WalkPlanner.correction_shares``), the rest left to the legs."""
     SOFTENED = 'softened'
     """The QP was infeasible; solved with the reach and separation constraints made soft."""
     PREVIOUS_SHIFTED = 'previous_shifted'
