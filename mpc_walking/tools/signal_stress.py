@@ -3,9 +3,9 @@ Signal the nodes at random points of their cycle: every exit must be clean (code
 
 Starts ``walk_planner`` or ``leg_ik`` (``python -m``, this source tree) again and again,
 waits until it runs, sends SIGINT or SIGTERM after a random delay and records the exit code
-and whether a traceback was printed. Meanwhile this process publishes joint states and IMU
-samples at 1 kHz, so the signal also lands while a message is being taken (a robot's
-sensors do not stop for a shutdown)::
+and whether a traceback was printed. Meanwhile this process runs the kinematic test robot
+at 1 kHz (IMU samples, leg_ik's commands echoed as joint states), so the signal also lands
+while a message is being taken (a robot's sensors do not stop for a shutdown)::
 
     python -m mpc_walking.tools.signal_stress --count 100
 """
@@ -23,10 +23,9 @@ import tempfile
 import threading
 import time
 
-from mpc_walking.ros import qos
+from mpc_walking.harness.kinematic_robot import KinematicRobot
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-from sensor_msgs.msg import Imu, JointState
 
 NODES = {
     'walk_planner': ('mpc_walking.ros.walk_planner_node', 'standing until cmd_vel',
@@ -99,7 +98,9 @@ def signal_once(node: str, signum: int, delay: float, env: dict[str, str]) -> Si
 
 class SensorFeed:
     """
-    Joint states and IMU samples at 1 kHz on the nodes' topics, from a thread of this process.
+    The kinematic test robot at 1 kHz, spun by a thread of this process.
+
+    An upright IMU, and leg_ik's joint commands echoed as joint states.
 
     :param domain: the ROS domain of the nodes under test.
     """
@@ -107,18 +108,7 @@ class SensorFeed:
     def __init__(self, domain: int) -> None:
         self._context = rclpy.Context()
         rclpy.init(context=self._context, domain_id=domain)
-        self._node = rclpy.create_node('signal_stress_feed', context=self._context)
-        joints = self._node.create_publisher(JointState, 'joint_states', qos.SENSOR)
-        imu = self._node.create_publisher(Imu, 'imu/data', qos.SENSOR)
-        state = JointState(name=['j'], position=[0.0])
-        sample = Imu()
-        sample.orientation.w = 1.0
-
-        def publish() -> None:
-            joints.publish(state)
-            imu.publish(sample)
-
-        self._node.create_timer(0.001, publish)
+        self._node = KinematicRobot(rate_hz=1000.0, context=self._context)
         self._executor = SingleThreadedExecutor(context=self._context)
         self._executor.add_node(self._node)
         self._thread = threading.Thread(target=self._spin, daemon=True)
