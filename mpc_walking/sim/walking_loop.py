@@ -325,4 +325,4 @@ class WalkingLoop:
                                else np.zeros(len(measured)))
         log.limited.append(bool(getattr(command, 'limited', False)))
         log.states.append(self.supervisor.state.value)
-        log.modes.append(self.planner.mode.value)
+        log.modes.append(self.planner.state.mode.value)

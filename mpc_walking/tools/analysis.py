@@ -110,18 +110,18 @@ def simulate(config: MpcConfig, command: VelocityCommand, iterations: int) -> Ex
     planner = WalkPlanner(config, *standing_feet(config))
     walk = ExecutedWalk(config, command)
     for _ in range(iterations):
-        support_before = planner.support_foot
+        support_before = planner.state.support
         plan = planner.step(command)
         walk.plans.append(plan)
         walk.reach_violation.append(reach_violation(plan, config))
-        walk.time.append(planner.time)
+        walk.time.append(planner.state.time)
         walk.com.append(planner.com_state)
         walk.zmp.append(planner.zmp)
-        walk.heading.append(planner.heading)
+        walk.heading.append(planner.state.heading)
         walk.polygon.append(planner.support_polygon)
-        walk.starting.append(planner.starting)
-        if planner.support_foot != support_before and not plan.starting:
-            walk.landings.append((support_before, planner.support_foot))
+        walk.starting.append(planner.state.starting)
+        if planner.state.support != support_before and not plan.starting:
+            walk.landings.append((support_before, planner.state.support))
     return walk
 
 

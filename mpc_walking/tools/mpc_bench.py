@@ -57,8 +57,8 @@ def record(config: MpcConfig, experiment_index: int, iterations: int) -> Recorde
     command = PAPER_EXPERIMENTS[experiment_index].command
     planner = WalkPlanner(config, *standing_feet(config))
     recorded = Recorded([], [], [], [], [], [])
-    build = planner._walking_qp.build  # noqa: SLF001 -- observe without changing the planner
-    solver = planner._solver  # noqa: SLF001
+    build = planner.problems.walking.build  # (observed without changing the planner)
+    solver = planner.solver
     solve = solver.solve
 
     def observed_build(inputs):  # type: ignore[no-untyped-def]
@@ -71,7 +71,7 @@ def record(config: MpcConfig, experiment_index: int, iterations: int) -> Recorde
             recorded.guesses.append((x0, z0))
         return solve(problem, x0, z0)
 
-    planner._walking_qp.build = observed_build  # type: ignore[method-assign]
+    planner.problems.walking.build = observed_build  # type: ignore[method-assign]
     solver.solve = observed_solve  # type: ignore[method-assign]
     for _ in range(iterations):
         plan = planner.step(command)

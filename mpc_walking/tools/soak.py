@@ -91,7 +91,7 @@ def soak(duration: float, report: float, seed: int = 0) -> bool:
                          f'{"-":>7s}')
                 print(f'{elapsed:8.0f} {time.monotonic() - wall_start:8.0f} '
                       f'{resident_memory():9.1f} {stats} {window_misses:6d} {state:>14s} '
-                      f'{refused:7d} {planner.planner.mode.value:>9s} '
+                      f'{refused:7d} {planner.planner.state.mode.value:>9s} '
                       f'{graph.non_finite:4d} {graph.out_of_limits:4d}', flush=True)
         alive = graph.alive()
         ran = graph.leg_ik is not None and graph.leg_ik.supervisor.state is not ServoState.HOLDING

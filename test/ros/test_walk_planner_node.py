@@ -329,7 +329,7 @@ def test_looking_for_pushes_between_samples_keeps_one_plan_per_sample():
         assert before > 0
         assert ros.spin_until(lambda: len(plans) - before == 10)
         # The planner's own clock stepped once per plan, by a sample.
-        assert ros.node.planner.time == pytest.approx(
+        assert ros.node.planner.state.time == pytest.approx(
             ROBOT_GAIT.sample_period * ros.node.counters.cycles)
     finally:
         ros.close()

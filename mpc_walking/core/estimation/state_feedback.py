@@ -230,7 +230,7 @@ class StateFeedback:
         self.contact, self.estimate = estimate.contact, estimate
         com, com_velocity = estimate.com[:2], estimate.com_velocity[:2]
         side = estimate.support
-        if planner.swing_foot_in_air and side is not planner.support_foot.side:
+        if planner.swing_foot_in_air and side is not planner.state.support.side:
             # The weight is on the foot the plan has in the air (it touches down early):
             # where it is, the plan does not say (its lift-off pose is a step behind). The
             # plan's support foot has not moved: the CoM from there, through the legs'
@@ -239,7 +239,7 @@ class StateFeedback:
             com = rotate_planar(turn, com - estimate.other_sole[:2])
             com_velocity = rotate_planar(turn, com_velocity)
             side = side.other
-        foot = planner.planned_foot(side)
+        foot = planner.state.planned_foot(side)
         position = foot.position + rotate_planar(foot.yaw, com)
         velocity = rotate_planar(foot.yaw, com_velocity)
         return position, velocity

@@ -53,15 +53,15 @@ class WalkingState:
         :param stopping: whether the command it walks on is zero.
         :return: the state.
         """
-        mode = planner.mode
+        mode = planner.state.mode
         if mode is GaitMode.STANDING:
             phase, support = WalkingPhase.STANDING, 'both'
         else:
             phase = WalkingPhase(mode.value)
             if phase is WalkingPhase.WALKING and stopping:
                 phase = WalkingPhase.STOPPING
-            support = planner.support_foot.side.name.lower()
-        return cls(phase, support, planner.steps_taken, enabled, planner.recovering)
+            support = planner.state.support.side.name.lower()
+        return cls(phase, support, planner.state.steps_taken, enabled, planner.recovering)
 
     def text(self) -> str:
         """Return the state as a one-line YAML mapping (what ``walk/state`` carries)."""

@@ -34,10 +34,10 @@ def test_a_swing_foot_touching_down_early_does_not_move_the_measured_com_by_a_st
     planner = WalkPlanner(ROBOT_GAIT, LEFT, RIGHT)
     for _ in range(24):
         plan = planner.step(VelocityCommand(0.15))
-    assert planner.mode is GaitMode.WALKING
-    support, target = planner.support_foot, plan.footsteps[0]
+    assert planner.state.mode is GaitMode.WALKING
+    support, target = planner.state.support, plan.footsteps[0]
     # The swing foot's lift-off pose in the plan is a step behind where it lands.
-    assert np.hypot(*(planner.planned_foot(target.side).position - target.position)) > 0.05
+    assert np.hypot(*(planner.state.planned_foot(target.side).position - target.position)) > 0.05
     truth = planner.com_state[0] + np.array([0.01, 0.0])
     feedback = StateFeedback(_EarlyTouchdown(target, support, truth), 1.0, 1.0)
     status = feedback.correct(planner, 0.0, JointMeasurement(0.0, {}, {}),

@@ -141,7 +141,7 @@ def test_a_plan_that_does_not_continue_the_tracked_one_is_refused():
     # A second planner on the same topics, its world 4.4 m away, interleaved with the first.
     left, right = standing_feet(config)
     other = WalkPlanner(config, replace(left, x=4.4), replace(right, x=4.4),
-                        start_time=planner.time)
+                        start_time=planner.state.time)
     commands = []
     for _ in range(6):
         supervisor.receive(other.step(VelocityCommand(0.1)).trajectory)

@@ -50,7 +50,7 @@ def test_random_qps_match_the_exact_solver_cold_and_hot(seed):
 def test_walking_qps_match_the_exact_solver_and_hot_starts_are_short():
     config = MpcConfig(zmp_weight=1e-6)
     planner = WalkPlanner(config, *standing_feet(config))
-    assert isinstance(planner._solver, ActiveSetSolver)
+    assert isinstance(planner.solver, ActiveSetSolver)
     command = VelocityCommand(0.2, 0.05, 0.17)
     planner.step(command)  # walking starts: the QP of the next cycles is built before step
     iterations = []
@@ -64,7 +64,7 @@ def test_walking_qps_match_the_exact_solver_and_hot_starts_are_short():
         np.testing.assert_allclose(qp.footsteps(solution)[0], qp.footsteps(x)[0], atol=1e-8)
         if dual is not None:
             iterations.append(plan.iterations)
-    assert planner._solver.fallbacks == 0
+    assert planner.solver.fallbacks == 0
     # About 50 rows are active: a cold start adds them one by one, a hot start a few.
     assert np.median(iterations) <= 3
 
@@ -150,7 +150,7 @@ def test_a_step_change_costs_few_iterations_walking_straight():
         planner.step(command)
     at_step_change = []
     for _ in range(30):
-        phase = planner._samples_into_step
+        phase = planner.state.samples_into_step
         plan = planner.step(command)
         if phase == 0:
             at_step_change.append(plan.iterations)

@@ -58,7 +58,7 @@ def test_walks_every_direction_and_comes_to_rest(omnidirectional):
     positions = np.array([plan.com_position[0] for plan, _, _ in plans])
     assert positions[39, 0] - positions[10, 0] > 0.4          # forward
     assert positions[69, 1] - positions[40, 1] > 0.3          # sideways, left
-    assert abs(planner.heading) > 1.0                          # turned
+    assert abs(planner.state.heading) > 1.0                          # turned
 
 
 def test_zmp_stays_in_the_support_polygon_throughout(omnidirectional):

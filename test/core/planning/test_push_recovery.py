@@ -54,7 +54,7 @@ def _pushed_sideways_in_single_support(**planner_options):
     state = planner.com_state
     planner.correct_com(state[0], 1.0, state[1] + np.array([0.0, -0.4]), 1.0)
     planner.begin_recovery(np.array([0.0, -0.06]))
-    support = planner.support_foot
+    support = planner.state.support
     predicted, measured = state[1, 1], state[1, 1] - 0.4
     return planner.step(WALK), support, predicted, measured
 
@@ -87,13 +87,13 @@ def test_a_standing_robot_pushed_beyond_its_ankles_steps_with_the_foot_on_the_pu
                           (np.array([0.0, -0.05]), Side.RIGHT)):
         planner = WalkPlanner(ROBOT_GAIT, LEFT, RIGHT)
         planner.step(VelocityCommand())
-        assert planner.mode is GaitMode.STANDING
+        assert planner.state.mode is GaitMode.STANDING
         state = planner.com_state
         # 0.6 m/s sideways: more than the ankles can stop over the feet.
         planner.correct_com(state[0], 1.0, 12.0 * toward, 1.0)
         planner.begin_recovery(toward)
         plan = planner.step(VelocityCommand())
-        assert planner.mode is GaitMode.WALKING
+        assert planner.state.mode is GaitMode.WALKING
         step = plan.trajectory.steps[0]
         assert step.side is first
         assert math.copysign(1.0, step.target.y) == math.copysign(1.0, toward[1])
@@ -107,7 +107,7 @@ def test_a_small_push_standing_is_held_by_the_ankles():
     planner.correct_com(state[0], 1.0, np.array([0.05, 0.0]), 1.0)
     planner.begin_recovery(np.array([0.01, 0.0]))
     planner.step(VelocityCommand())
-    assert planner.mode is GaitMode.STANDING
+    assert planner.state.mode is GaitMode.STANDING
 
 
 class _StandingRobot:
@@ -118,7 +118,7 @@ class _StandingRobot:
 
     def estimate(self, positions, velocities, orientation, angular_velocity):
         support = Side.LEFT
-        foot = self.planner.planned_foot(support)
+        foot = self.planner.state.planned_foot(support)
         com = np.array([-0.08, 0.0]) - foot.position
         # The legs stand: the right sole 0.1 m right of the left one.
         return SimpleNamespace(contact=None, support=support, com=np.array([*com, 0.22]),
@@ -144,8 +144,8 @@ def test_an_error_that_outlasts_a_push_is_a_robot_not_following_the_plan():
     # Not followed for long, the plan starts over standing about the measured CoM, feet
     # side by side: a stance the legs take.
     assert feedback.restarts >= 1
-    assert planner.mode is GaitMode.STANDING
-    left, right = planner.planned_foot(Side.LEFT), planner.planned_foot(Side.RIGHT)
+    assert planner.state.mode is GaitMode.STANDING
+    left, right = planner.state.planned_foot(Side.LEFT), planner.state.planned_foot(Side.RIGHT)
     np.testing.assert_allclose((left.position + right.position) / 2.0, [-0.08, 0.0], atol=0.02)
     assert abs(np.hypot(*(left.position - right.position)) - 0.1) < 1e-9
 
@@ -195,8 +195,8 @@ def test_a_standing_robot_steps_on_the_measured_state_not_on_the_blend():
         planner.begin_recovery(velocity / 10.0,
                                None if given is None else (state[0], given))
         planner.step(VelocityCommand())
-    assert blended.mode is GaitMode.STANDING
-    assert measured.mode is GaitMode.WALKING
+    assert blended.state.mode is GaitMode.STANDING
+    assert measured.state.mode is GaitMode.WALKING
     np.testing.assert_allclose(measured.com_state[1], velocity, atol=0.1)
 
 
@@ -206,7 +206,7 @@ def test_a_measured_state_the_ankles_hold_keeps_the_robot_standing():
     state = planner.com_state
     planner.begin_recovery(np.array([0.01, 0.0]), (state[0], np.array([0.05, 0.0])))
     planner.step(VelocityCommand())
-    assert planner.mode is GaitMode.STANDING
+    assert planner.state.mode is GaitMode.STANDING
 
 
 def test_a_measured_state_given_while_walking_is_not_used_once_standing_later():
@@ -217,25 +217,25 @@ def test_a_measured_state_given_while_walking_is_not_used_once_standing_later():
     planner.step(WALK)
     for _ in range(60):
         planner.step(VelocityCommand())
-    assert planner.mode is GaitMode.STANDING
+    assert planner.state.mode is GaitMode.STANDING
 
 
 def test_a_recovery_ends_at_a_touchdown_not_with_a_foot_in_the_air():
     # Pushed two samples into a step: the recovery time (a whole number of steps here)
     # runs out two samples into a later step, whose foot was placed by the recovery QP.
     planner = _walked(22)
-    assert planner._samples_into_step == 2
+    assert planner.state.samples_into_step == 2
     state = planner.com_state
     planner.correct_com(state[0], 1.0, state[1] + np.array([0.0, -0.08]), 1.0)
     planner.begin_recovery(np.array([0.0, -0.04]))
     cycles = round(ROBOT_GAIT.recovery_time / ROBOT_GAIT.sample_period)
     for _ in range(cycles):
         planner.step(WALK)
-    assert planner._samples_into_step == 2
+    assert planner.state.samples_into_step == 2
     # Past the recovery time, mid-step: still recovering (the same footstep weight) until
     # the foot in the air has landed.
-    landed = planner.steps_taken
-    while planner.steps_taken == landed:
+    landed = planner.state.steps_taken
+    while planner.state.steps_taken == landed:
         assert planner.recovering
         planner.step(WALK)
     assert not planner.recovering

@@ -84,7 +84,7 @@ class _PushedRobot:
         self.planner, self.offset, self.extra = planner, offset, extra_velocity
 
     def estimate(self, positions, velocities, orientation, angular_velocity):
-        foot = self.planner.planned_foot(Side.LEFT)
+        foot = self.planner.state.planned_foot(Side.LEFT)
         state = self.planner.state_at(self.offset)
         return SimpleNamespace(contact=None, support=Side.LEFT,
                                com=np.array([*(state[0] - foot.position), 0.22]),

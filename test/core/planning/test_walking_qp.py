@@ -104,8 +104,8 @@ def test_zmp_rows_are_the_rotated_rectangles_of_the_support_feet():
     # d(theta) . (Z_u jerks - U f + Z_s x) <= half extents.
     planner, command = _planner_after(13, VelocityCommand(0.1, 0.05, 0.4))
     qp, _, _ = planner.build_qp(command)
-    inputs = planner._inputs(planner._schedule(), command)
-    problem, layout, pred = qp.problem, qp.layout, planner._walking_qp.prediction
+    inputs = planner.inputs(command)
+    problem, layout, pred = qp.problem, qp.layout, planner.problems.walking.prediction
     schedule = inputs.schedule
     assert inputs.support.yaw != 0.0
     np.testing.assert_allclose(qp.rotation @ [1.0, 0.0],
