@@ -5,8 +5,9 @@ MuJoCo imports a URDF as a fixed-base tree without actuators; this adds what a p
 simulation of the robot needs: a free joint on the root link, a position servo on every
 revolute joint (stiffness, torque limit, damping, armature, dry friction of
 :class:`~mpc_walking.sim.config.SimConfig`), a floor (friction and tilt), an IMU site on the
-torso, sole sites, and optionally a payload. Only robot-floor contacts are simulated: the
-URDF's boxes are coarse and self-contacts between them would be artefacts.
+torso, sole sites, and optionally a payload, drawn link masses, a shifted torso CoM and
+bumps on the floor. Only robot-floor contacts are simulated: the URDF's boxes are coarse and
+self-contacts between them would be artefacts.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from pathlib import Path
 
 from mpc_walking.sim.config import SimConfig
 import mujoco
+import numpy as np
 
 ROOT_BODY = 'body_link'
 IMU_SITE = 'imu'
@@ -24,6 +26,8 @@ SOLE_SITES = {'l_sole': 'l_ank_roll_link', 'r_sole': 'r_ank_roll_link'}
 FOOT_BODIES = {'left': 'l_ank_roll_link', 'right': 'r_ank_roll_link'}
 _ROBOT_CONTACT = (1, 0)   # contype, conaffinity: robot geoms touch only the floor
 _FLOOR_CONTACT = (0, 1)
+BUMP_AREA = 2.0
+"""Bumps are drawn within this distance of the start along x and y [m]."""
 
 
 @dataclass(frozen=True)
@@ -74,9 +78,18 @@ def build_model(urdf_path: Path, config: SimConfig) -> SimModel:
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     # Elliptic friction cones with a high impedance ratio: MuJoCo's soft contacts otherwise
     # let a loaded foot creep a few millimetres per stance, which a rubber sole does not.
-    spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    spec.option.cone = (mujoco.mjtCone.mjCONE_PYRAMIDAL if config.pyramidal_cone
+                        else mujoco.mjtCone.mjCONE_ELLIPTIC)
     spec.option.impratio = 10.0
+    rng = np.random.default_rng(config.model_rng_seed)
+    if config.link_mass_spread > 0.0:
+        for body in spec.bodies:
+            if body.mass > 0.0:
+                factor = rng.uniform(1.0 - config.link_mass_spread, 1.0 + config.link_mass_spread)
+                body.mass *= factor
+                body.fullinertia = body.fullinertia * factor
     root = spec.body(ROOT_BODY)
+    root.ipos = root.ipos + np.asarray(config.torso_com_offset)
     root.add_freejoint(name='root')
     root.add_site(name=IMU_SITE, pos=[0.0, 0.0, 0.05])
     for sensor, kind in (('accelerometer', mujoco.mjtSensor.mjSENS_ACCELEROMETER),
@@ -95,11 +108,13 @@ def build_model(urdf_path: Path, config: SimConfig) -> SimModel:
     for geom in spec.geoms:
         geom.contype, geom.conaffinity = _ROBOT_CONTACT
         geom.friction = [config.friction, 0.005, 0.0001]
-        geom.condim = 4   # torsional friction: a flat foot resists twisting
+        geom.condim = config.contact_condim   # 4: a flat foot resists twisting
+        _set_contact(geom, config)
     floor = spec.worldbody.add_geom(
         name='floor', type=mujoco.mjtGeom.mjGEOM_PLANE, size=[10.0, 10.0, 0.05],
-        friction=[config.friction, 0.005, 0.0001], condim=4)
+        friction=[config.friction, 0.005, 0.0001], condim=config.contact_condim)
     floor.contype, floor.conaffinity = _FLOOR_CONTACT
+    _set_contact(floor, config)
     # A checker floor (0.1 m squares) so that a video shows the motion.
     spec.add_texture(name='grid', type=mujoco.mjtTexture.mjTEXTURE_2D,
                      builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER, width=256, height=256,
@@ -111,6 +126,8 @@ def build_model(urdf_path: Path, config: SimConfig) -> SimModel:
     floor.material = 'grid'
     half = config.floor_tilt / 2.0
     floor.quat = [math.cos(half), 0.0, -math.sin(half), 0.0]
+    if config.bump_height > 0.0:
+        _add_bumps(spec, config, rng, floor.quat)
     spec.worldbody.add_light(pos=[0.0, 0.0, 3.0], dir=[0.0, 0.0, -1.0])
     names = []
     kp = config.servo_kp * config.servo_gain_scale
@@ -128,3 +145,26 @@ def build_model(urdf_path: Path, config: SimConfig) -> SimModel:
         actuator.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
         names.append(joint.name)
     return SimModel(spec.compile(), tuple(names), offsets)
+
+
+def _set_contact(geom: mujoco.MjsGeom, config: SimConfig) -> None:
+    """Give a geom the configured contact softness (MuJoCo's defaults are the nominal)."""
+    geom.solref = [config.contact_timeconst, config.contact_dampratio]
+    geom.solimp = [*config.contact_solimp, 0.5, 2.0]
+
+
+def _add_bumps(spec: mujoco.MjSpec, config: SimConfig, rng: np.random.Generator,
+               floor_quat: list[float]) -> None:
+    """Lay thin plates on the floor, up to ``bump_height`` high, where the robot walks."""
+    slope = math.tan(config.floor_tilt)
+    for index in range(config.bump_count):
+        x, y = rng.uniform(-BUMP_AREA, BUMP_AREA, 2)
+        half_x, half_y = rng.uniform(0.03, 0.12, 2)
+        half_height = rng.uniform(0.2, 1.0) * config.bump_height / 2.0
+        bump = spec.worldbody.add_geom(
+            name=f'bump{index}', type=mujoco.mjtGeom.mjGEOM_BOX,
+            size=[half_x, half_y, half_height], pos=[x, y, x * slope + half_height],
+            quat=floor_quat, friction=[config.friction, 0.005, 0.0001],
+            condim=config.contact_condim, rgba=[0.3, 0.3, 0.35, 1.0])
+        bump.contype, bump.conaffinity = _FLOOR_CONTACT
+        _set_contact(bump, config)

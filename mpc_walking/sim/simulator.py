@@ -6,12 +6,15 @@ torso IMU) is kept apart from what only an evaluation may read (:class:`GroundTr
 pose and twist, CoM, each foot's contact force and centre of pressure). The IMU behaves as a
 6-axis unit with an attitude filter: roll and pitch are gravity-referenced, the yaw drifts
 with the integrated gyro bias and noise. Commands reach the servos after
-``command_latency``. Deterministic for a seed.
+``command_latency`` (plus a jitter, in order), through the gearbox's backlash. The encoders
+and the IMU are sampled at their own periods and read after their delays; the encoders
+count whole ticks. Deterministic for a seed.
 """
 
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass
 import math
 from pathlib import Path
@@ -114,6 +117,48 @@ def _xyzw(wxyz: FloatArray) -> FloatArray:
     return np.array([wxyz[1], wxyz[2], wxyz[3], wxyz[0]])
 
 
+class _SampledChannel:
+    """
+    A sensor sampled every ``period`` and read ``delay`` after each sample.
+
+    With neither, a read is the sensor now (and nothing is stored).
+
+    :param period: sampling period (0: every physics step) [s].
+    :param delay: transport delay [s].
+    """
+
+    def __init__(self, period: float, delay: float) -> None:
+        self.period, self.delay = period, delay
+        self.active = period > 0.0 or delay > 0.0
+        self._next = 0.0
+        self._samples: deque[tuple[float, tuple[FloatArray, ...]]] = deque()
+        self._latest: tuple[FloatArray, ...] | None = None
+
+    def clear(self) -> None:
+        """Forget every sample (the clock restarts at 0)."""
+        self._next = 0.0
+        self._samples.clear()
+        self._latest = None
+
+    def due(self, now: float) -> bool:
+        """Return True when a sample is to be taken at this time [s]."""
+        return self.active and now >= self._next - 1e-9
+
+    def record(self, now: float, sample: tuple[FloatArray, ...]) -> None:
+        """Store a sample taken now [s]."""
+        self._samples.append((now + self.delay, sample))
+        self._next = now + self.period if self.period > 0.0 else now
+
+    def read(self, now: float, current: Callable[[], tuple[FloatArray, ...]]
+             ) -> tuple[FloatArray, ...]:
+        """Return the newest sample delivered by now; the sensor now before the first."""
+        if not self.active:
+            return current()
+        while self._samples and self._samples[0][0] <= now + 1e-9:
+            self._latest = self._samples.popleft()[1]
+        return current() if self._latest is None else self._latest
+
+
 class Simulator:
     """
     Step the robot's physics under position commands.
@@ -135,6 +180,9 @@ class Simulator:
         self._sole_sites = {'left': self.model.site('l_sole').id,
                             'right': self.model.site('r_sole').id}
         self._floor = self.model.geom('floor').id
+        self._ground = {self._floor} | {
+            self.model.geom(f'bump{i}').id for i in range(self.config.bump_count)
+            if self.config.bump_height > 0.0}
         self._sensor = {name: self.model.sensor(name).adr[0]
                         for name in ('accelerometer', 'gyro', 'orientation')}
         self._rng = np.random.default_rng(self.config.seed)
@@ -142,6 +190,11 @@ class Simulator:
         self._push_until = -math.inf
         self._yaw_error = 0.0
         self._index = {name: i for i, name in enumerate(self.joint_names)}
+        self._target = np.zeros(len(self.joint_names))
+        self._last_release = -math.inf
+        self._joint_channel = _SampledChannel(self.config.joint_state_period,
+                                              self.config.joint_state_delay)
+        self._imu_channel = _SampledChannel(self.config.imu_period, self.config.imu_delay)
 
     @property
     def time(self) -> float:
@@ -161,6 +214,8 @@ class Simulator:
             target[self._index[name]] = value
         self.data.qpos[self._qpos_address] = target
         self.data.ctrl[:] = target
+        self._target = target.copy()
+        self._last_release = -math.inf
         mujoco.mj_kinematics(self.model, self.data)
         lowest = min(self.data.site_xpos[s][2] for s in self._sole_sites.values())
         self.data.qpos[2] -= lowest - 0.0005
@@ -170,6 +225,8 @@ class Simulator:
         self.step(settle)
         self.data.time = 0.0
         self._yaw_error = 0.0   # the IMU's attitude filter starts now
+        self._joint_channel.clear()
+        self._imu_channel.clear()
 
     def command(self, names: tuple[str, ...] | list[str], positions: FloatArray) -> None:
         """
@@ -181,10 +238,16 @@ class Simulator:
         """
         if len(names) != len(positions) or not np.all(np.isfinite(positions)):
             raise ValueError('a command needs one finite position per joint name')
-        ctrl = (self._pending[-1][1] if self._pending else self.data.ctrl).copy()
+        ctrl = (self._pending[-1][1] if self._pending else self._target).copy()
         for name, value in zip(names, positions):
             ctrl[self._index[name]] = value
-        self._pending.append((self.time + self.config.command_latency, ctrl))
+        release = self.time + self.config.command_latency
+        if self.config.latency_jitter > 0.0:
+            # A bus delivers in order: a command never overtakes the one before.
+            release = max(release + self.config.latency_jitter * float(self._rng.random()),
+                          self._last_release)
+        self._last_release = release
+        self._pending.append((release, ctrl))
 
     def push(self, force: FloatArray, duration: float) -> None:
         """
@@ -202,21 +265,53 @@ class Simulator:
 
         :param duration: time to advance [s].
         """
-        dt = self.config.timestep
+        cfg = self.config
+        dt = cfg.timestep
+        play = cfg.backlash / 2.0
         for _ in range(max(1, round(duration / dt))):
             while self._pending and self._pending[0][0] <= self.time + 1e-9:
-                self.data.ctrl[:] = self._pending.popleft()[1]
+                self._target = self._pending.popleft()[1]
+            if play > 0.0:
+                # The servo drives the joint only once the gear's play is taken up: a dead
+                # band of half the backlash each side of the target.
+                q = self.data.qpos[self._qpos_address]
+                error = self._target - q
+                self.data.ctrl[:] = q + np.sign(error) * np.maximum(np.abs(error) - play, 0.0)
+            else:
+                self.data.ctrl[:] = self._target
             if self.time >= self._push_until - 1e-9:
                 self.data.xfrc_applied[self._root, :3] = 0.0
             mujoco.mj_step(self.model, self.data)
-            yaw_rate_error = self.config.gyro_bias
-            if self.config.gyro_noise > 0.0:
+            yaw_rate_error = cfg.gyro_bias
+            if cfg.gyro_noise > 0.0:
                 # Approximating the filter's yaw error by the integrated z-gyro error.
-                yaw_rate_error += self.config.gyro_noise * float(self._rng.standard_normal())
+                yaw_rate_error += cfg.gyro_noise * float(self._rng.standard_normal())
             self._yaw_error += yaw_rate_error * dt
+            if self._joint_channel.due(self.time):
+                self._joint_channel.record(self.time, self._joint_sample())
+            if self._imu_channel.due(self.time):
+                self._imu_channel.record(self.time, self._imu_sample())
 
     def sensors(self) -> SensorReading:
-        """Return what the robot's encoders, servos and IMU measure now."""
+        """Return what the robot's encoders, servos and IMU measure (as last delivered)."""
+        positions, velocities, efforts = self._joint_channel.read(self.time, self._joint_sample)
+        orientation, gyro, accel = self._imu_channel.read(self.time, self._imu_sample)
+        return SensorReading(
+            time=self.time, joint_names=self.joint_names, positions=positions,
+            velocities=velocities, efforts=efforts, orientation=orientation,
+            angular_velocity=gyro, linear_acceleration=accel)
+
+    def _joint_sample(self) -> tuple[FloatArray, ...]:
+        """Return the encoders and servo torques now: positions, velocities, efforts."""
+        d = self.data
+        positions = d.qpos[self._qpos_address].copy()
+        if self.config.encoder_ticks:
+            tick = 2.0 * math.pi / self.config.encoder_ticks
+            positions = np.round(positions / tick) * tick
+        return positions, d.qvel[self._dof_address].copy(), d.actuator_force.copy()
+
+    def _imu_sample(self) -> tuple[FloatArray, ...]:
+        """Return the IMU now: orientation (x, y, z, w), gyro, accelerometer."""
         d, cfg = self.data, self.config
         gyro = d.sensordata[self._sensor['gyro']:self._sensor['gyro'] + 3].copy()
         accel = d.sensordata[self._sensor['accelerometer']:self._sensor['accelerometer'] + 3]
@@ -231,12 +326,7 @@ class Simulator:
         drift = np.array([math.cos(half), 0.0, 0.0, math.sin(half)])
         measured = np.zeros(4)
         mujoco.mju_mulQuat(measured, drift, wxyz.copy())
-        return SensorReading(
-            time=self.time, joint_names=self.joint_names,
-            positions=d.qpos[self._qpos_address].copy(),
-            velocities=d.qvel[self._dof_address].copy(),
-            efforts=d.actuator_force.copy(), orientation=_xyzw(measured),
-            angular_velocity=gyro, linear_acceleration=accel)
+        return _xyzw(measured), gyro, accel
 
     def ground_truth(self) -> GroundTruth:
         """Return the true state (evaluation only: a controller must not read it)."""
@@ -283,16 +373,16 @@ class Simulator:
         for i in range(d.ncon):
             contact = d.contact[i]
             geoms = (contact.geom1, contact.geom2)
-            if self._floor not in geoms:
+            if not self._ground & set(geoms):
                 continue
-            other = geoms[1] if geoms[0] == self._floor else geoms[0]
+            other = geoms[1] if geoms[0] in self._ground else geoms[0]
             side = body_side.get(int(m.geom_bodyid[other]))
             if side is None:
                 continue
             mujoco.mj_contactForce(m, d, i, wrench)
             frame = contact.frame.reshape(3, 3)
             force = frame.T @ wrench[:3]
-            if geoms[0] != self._floor:
+            if geoms[0] not in self._ground:
                 force = -force   # the force is on geom2 from geom1: make it on the foot
             forces[side] += force
             moments[side] += force[2] * contact.pos
