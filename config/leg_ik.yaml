@@ -11,7 +11,7 @@ leg_ik:
     left_sole_frame: 'l_sole'
     right_sole_frame: 'r_sole'
     robot_description_file: ''
-    robot_description_wait: 1.0
+    robot_description_wait: 0.0
     autostart: true
     com_height: 0.22
     stance_width: 0.1

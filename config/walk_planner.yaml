@@ -62,5 +62,5 @@ walk_planner:
     left_sole_frame: 'l_sole'
     right_sole_frame: 'r_sole'
     robot_description_file: ''
-    robot_description_wait: 1.0
+    robot_description_wait: 0.0
     autostart: true

@@ -42,9 +42,10 @@ def generate_launch_description():
         description = Node(
             package='mpc_walking', executable='robot_description_publisher', output='screen',
             parameters=[{'robot_description_file': urdf}])
-    # The robot from the topic: no file, and time for the publisher to come up.
+    # The robot from the topic: no file, and waiting for it as long as it takes (never the
+    # package's URDF on another robot).
     from_topic = {'use_sim_time': use_sim_time, 'robot_description_file': '',
-                  'robot_description_wait': 30.0}
+                  'robot_description_wait': 0.0}
     return LaunchDescription([
         DeclareLaunchArgument('use_sim_time', default_value='false',
                               description='follow /clock (simulation or bag replay)'),

@@ -164,9 +164,10 @@ ROBOT_PARAMETERS = (
     _spec('right_sole_frame', 'r_sole', 'URDF frame at the centre of the right sole'),
     _spec('robot_description_file', '',
           'URDF of the robot (empty: the latched robot_description topic)'),
-    _spec('robot_description_wait', 1.0,
+    _spec('robot_description_wait', 0.0,
           'with no robot_description_file, how long to wait for robot_description before '
-          "using the package's URDF (0: do not wait) [s]", 0.0, 600.0),
+          "using the package's URDF, with a warning (0: as long as it takes) [s]",
+          0.0, 600.0),
 )
 
 NODE_PARAMETERS = (

@@ -4,11 +4,16 @@ Find the robot description and build the robot model from ROS parameters.
 The URDF comes from ``robot_description_file`` when it is set, else from the latched
 ``robot_description`` topic (robot_state_publisher's, or the launch file's
 ``robot_description_publisher``), so the nodes, robot_state_publisher and RViz see the same
-robot. Nothing there within ``robot_description_wait``: the package's own URDF, with a warning.
+robot. With no file the nodes wait for the topic as long as it takes, logging every
+:data:`WAIT_LOG_PERIOD` that they wait (as ros2_control's controller manager does): on a
+loaded machine discovery alone took 1.5 s, and a node that gave up after 1 s ran the
+package's URDF on someone else's robot. Only a positive ``robot_description_wait`` falls
+back to the package's URDF after that long, with a warning.
 """
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 import time
 from typing import Any
@@ -22,6 +27,8 @@ from std_msgs.msg import String
 
 DEFAULT_URDF = 'op3_like.urdf'
 TOPIC = 'robot_description'
+WAIT_LOG_PERIOD = 5.0
+"""How often a node waiting for the robot description says so [s]."""
 
 
 def robot_description_path(configured: str) -> Path:
@@ -39,28 +46,39 @@ def robot_description_path(configured: str) -> Path:
         return Path(__file__).resolve().parents[2] / 'urdf' / DEFAULT_URDF
 
 
-def receive_robot_description(node: Node, wait: float) -> str | None:
+def receive_robot_description(node: Node, wait: float,
+                              log_period: float = WAIT_LOG_PERIOD) -> str | None:
     """
     Return the URDF on the latched ``robot_description`` topic, waiting for it.
 
     Called while the node is built, before an executor spins it: it spins the node itself.
 
     :param node: the node (not yet added to an executor).
-    :param wait: the longest wait, wall time [s].
-    :return: the URDF (XML text), or None when nothing came.
+    :param wait: the longest wait, wall time (0: as long as it takes) [s].
+    :param log_period: how often the wait is logged [s].
+    :return: the URDF (XML text), or None when nothing came (or the context shut down).
     """
     received: list[str] = []
 
     def store(msg: String) -> None:
         received.append(msg.data)
 
+    topic = node.resolve_topic_name(TOPIC)
     subscription = node.create_subscription(String, TOPIC, store, qos.DESCRIPTION)
     executor = SingleThreadedExecutor(context=node.context)
     executor.add_node(node)
-    deadline = time.monotonic() + wait
+    start = time.monotonic()
+    deadline = start + wait if wait > 0.0 else math.inf
+    next_log = start + log_period
     try:
-        while not received and time.monotonic() < deadline:
-            executor.spin_once(timeout_sec=min(0.05, wait))
+        while not received and time.monotonic() < deadline and node.context.ok():
+            executor.spin_once(timeout_sec=0.05)
+            if time.monotonic() >= next_log and not received:
+                next_log += log_period
+                node.get_logger().info(
+                    f'waiting for the robot description on {topic} '
+                    f'({time.monotonic() - start:.0f} s; set robot_description_file to read '
+                    'a URDF file instead)')
     finally:
         executor.remove_node(node)
         node.destroy_subscription(subscription)
@@ -77,13 +95,16 @@ def robot_model(values: dict[str, Any], node: Node | None = None) -> RobotModel:
         ``robot_description`` topic (without a node, the package's URDF).
     :return: the model.
     :raises ModelError: when the URDF is missing or its legs do not fit.
+    :raises RuntimeError: when the node was shut down while it waited.
     """
     configured = str(values.get('robot_description_file', ''))
     left = LegSpec(tuple(values['left_leg_joints']), str(values['left_sole_frame']))
     right = LegSpec(tuple(values['right_leg_joints']), str(values['right_sole_frame']))
     if not configured and node is not None:
         wait = float(values.get('robot_description_wait', 0.0))
-        description = receive_robot_description(node, wait) if wait > 0.0 else None
+        description = receive_robot_description(node, wait)
+        if not node.context.ok():
+            raise RuntimeError('shut down while waiting for the robot description')
         if description is not None:
             node.get_logger().info(f'robot description from {node.resolve_topic_name(TOPIC)}')
             return RobotModel(description, left, right)

@@ -20,7 +20,8 @@ from __future__ import annotations
 
 import argparse
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from functools import partial
 import math
 from pathlib import Path
 import random
@@ -204,14 +205,39 @@ class Outcome:
     unsafe_commands: int
 
 
-def run(trial: Draw) -> Outcome:
+def controller_setup(overrides: tuple[tuple[str, float], ...] = ()) -> ControllerSetup:
+    """
+    Return the shipped controller with some fields changed (for a sweep).
+
+    :param overrides: dotted field paths below the setup (``legs.com_gain``,
+        ``legs.servo.tracking_gain``) and their values.
+    :return: the setup.
+    :raises ValueError: for a path that names no field.
+    """
+    setup = ControllerSetup()
+    for path, value in overrides:
+        names = path.split('.')
+        chain = [setup]
+        for name in names[:-1]:
+            chain.append(getattr(chain[-1], name))
+        if not hasattr(chain[-1], names[-1]):
+            raise ValueError(f'{path} names no field of the controller setup')
+        changed: Any = replace(chain[-1], **{names[-1]: value})
+        for parent, name in zip(reversed(chain[:-1]), reversed(names[:-1])):
+            changed = replace(parent, **{name: changed})
+        setup = changed
+    return setup
+
+
+def run(trial: Draw, overrides: tuple[tuple[str, float], ...] = ()) -> Outcome:
     """
     Run one trial in the in-process walking loop with the shipped configuration.
 
     :param trial: the draw.
+    :param overrides: controller fields changed from the shipped ones (a sweep).
     :return: its outcome.
     """
-    loop = WalkingLoop(ControllerSetup(), trial.sim)
+    loop = WalkingLoop(controller_setup(overrides), trial.sim)
     log = loop.run(trial.schedule)
     result = evaluate(log, trial.schedule)
     return Outcome(trial, result.fell_at, result.worst_velocity_error(), result.max_tilt,
@@ -318,7 +344,7 @@ def plot(outcomes: list[Outcome], path: Path) -> None:
     figure, axes = plt.subplots(figsize=(10, 0.32 * len(table) + 1.0))
     labels, colours = [], ('#9ecae1', '#4292c6', '#08519c')
     for row, (name, bins) in enumerate(table.items()):
-        for index, (label, falls, runs) in enumerate(bins):
+        for index, (_label, falls, runs) in enumerate(bins):
             rate = 100.0 * falls / runs if runs else 0.0
             axes.barh(row + (index - 1) * 0.27, rate, height=0.25,
                       color=colours[index % len(colours)])
@@ -362,7 +388,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--duration', type=float, default=60.0, help='schedule length [s]')
     parser.add_argument('--jobs', type=int, default=2, help='parallel processes')
     parser.add_argument('--out', type=Path, default=None, help='folder for the plot')
+    parser.add_argument('--set', action='append', default=[], metavar='FIELD=VALUE',
+                        help='change a controller field, e.g. legs.com_gain=0.1 (a sweep)')
     args = parser.parse_args(argv)
+    overrides = tuple((text.split('=')[0], float(text.split('=')[1])) for text in args.set)
+    controller_setup(overrides)  # (a wrong name fails here, not in every worker)
     if args.extremes:
         trials = extremes(args.duration)
     else:
@@ -373,7 +403,7 @@ def main(argv: list[str] | None = None) -> int:
           f'{"[%]":>6s}', flush=True)
     outcomes = []
     with ProcessPoolExecutor(max(1, args.jobs)) as pool:
-        for outcome in pool.map(run, trials):
+        for outcome in pool.map(partial(run, overrides=overrides), trials):
             print(_row(outcome), flush=True)
             outcomes.append(outcome)
     print('\n'.join(report(outcomes)))

@@ -24,6 +24,7 @@ import threading
 import time
 
 from mpc_walking.harness.kinematic_robot import KinematicRobot
+from mpc_walking.ros.robot_description import robot_description_path
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
@@ -70,6 +71,8 @@ def signal_once(node: str, signum: int, delay: float, env: dict[str, str]) -> Si
     :return: what happened.
     """
     module, ready, extra = NODES[node]
+    # The package's URDF file: no robot_description topic to wait for here.
+    extra = [*extra, '-p', f'robot_description_file:={robot_description_path("")}']
     process = subprocess.Popen([sys.executable, '-m', module, '--ros-args', *extra], env=env,
                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     assert process.stdout is not None

@@ -1,5 +1,6 @@
 """The robot description on the latched robot_description topic, published and read."""
 
+import threading
 import time
 
 from mpc_walking.harness.ros_graph import RosHarness
@@ -54,7 +55,32 @@ def test_with_no_file_the_nodes_read_the_topic(context, node_class):
         publisher_node.destroy_node()
 
 
-def test_nothing_on_the_topic_the_package_urdf_after_the_wait(context):
+@pytest.mark.parametrize('node_class', [WalkPlannerNode, LegIkNode])
+def test_by_default_the_nodes_wait_for_a_description_that_comes_late(context, node_class):
+    # robot_state_publisher up 1.5 s after the node (seen on a loaded 2-core machine): with
+    # the shipped parameters the node waits for it, it never runs the package's URDF.
+    renamed = PACKAGE_URDF.replace('"body_link"', '"pelvis_link"')
+    publisher_node = rclpy.create_node('robot_state_publisher', context=context)
+
+    def publish_late():
+        time.sleep(1.5)
+        publisher_node.create_publisher(String, 'robot_description', qos.DESCRIPTION).publish(
+            String(data=renamed))
+
+    late = threading.Thread(target=publish_late)
+    late.start()
+    start = time.monotonic()
+    node = node_class(context=context)
+    try:
+        assert time.monotonic() - start >= 1.5
+        assert node._model.root_link == 'pelvis_link'
+    finally:
+        late.join()
+        node.destroy_node()
+        publisher_node.destroy_node()
+
+
+def test_nothing_on_the_topic_the_package_urdf_after_a_wait_configured(context):
     start = time.monotonic()
     node = WalkPlannerNode(context=context, parameter_overrides=_overrides(
         robot_description_file='', robot_description_wait=0.3))

@@ -13,8 +13,8 @@ from dataclasses import dataclass
 from mpc_walking.core.geometry import edge_normals, SupportRectangle
 from mpc_walking.core.planning.config import MpcConfig
 from mpc_walking.core.planning.lipm import LipmAxis, PredictionMatrices
+from mpc_walking.core.planning.qp_layout import ConstraintLayout
 from mpc_walking.core.planning.qp_problem import QpProblem
-from mpc_walking.core.planning.walking_qp import ConstraintLayout
 import numpy as np
 from numpy.typing import NDArray
 

@@ -46,9 +46,9 @@ class WalkingCycle:
         Return the state's last solution moved one sample on (the warm start), or None.
 
         :param state: the state.
-        :return: the shifted solution.
+        :return: the shifted solution (None after a standing plan, which has no footsteps).
         """
-        if state.previous is None:
+        if state.previous is None or not len(state.previous.footsteps):
             return None
         return shift_previous(state.previous, state.samples_into_step == 0,
                               self._problems.walking)
