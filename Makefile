@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo experiments trials push-trials odometry-trials test bench lint clean
+.PHONY: demo experiments trials push-trials odometry-trials robustness test bench lint clean
 
 $(STAMP): requirements.txt constraints.txt
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -21,6 +21,9 @@ trials: $(STAMP)
 
 push-trials: $(STAMP)
 	$(PY) -m mpc_walking.sim.push_trials --out out
+
+robustness: $(STAMP)
+	$(PY) -m mpc_walking.sim.robustness --out out
 
 odometry-trials: $(STAMP)
 	$(PY) -m mpc_walking.sim.odometry_trials

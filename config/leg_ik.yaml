@@ -30,6 +30,7 @@ leg_ik:
     servo_armature: 0.045
     servo_torque_limit: 5.0
     servo_tracking_gain: 0.6
+    servo_tracking_filter_time: 0.0
     # balance feedback from imu/data
     balance_feedback: true
     balance_tilt_gain: 1.0
@@ -39,5 +40,6 @@ leg_ik:
     balance_swing_ramp: 0.0
     ground_slope: true
     com_gain: 0.25
+    com_filter_time: 0.0
     heading_gain: 1.0
     imu_timeout: 0.1

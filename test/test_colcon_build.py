@@ -93,12 +93,36 @@ def _start_then_interrupt(command, env, ready, timeout):
 
 
 def test_console_script_starts_the_node_and_exits_cleanly_on_sigint(install_base, tmp_path):
+    # As a user runs it: the robot description latched by the installed publisher, the
+    # node with its shipped parameter file (which waits for the description).
+    lib = install_base / 'mpc_walking' / 'lib' / 'mpc_walking'
+    share = install_base / 'mpc_walking' / 'share' / 'mpc_walking'
+    env = _installed_env(install_base, tmp_path)
+    publisher = subprocess.Popen(
+        [str(lib / 'robot_description_publisher'), '--ros-args', '-p',
+         f'robot_description_file:={share / "urdf" / "op3_like.urdf"}'], env=env,
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        output, code = _start_then_interrupt(
+            [str(lib / 'walk_planner'), '--ros-args', '--params-file',
+             str(share / 'config' / 'walk_planner.yaml')],
+            env, 'standing until cmd_vel', 30.0)
+    finally:
+        publisher.send_signal(signal.SIGINT)
+        publisher.wait(timeout=10)
+    assert 'robot description from' in output, output
+    assert 'standing until cmd_vel' in output, output
+    assert code == 0
+
+
+def test_with_no_description_the_node_waits_and_says_so(install_base, tmp_path):
     script = install_base / 'mpc_walking' / 'lib' / 'mpc_walking' / 'walk_planner'
     params = install_base / 'mpc_walking' / 'share' / 'mpc_walking' / 'config'
     output, code = _start_then_interrupt(
         [str(script), '--ros-args', '--params-file', str(params / 'walk_planner.yaml')],
-        _installed_env(install_base, tmp_path), 'standing until cmd_vel', 20.0)
-    assert 'standing until cmd_vel' in output, output
+        _installed_env(install_base, tmp_path), 'waiting for the robot description', 20.0)
+    assert 'waiting for the robot description on /robot_description' in output, output
+    assert 'op3_like.urdf' not in output
     assert code == 0
 
 

@@ -259,6 +259,8 @@ LEG_IK_PARAMETERS = (
           'largest torque the compensation may ask of a servo [N m]', 0.01, 1e3),
     _spec('servo_tracking_gain', _SERVO.tracking_gain,
           'share of the measured joint tracking error added to the command [-]', 0.0, 2.0),
+    _spec('servo_tracking_filter_time', _SERVO.tracking_filter_time,
+          'time constant of the low-pass on that tracking error (0: none) [s]', 0.0, 5.0),
     _spec('balance_feedback', True,
           'correct the torso attitude from imu/data (hip and ankle strategies)'),
     _spec('balance_tilt_gain', _BALANCE.tilt_gain,
@@ -279,6 +281,8 @@ LEG_IK_PARAMETERS = (
     _spec('com_gain', _LEGS.com_gain,
           'share of the measured CoM error from the plan taken off the CoM target [-]',
           0.0, 1.0),
+    _spec('com_filter_time', _LEGS.com_filter_time,
+          'time constant of the low-pass on that CoM error (0: none) [s]', 0.0, 5.0),
     _spec('heading_gain', _LEGS.heading_gain,
           "share of the IMU's heading error taken off each step's landing yaw [-]", 0.0, 1.0),
     _spec('imu_timeout', _LEGS.imu_timeout,
@@ -380,7 +384,8 @@ def leg_controller_config(values: dict[str, Any]) -> LegControllerConfig:
         servo = ServoModel(stiffness=values['servo_stiffness'], damping=values['servo_damping'],
                            armature=values['servo_armature'],
                            torque_limit=values['servo_torque_limit'],
-                           tracking_gain=values['servo_tracking_gain'])
+                           tracking_gain=values['servo_tracking_gain'],
+                           tracking_filter_time=values['servo_tracking_filter_time'])
     balance = None
     if values['balance_feedback']:
         balance = BalanceConfig(tilt_gain=values['balance_tilt_gain'],
@@ -393,7 +398,8 @@ def leg_controller_config(values: dict[str, Any]) -> LegControllerConfig:
         stance_width=values['stance_width'], com_iterations=values['com_iterations'],
         sampler=sampler_config(values), supervisor=supervisor_config(values), servo=servo,
         balance=balance, imu_timeout=values['imu_timeout'], ground_slope=values['ground_slope'],
-        com_gain=values['com_gain'], heading_gain=values['heading_gain'])
+        com_gain=values['com_gain'], com_filter_time=values['com_filter_time'],
+        heading_gain=values['heading_gain'])
 
 
 def supervisor_config(values: dict[str, Any]) -> SupervisorConfig:

@@ -28,7 +28,7 @@ from mpc_walking.ros import qos
 from mpc_walking.ros.lean_executor import LeanExecutor
 from mpc_walking.ros.leg_ik_node import LegIkNode
 from mpc_walking.ros.parameters import LEFT_LEG, RIGHT_LEG
-from mpc_walking.ros.robot_description import robot_model
+from mpc_walking.ros.robot_description import robot_description_path, robot_model
 from mpc_walking.tools.analysis import standing_feet
 import numpy as np
 import rclpy
@@ -80,7 +80,8 @@ def period_errors(rate: float, seconds: float) -> list[float]:
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=random.randint(1, 101))
     node = LegIkNode(context=context, parameter_overrides=[
-        Parameter('servo_rate_hz', value=rate), Parameter('startup_wait', value=0.0)])
+        Parameter('servo_rate_hz', value=rate), Parameter('startup_wait', value=0.0),
+        Parameter('robot_description_file', value=str(robot_description_path('')))])
     helper = rclpy.create_node('bench_helper', context=context)
     arrivals: list[float] = []
     helper.create_subscription(JointTrajectory, 'joint_trajectory',

@@ -6,6 +6,7 @@ from geometry_msgs.msg import Twist, Vector3
 from mpc_walking.core.legs.supervisor import COMMAND_RATE_FACTOR, ServoState
 from mpc_walking.harness.ros_graph import RosHarness, sim_time_override
 from mpc_walking.ros.leg_ik_node import LegIkNode
+from mpc_walking.ros.robot_description import robot_description_path
 from mpc_walking.ros.walk_planner_node import WalkPlannerNode
 import numpy as np
 import pytest
@@ -98,7 +99,8 @@ def test_a_switch_to_sim_time_after_start_up_still_completes_the_ramp():
     def wall_clock_leg_ik(context, parameter_overrides):
         return LegIkNode(context=context, parameter_overrides=[
             Parameter('startup_ramp_time', value=0.5), Parameter('startup_wait', value=0.0),
-            Parameter('command_type', value='forward_position')])
+            Parameter('command_type', value='forward_position'),
+            Parameter('robot_description_file', value=str(robot_description_path('')))])
 
     ros = RosHarness(wall_clock_leg_ik)
     try:

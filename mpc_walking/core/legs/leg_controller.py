@@ -53,6 +53,7 @@ class LegControllerConfig:
         and joint states), else on a flat floor.
     :param com_gain: share of the measured CoM error from the plan (relative to the
         supporting sole) taken off the CoM target at the servo rate [-].
+    :param com_filter_time: time constant of the low-pass on that error (0: none) [s].
     :param heading_gain: share of the IMU's heading error taken off each step's landing
         yaw (the swing foot turns back about the stance foot) [-].
     """
@@ -68,10 +69,12 @@ class LegControllerConfig:
     imu_timeout: float = 0.1
     ground_slope: bool = True
     com_gain: float = 0.25
+    com_filter_time: float = 0.0
     heading_gain: float = 1.0
 
     def __post_init__(self) -> None:
         require_non_negative('com_gain', self.com_gain)
+        require_non_negative('com_filter_time', self.com_filter_time)
         require_non_negative('heading_gain', self.heading_gain)
         require_positive('com_height', self.com_height)
         require_positive('imu_timeout', self.imu_timeout)
@@ -106,7 +109,8 @@ def build_leg_supervisor(model: RobotModel, config: LegControllerConfig) -> LegS
     needs_estimate = config.ground_slope or config.com_gain > 0.0
     estimator = StateEstimator(model) if needs_estimate else None
     pose = BalancedPose(plan, balanced, balance, ground, estimator, config.supervisor.period,
-                        com_gain=config.com_gain, heading_gain=config.heading_gain)
+                        com_gain=config.com_gain, com_filter_time=config.com_filter_time,
+                        heading_gain=config.heading_gain)
     return LegSupervisor(config.supervisor, TrajectorySampler(config.sampler), pose, standing,
                          stance, JointLimiter(plan.lower, plan.upper, plan.velocity),
                          compensation)

@@ -41,6 +41,7 @@ class ServoModel:
     :param tracking_gain: share of the measured tracking error (last target minus the
         measured joint) added to the command: an outer loop that makes the servo stiffer
         than the model assumes, and corrects a stiffness the model gets wrong [-].
+    :param tracking_filter_time: time constant of the low-pass on that error (0: none) [s].
     """
 
     stiffness: float = 21.1
@@ -49,11 +50,13 @@ class ServoModel:
     torque_limit: float = 5.0
     torque_filter_time: float = 0.02
     tracking_gain: float = 0.6
+    tracking_filter_time: float = 0.0
 
     def __post_init__(self) -> None:
         require_positive('stiffness', self.stiffness)
         require_positive('torque_limit', self.torque_limit)
-        for name in ('damping', 'armature', 'torque_filter_time', 'tracking_gain'):
+        for name in ('damping', 'armature', 'torque_filter_time', 'tracking_gain',
+                     'tracking_filter_time'):
             require_non_negative(name, getattr(self, name))
 
 
@@ -78,12 +81,14 @@ class ServoCompensation:
         self._plan: list[FloatArray] = []
         self._target: FloatArray | None = None
         self._torque: FloatArray | None = None
+        self._tracking: FloatArray | None = None
 
     def reset(self) -> None:
         """Forget the history (after a jump of the targets: nothing to differentiate)."""
         self._plan.clear()
         self._target = None
         self._torque = None
+        self._tracking = None
 
     def command(self, target: FloatArray, plan: FloatArray, left_share: float,
                 scale: float = 1.0, measured: FloatArray | None = None,
@@ -106,7 +111,15 @@ class ServoCompensation:
         self._plan = [plan.copy(), *self._plan[:2]]
         torque = self._static_torque(target, left_share, com_acceleration)
         if measured is not None and self._target is not None and servo.tracking_gain > 0.0:
-            torque = torque + servo.tracking_gain * servo.stiffness * (self._target - measured)
+            error = self._target - measured
+            if self._tracking is not None and servo.tracking_filter_time > 0.0:
+                # Low-passed: the outer loop corrects a stiffness the model gets wrong
+                # (a slow sag); at the servo's own frequencies, with a measurement's age,
+                # it made every servo stiffer, and stiff servos with latency fall.
+                error = self._tracking + min(1.0, dt / servo.tracking_filter_time) * (
+                    error - self._tracking)
+            self._tracking = error
+            torque = torque + servo.tracking_gain * servo.stiffness * error
         if self._target is not None:
             torque = torque + servo.damping * (target - self._target) / dt
         if len(self._plan) == 3:

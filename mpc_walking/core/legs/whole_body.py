@@ -250,15 +250,14 @@ class BalancedPose:
     def __init__(self, plan: JointSpacePose, balanced: JointSpacePose | None = None,
                  balance: BalanceFeedback | None = None, ground: GroundSlope | None = None,
                  estimator: StateEstimator | None = None, period: float = 0.005,
-                 com_gain: float = 0.0, com_rate_time: float = 0.0,
+                 com_gain: float = 0.0, com_filter_time: float = 0.0,
                  heading_gain: float = 0.0) -> None:
         self.plan = plan
         self.heading_gain = heading_gain
         self._yaw_offset: float | None = None
         self.com_gain = com_gain
-        self.com_rate_time = com_rate_time
+        self.com_filter_time = com_filter_time
         self._com_error: FloatArray | None = None
-        self._com_error_rate = np.zeros(2)
         self._through_weight = dict.fromkeys(Side, 0.0)
         self.balanced = balanced
         self.balance = balance
@@ -273,7 +272,6 @@ class BalancedPose:
         """Forget what was tied to the previous plan (heading reference, CoM error)."""
         self._yaw_offset = None
         self._com_error = None
-        self._com_error_rate = np.zeros(2)
         self._through_weight = dict.fromkeys(Side, 0.0)
 
     def __call__(self, targets: BodyTargets, attitude: TorsoAttitude | None,
@@ -372,12 +370,13 @@ class BalancedPose:
         heading = yaw_rotation(foot.yaw)[:2, :2]
         planned = heading.T @ (targets.com[:2] - np.array([foot.x, foot.y]))
         error = estimate.com[:2] - planned
-        if self._com_error is not None:
-            rate = (error - self._com_error) / self.period
-            # A 20 ms low-pass: the joint encoders' steps would make the rate noisy.
-            self._com_error_rate += min(1.0, self.period / 0.02) * (rate - self._com_error_rate)
+        if self._com_error is not None and self.com_filter_time > 0.0:
+            # Low-passed: the loop is for the CoM's drift from the plan, and above its
+            # corner a measurement's age (sensor period, delay, servo lag) made it unstable.
+            error = self._com_error + min(1.0, self.period / self.com_filter_time) * (
+                error - self._com_error)
         self._com_error = error
-        correction = self.com_gain * (error + self.com_rate_time * self._com_error_rate)
+        correction = self.com_gain * error
         correction = np.clip(correction, -0.03, 0.03)
         com = targets.com.copy()
         com[:2] -= heading @ correction

@@ -80,6 +80,25 @@ def test_tracking_gain_adds_the_measured_error(model):
                                atol=1e-12)
 
 
+def test_a_filtered_tracking_error_comes_in_at_its_time_constant(model):
+    servo = ServoModel(damping=0.0, armature=0.0, tracking_gain=0.5, torque_filter_time=0.0,
+                       tracking_filter_time=0.02)
+    compensation = ServoCompensation(model, ORDER, servo, 0.005)
+    reference = ServoCompensation(model, ORDER, replace(servo, tracking_gain=0.0), 0.005)
+    target = _bent(model)
+    measured = target - 0.02
+    compensation.command(target, target, 0.5)
+    reference.command(target, target, 0.5)
+    # The first error is taken whole (nothing to filter yet), then it settles: an error
+    # that jumps to zero decays by a quarter (5 ms of a 20 ms time constant) per period.
+    first = compensation.command(target, target, 0.5, measured=measured)
+    np.testing.assert_allclose(first - reference.command(target, target, 0.5), 0.01,
+                               atol=1e-12)
+    second = compensation.command(target, target, 0.5, measured=target)
+    np.testing.assert_allclose(second - reference.command(target, target, 0.5), 0.0075,
+                               atol=1e-12)
+
+
 def test_attitude_from_the_imu_and_the_feedback_signs():
     half = 0.05
     pitched = TorsoAttitude.from_imu(np.array([0.0, math.sin(half), 0.0, math.cos(half)]),
