@@ -2,7 +2,8 @@
 Randomized-model trials: fall rates over robots and schedules the controller was not tuned on.
 
 Usage: ``python -m mpc_walking.sim.robustness [--count N] [--first SEED] [--held-out]
-[--extremes] [--duration S] [--jobs N] [--out DIR]`` (``make robustness``).
+[--extremes] [--nominal] [--duration S] [--jobs N] [--out DIR] [--set FIELD=VALUE]``
+(``make robustness``).
 
 Each trial draws a simulated robot from :data:`RANGES` (servos, gearbox, encoders, latency,
 sensor timing and noise, masses, contact model, floor) and a schedule of random commands
@@ -13,7 +14,8 @@ shipped configuration). It prints one row per trial, then the fall rate with its
 kills it), and the trial table's figures over the runs that did not fall. ``--extremes``
 runs each parameter alone at both ends of its range instead. The trial seeds are
 :data:`TRIAL_SEEDS`; :data:`HELD_OUT_SEEDS` are kept aside and run only with
-``--held-out``.
+``--held-out``. ``--nominal`` runs the nominal robot on the same schedules (what the
+schedules alone do), and every fall is named by the command transition it came after.
 """
 
 from __future__ import annotations
@@ -360,6 +362,22 @@ def plot(outcomes: list[Outcome], path: Path) -> None:
     plt.close(figure)
 
 
+def fell_after(outcome: Outcome) -> str:
+    """
+    Return the command transition a fall came after, and how long after it.
+
+    :param outcome: a trial.
+    :return: e.g. ``'sideways -> backward +0.8 s'``; empty when it did not fall.
+    """
+    if outcome.fell_at is None:
+        return ''
+    schedule = outcome.draw.schedule
+    index = schedule.index_at(outcome.fell_at)
+    segment = schedule.segments[index]
+    before = schedule.segments[index - 1].name if index else ''
+    return f'{before} -> {segment.name} +{outcome.fell_at - segment.start:.1f} s'
+
+
 def _row(outcome: Outcome) -> str:
     fell = '-' if outcome.fell_at is None else f'{outcome.fell_at:.1f}'
     varied = ', '.join(f'{k}={v:.3g}' if isinstance(v, float) else f'{k}={v}'
@@ -367,7 +385,8 @@ def _row(outcome: Outcome) -> str:
         outcome.draw.values) <= 2 else ''
     return (f'{outcome.draw.seed:6d} {fell:>6s} {100 * outcome.velocity_error:7.1f} '
             f'{outcome.max_tilt:6.1f} {1000 * outcome.max_slip:6.1f} '
-            f'{100 * outcome.clipped_share:6.2f} {outcome.pushes_detected:6d}  {varied}')
+            f'{100 * outcome.clipped_share:6.2f} {outcome.pushes_detected:6d}  '
+            f'{varied}{"  " if varied else ""}{fell_after(outcome)}')
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -385,6 +404,8 @@ def main(argv: list[str] | None = None) -> int:
                         help='run the held-out seeds (only at the end of a change)')
     parser.add_argument('--extremes', action='store_true',
                         help='each parameter alone at both ends of its range instead')
+    parser.add_argument('--nominal', action='store_true',
+                        help="the nominal robot on the seeds' schedules (the schedules alone)")
     parser.add_argument('--duration', type=float, default=60.0, help='schedule length [s]')
     parser.add_argument('--jobs', type=int, default=2, help='parallel processes')
     parser.add_argument('--out', type=Path, default=None, help='folder for the plot')
@@ -393,11 +414,15 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     overrides = tuple((text.split('=')[0], float(text.split('=')[1])) for text in args.set)
     controller_setup(overrides)  # (a wrong name fails here, not in every worker)
+    seeds = (HELD_OUT_SEEDS if args.held_out else TRIAL_SEEDS)[args.first:args.first
+                                                                + args.count]
     if args.extremes:
         trials = extremes(args.duration)
+    elif args.nominal:
+        trials = [Draw(s, {}, SimConfig(seed=s), transition_schedule(s, args.duration))
+                  for s in seeds]
     else:
-        seeds = HELD_OUT_SEEDS if args.held_out else TRIAL_SEEDS
-        trials = [draw(s, args.duration) for s in seeds[args.first:args.first + args.count]]
+        trials = [draw(s, args.duration) for s in seeds]
     print(f'{"seed":>6s} {"fell":>6s} {"v err":>7s} {"tilt":>6s} {"slip":>6s} {"clip":>6s} '
           f'{"push":>6s}\n{"":6s} {"[s]":>6s} {"[%]":>7s} {"[deg]":>6s} {"[mm]":>6s} '
           f'{"[%]":>6s}', flush=True)
