@@ -414,8 +414,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     overrides = tuple((text.split('=')[0], float(text.split('=')[1])) for text in args.set)
     controller_setup(overrides)  # (a wrong name fails here, not in every worker)
-    seeds = (HELD_OUT_SEEDS if args.held_out else TRIAL_SEEDS)[args.first:args.first
-                                                                + args.count]
+    pool_of_seeds = HELD_OUT_SEEDS if args.held_out else TRIAL_SEEDS
+    seeds = pool_of_seeds[args.first:args.first + args.count]
     if args.extremes:
         trials = extremes(args.duration)
     elif args.nominal:
