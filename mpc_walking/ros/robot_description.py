@@ -19,7 +19,8 @@ import time
 from typing import Any
 
 from ament_index_python.packages import get_package_share_directory, PackageNotFoundError
-from mpc_walking.core.legs.robot_model import LegSpec, RobotModel
+from mpc_walking.core.robot.leg_chain import LegSpec
+from mpc_walking.core.robot.robot_model import RobotModel
 from mpc_walking.ros import qos
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node

@@ -96,8 +96,9 @@ def standing_pose(urdf: str, com_height: float) -> dict[str, float]:
     :param com_height: [m].
     :return: joint name -> position [rad].
     """
-    from mpc_walking.core.legs.robot_model import LegSpec, RobotModel
     from mpc_walking.core.legs.whole_body import JointSpacePose, standing_targets, WholeBodyIk
+    from mpc_walking.core.robot.leg_chain import LegSpec
+    from mpc_walking.core.robot.robot_model import RobotModel
 
     model = RobotModel(urdf, LegSpec(LEFT_LEG, 'l_sole'), LegSpec(RIGHT_LEG, 'r_sole'))
     pose = JointSpacePose(WholeBodyIk(model, 20), LEFT_LEG + RIGHT_LEG)

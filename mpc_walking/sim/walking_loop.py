@@ -30,11 +30,12 @@ from mpc_walking.core.legs.leg_controller import (
     LegControllerConfig,
     RIGHT_LEG,
 )
-from mpc_walking.core.legs.robot_model import LegSpec, RobotModel
 from mpc_walking.core.planning.command_filter import CommandFilter, CommandLimits
 from mpc_walking.core.planning.config import MpcConfig, ROBOT_GAIT
 from mpc_walking.core.planning.planner import WalkPlanner
 from mpc_walking.core.planning.walk_plan import PlanStatus, WalkPlan
+from mpc_walking.core.robot.leg_chain import LegSpec
+from mpc_walking.core.robot.robot_model import RobotModel
 from mpc_walking.core.walk_types import Footstep, Side, VelocityCommand
 from mpc_walking.sim.config import SimConfig
 from mpc_walking.sim.schedule import Schedule

@@ -48,3 +48,36 @@ def test_walking_nodes_never_import_the_simulator():
                             text=True)
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == 'ok'
+
+
+LAYERS = {
+    # package: the core packages it must not import (they sit above it)
+    'robot': ('legs', 'estimation', 'planning'),
+    'estimation': ('legs',),
+    'planning': ('legs', 'estimation', 'robot'),
+}
+
+
+def _imported(module_file):
+    import ast
+
+    tree = ast.parse(module_file.read_text())
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.module:
+            yield node.module
+        elif isinstance(node, ast.Import):
+            yield from (alias.name for alias in node.names)
+
+
+def test_the_robot_model_sits_below_the_legs_and_the_estimation():
+    from pathlib import Path
+
+    core = Path(__file__).resolve().parents[2] / 'mpc_walking' / 'core'
+    for package, above in LAYERS.items():
+        files = list((core / package).glob('*.py'))
+        assert files, package
+        for module_file in files:
+            for name in _imported(module_file):
+                for forbidden in above:
+                    assert not name.startswith(f'mpc_walking.core.{forbidden}'), (
+                        f'core/{package}/{module_file.name} imports {name}')

@@ -2,7 +2,8 @@
 
 import math
 
-from mpc_walking.core.legs.robot_model import LegSpec, RobotModel
+from mpc_walking.core.robot.leg_chain import LegSpec
+from mpc_walking.core.robot.robot_model import RobotModel
 from mpc_walking.core.walk_types import Side
 from mpc_walking.sim.config import SimConfig
 from mpc_walking.sim.mujoco_sim_node import standing_pose

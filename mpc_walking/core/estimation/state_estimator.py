@@ -20,7 +20,7 @@ import enum
 import math
 
 from mpc_walking.core.geometry import quaternion_rotation, yaw_rotation
-from mpc_walking.core.legs.robot_model import RobotModel
+from mpc_walking.core.robot.robot_model import RobotModel
 from mpc_walking.core.validation import require_positive
 from mpc_walking.core.walk_types import Side
 import numpy as np

@@ -1,6 +1,7 @@
 """
 Legs: from a walk trajectory to joint commands.
 
-The robot model (the only Pinocchio import), analytic leg IK, the swing, the trajectory
-sampler, the whole-body pelvis placement, the joint limiter and the servo-side supervisor.
+The swing, the trajectory sampler, the whole-body pelvis placement, the balance feedback,
+the servo compensation, the joint limiter and the servo-side supervisor, on the robot model
+of :mod:`mpc_walking.core.robot`.
 """

@@ -15,7 +15,6 @@ from mpc_walking.core.estimation.ground_slope import GroundSlope
 from mpc_walking.core.estimation.state_estimator import StateEstimator
 from mpc_walking.core.legs.balance import BalanceConfig, BalanceFeedback
 from mpc_walking.core.legs.joint_limiter import JointLimiter
-from mpc_walking.core.legs.robot_model import RobotModel
 from mpc_walking.core.legs.sampler import SamplerConfig, TrajectorySampler
 from mpc_walking.core.legs.servo_compensation import ServoCompensation, ServoModel
 from mpc_walking.core.legs.supervisor import LegSupervisor, SupervisorConfig
@@ -25,6 +24,7 @@ from mpc_walking.core.legs.whole_body import (
     standing_targets,
     WholeBodyIk,
 )
+from mpc_walking.core.robot.robot_model import RobotModel
 from mpc_walking.core.validation import require_non_negative, require_positive
 
 LEFT_LEG = ('l_hip_yaw', 'l_hip_roll', 'l_hip_pitch', 'l_knee', 'l_ank_pitch', 'l_ank_roll')

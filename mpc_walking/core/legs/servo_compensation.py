@@ -19,7 +19,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from mpc_walking.core.legs.robot_model import RobotModel
+from mpc_walking.core.robot.robot_model import RobotModel
 from mpc_walking.core.validation import require_non_negative, require_positive
 import numpy as np
 from numpy.typing import NDArray

@@ -16,8 +16,9 @@ from mpc_walking.core.estimation.ground_slope import GroundSlope
 from mpc_walking.core.estimation.state_estimator import StateEstimate, StateEstimator
 from mpc_walking.core.geometry import tilt_rotation, yaw_rotation
 from mpc_walking.core.legs.balance import BalanceFeedback, TorsoAttitude
-from mpc_walking.core.legs.robot_model import IkStatus, ModelError, RobotModel
 from mpc_walking.core.legs.sampler import BodyTargets, FootTarget
+from mpc_walking.core.robot.leg_chain import IkStatus, ModelError
+from mpc_walking.core.robot.robot_model import RobotModel
 from mpc_walking.core.walk_types import Side
 import numpy as np
 from numpy.typing import NDArray

@@ -3,9 +3,10 @@
 from dataclasses import replace
 
 from mpc_walking.core.estimation.state_estimator import Contact, StateEstimator
-from mpc_walking.core.legs.robot_model import LegSpec, RobotModel
 from mpc_walking.core.legs.sampler import FootTarget
 from mpc_walking.core.legs.whole_body import JointSpacePose, standing_targets, WholeBodyIk
+from mpc_walking.core.robot.leg_chain import LegSpec
+from mpc_walking.core.robot.robot_model import RobotModel
 from mpc_walking.core.walk_types import Side
 from mpc_walking.ros.parameters import LEFT_LEG, RIGHT_LEG
 from mpc_walking.ros.robot_description import robot_description_path

@@ -6,7 +6,6 @@ import math
 from mpc_walking.core.estimation.state_estimator import StateEstimator
 from mpc_walking.core.geometry import tilt_rotation
 from mpc_walking.core.legs.balance import BalanceConfig, BalanceFeedback, TorsoAttitude
-from mpc_walking.core.legs.robot_model import LegSpec, RobotModel
 from mpc_walking.core.legs.sampler import FootTarget
 from mpc_walking.core.legs.servo_compensation import ServoCompensation, ServoModel
 from mpc_walking.core.legs.swing import SwingPath, trapezoid_share
@@ -16,6 +15,8 @@ from mpc_walking.core.legs.whole_body import (
     standing_targets,
     WholeBodyIk,
 )
+from mpc_walking.core.robot.leg_chain import LegSpec
+from mpc_walking.core.robot.robot_model import RobotModel
 from mpc_walking.core.walk_types import Side
 from mpc_walking.ros.parameters import LEFT_LEG, RIGHT_LEG
 from mpc_walking.ros.robot_description import robot_description_path

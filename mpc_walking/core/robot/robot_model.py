@@ -10,115 +10,23 @@ structure works by configuration.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-import enum
-from functools import cached_property
 import math
 
-from mpc_walking.core.errors import MpcWalkingError
+from mpc_walking.core.robot.leg_chain import (
+    closest_point,
+    IkStatus,
+    LegGeometry,
+    LegSpec,
+    ModelError,
+    REACH_MARGIN,
+    STANDARD_AXES,
+)
 from mpc_walking.core.walk_types import Side
 import numpy as np
 from numpy.typing import NDArray
 import pinocchio as pin
 
 FloatArray = NDArray[np.float64]
-
-# Joint order of a leg and the axis of each in the reference (all-positive) convention.
-_STANDARD_AXES = ((0, 0, 1), (1, 0, 0), (0, 1, 0), (0, 1, 0), (0, 1, 0), (1, 0, 0))
-_REACH_MARGIN = 1e-9
-
-
-class ModelError(MpcWalkingError):
-    """
-    The robot description does not fit the leg structure this package solves.
-
-    :param reason: what is wrong.
-    """
-
-    def __init__(self, reason: str) -> None:
-        self.reason = reason
-        super().__init__(f'robot model: {reason}')
-
-
-class IkStatus(enum.Enum):
-    """Outcome of one leg IK solve; the joint values are always finite."""
-
-    OK = 'ok'
-    UNREACHABLE = 'unreachable'
-    """Too far or too close: the nearest reachable pose along the hip-ankle line."""
-    JOINT_LIMIT = 'joint_limit'
-    """Solved, then clamped to the joint limits."""
-    INVALID_INPUT = 'invalid_input'
-    """A non-finite target: the previous or zero configuration is returned."""
-
-
-@dataclass(frozen=True)
-class LegSpec:
-    """
-    Which joints and frame make a leg.
-
-    :param joints: hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle roll names.
-    :param sole_frame: the frame on the sole, at the centre of the contact patch.
-    """
-
-    joints: tuple[str, str, str, str, str, str]
-    sole_frame: str
-
-
-@dataclass(frozen=True)
-class LegGeometry:
-    """
-    A leg's dimensions, in the base frame at the zero configuration.
-
-    :param hip: hip centre (yaw, roll, pitch axes intersect) [m].
-    :param thigh: hip centre to knee axis A [m].
-    :param shank: knee axis to ankle centre B [m].
-    :param sole_from_ankle: sole frame origin relative to the ankle centre [m].
-    :param signs: +1/-1 per joint: model axis along the reference axis, or opposed.
-    :param lower: lower joint limits [rad].
-    :param upper: upper joint limits [rad].
-    :param velocity: joint velocity limits [rad/s].
-    """
-
-    hip: FloatArray
-    thigh: float
-    shank: float
-    sole_from_ankle: FloatArray
-    signs: FloatArray
-    lower: FloatArray
-    upper: FloatArray
-    velocity: FloatArray
-
-    @cached_property
-    def hip_list(self) -> list[float]:
-        """Return the hip centre as plain floats [m]."""
-        return [float(v) for v in self.hip]
-
-    @cached_property
-    def sole_from_ankle_list(self) -> list[float]:
-        """Return the ankle-to-sole offset as plain floats [m]."""
-        return [float(v) for v in self.sole_from_ankle]
-
-    @cached_property
-    def bounds(self) -> list[tuple[float, float, float]]:
-        """Return (sign, lower, upper) per joint as plain floats."""
-        return [(float(s), float(lo), float(hi))
-                for s, lo, hi in zip(self.signs, self.lower, self.upper)]
-
-
-def _closest_point(p1: FloatArray, d1: FloatArray, p2: FloatArray, d2: FloatArray
-                   ) -> tuple[FloatArray, float]:
-    """Return the midpoint of closest approach of two lines and their distance."""
-    w = p1 - p2
-    a, b, c = d1 @ d1, d1 @ d2, d2 @ d2
-    d, e = d1 @ w, d2 @ w
-    denominator = a * c - b * b
-    if abs(denominator) < 1e-12:
-        raise ModelError('parallel axes where intersecting ones are expected')
-    s, t = (b * e - c * d) / denominator, (a * e - b * d) / denominator
-    q1, q2 = p1 + s * d1, p2 + t * d2
-    return (q1 + q2) / 2.0, float(np.linalg.norm(q1 - q2))
-
 
 class RobotModel:
     """
@@ -192,14 +100,14 @@ class RobotModel:
             origins.append(data.oMi[joint_id].translation.copy())
             axes.append(jacobian[3:, model.joints[joint_id].idx_v].copy())
         signs = []
-        for axis, standard in zip(axes, _STANDARD_AXES):
+        for axis, standard in zip(axes, STANDARD_AXES):
             dot = float(axis @ np.array(standard))
             if abs(abs(dot) - 1.0) > 1e-9:
                 raise ModelError(f'joint axes {axes} do not match yaw-roll-pitch-pitch-pitch-roll')
             signs.append(math.copysign(1.0, dot))
-        hip, gap = _closest_point(origins[0], axes[0], origins[2], axes[2])
-        roll_hip, gap_roll = _closest_point(origins[1], axes[1], origins[2], axes[2])
-        ankle, gap_ankle = _closest_point(origins[4], axes[4], origins[5], axes[5])
+        hip, gap = closest_point(origins[0], axes[0], origins[2], axes[2])
+        roll_hip, gap_roll = closest_point(origins[1], axes[1], origins[2], axes[2])
+        ankle, gap_ankle = closest_point(origins[4], axes[4], origins[5], axes[5])
         if max(gap, gap_roll, gap_ankle, float(np.linalg.norm(hip - roll_hip))) > 1e-9:
             raise ModelError('hip or ankle axes do not intersect')
         knee = origins[3]
@@ -247,7 +155,7 @@ class RobotModel:
         rz = r02 * dx + r12 * dy + r22 * dz
         length = math.sqrt(rx * rx + ry * ry + rz * rz)
         status = IkStatus.OK
-        longest, shortest = (a + b) * (1.0 - _REACH_MARGIN), abs(a - b) + _REACH_MARGIN
+        longest, shortest = (a + b) * (1.0 - REACH_MARGIN), abs(a - b) + REACH_MARGIN
         if length > longest or length < shortest:
             # Nearest reachable pose: keep the direction, clamp the hip-ankle distance.
             status = IkStatus.UNREACHABLE

@@ -4,9 +4,10 @@ from dataclasses import replace
 from pathlib import Path
 
 from mpc_walking.core.geometry import tilt_rotation
-from mpc_walking.core.legs.robot_model import IkStatus, LegSpec, ModelError, RobotModel
 from mpc_walking.core.legs.sampler import FootTarget
 from mpc_walking.core.legs.whole_body import standing_targets, SwingPlacement, WholeBodyIk
+from mpc_walking.core.robot.leg_chain import IkStatus, LegSpec, ModelError
+from mpc_walking.core.robot.robot_model import RobotModel
 from mpc_walking.core.walk_types import Side
 import numpy as np
 import pytest
