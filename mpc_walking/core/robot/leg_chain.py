@@ -101,7 +101,7 @@ class LegGeometry:
 
 
 def closest_point(p1: FloatArray, d1: FloatArray, p2: FloatArray, d2: FloatArray
-                   ) -> tuple[FloatArray, float]:
+                  ) -> tuple[FloatArray, float]:
     """Return the midpoint of closest approach of two lines and their distance."""
     w = p1 - p2
     a, b, c = d1 @ d1, d1 @ d2, d2 @ d2

@@ -28,6 +28,7 @@ import pinocchio as pin
 
 FloatArray = NDArray[np.float64]
 
+
 class RobotModel:
     """
     A humanoid's kinematics: forward kinematics, CoM and analytic leg IK.
