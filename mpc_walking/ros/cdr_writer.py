@@ -99,8 +99,9 @@ class CdrWriter:
 
         :param values: the values, in field order.
         """
-        self._align(8)
-        self._buffer += values.tobytes()
+        if values.size:   # CDR aligns a value where one is written: none, no padding
+            self._align(8)
+            self._buffer += values.tobytes()
 
     def append(self, data: bytes) -> None:
         """
@@ -108,8 +109,9 @@ class CdrWriter:
 
         :param data: the bytes.
         """
-        self._align(8)
-        self._buffer += data
+        if data:
+            self._align(8)
+            self._buffer += data
 
     def append_unaligned(self, data: bytes) -> None:
         """

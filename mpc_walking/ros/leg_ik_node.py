@@ -80,8 +80,8 @@ class LegIkNode(ManagedNode):
             raise ConfigError('command_type', self.command_type, ' or '.join(_COMMAND_TYPES))
         self.joint_order = tuple(values['joint_order'])
         config = parameters.leg_controller_config(values)
-        self._model = robot_model(values, self)
-        self.supervisor = build_leg_supervisor(self._model, config)
+        self.robot_model = robot_model(values, self)
+        self.supervisor = build_leg_supervisor(self.robot_model, config)
         self._imu_timeout = config.imu_timeout
         self._com_height = config.com_height
         self.rejected_plans = 0

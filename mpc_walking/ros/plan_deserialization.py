@@ -68,8 +68,11 @@ class _Reader:
     """Read CDR values in order, aligned from the start of the payload."""
 
     def __init__(self, data: bytes) -> None:
-        if len(data) < 4 or data[:2] != b'\x00\x01':
-            raise CdrError('not little-endian CDR')
+        if len(data) < 4:
+            raise CdrError(f'{len(data)} bytes: shorter than the CDR encapsulation header')
+        if data[:2] != b'\x00\x01':
+            raise CdrError(f'unsupported CDR encapsulation 0x{data[:2].hex()} (plain '
+                           'little-endian CDR, 0x0001, expected)')
         self.data = data
         self.offset = 4
 

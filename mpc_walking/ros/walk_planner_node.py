@@ -108,7 +108,7 @@ class WalkPlannerNode(ManagedNode):
         self._last_cycle: float | None = None
         self._joints: JointMeasurement | None = None
         self._imu: ImuMeasurement | None = None
-        model = self._model = robot_model(self._values, self)
+        model = self.robot_model = robot_model(self._values, self)
         self._leg_joints = tuple(n for spec in model.legs.values() for n in spec.joints)
         self._feedback = (StateFeedback(StateEstimator(model),
                                         float(self._values['feedback_gain']),
@@ -350,11 +350,11 @@ class WalkPlannerNode(ManagedNode):
         if not self._values['tf_soles'] or self._joints is None:
             return []
         names = self._leg_joints
-        poses = self._model.soles_in_base(
+        poses = self.robot_model.soles_in_base(
             names, np.array([self._joints.positions[n] for n in names]))
         return [(base, spec.sole_frame, [float(v) for v in poses[side][0]]
                  + [float(v) for v in rotation_quaternion(poses[side][1])])
-                for side, spec in self._model.legs.items()]
+                for side, spec in self.robot_model.legs.items()]
 
     def _publish_state(self, reference: VelocityCommand) -> None:
         """Publish walk/state when it changes (latched)."""

@@ -1,4 +1,8 @@
-"""The CPU bench runs both nodes as processes, walking; they exit cleanly (figures unasserted)."""
+"""
+The CPU bench runs both nodes as processes, walking; they exit cleanly.
+
+Its figures (CPU, fallback plans, refused plans) are the bench's to print, not asserted here.
+"""
 
 from mpc_walking.tools.cpu_bench import measure
 
@@ -7,7 +11,6 @@ def test_both_node_processes_run_and_stop_cleanly():
     load = measure(seconds=1.0, servo_rate=200.0)
     # Alive for the measurement: a crashed node would have used no CPU (or exited non-zero).
     assert load.planner > 0.0 and load.legs > 0.0
-    assert load.fallback_plans >= 0 and load.plans_not_continuous >= 0
     assert not load.idle
 
 

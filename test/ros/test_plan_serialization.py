@@ -22,6 +22,7 @@ from mpc_walking.ros.conversions import (
 )
 from mpc_walking.ros.diagnostics import status_array, status_array_bytes
 from mpc_walking.ros.joint_command_serialization import float64_array_bytes, JointTrajectoryBytes
+from mpc_walking.ros.plan_deserialization import CdrError, read_multi_dof_trajectory
 from mpc_walking.ros.plan_serialization import (
     com_trajectory_bytes,
     footsteps_bytes,
@@ -158,3 +159,32 @@ def test_the_odometry_and_tf_bytes_deserialise_to_the_messages():
         assert header == (stamp, parent, child)
         t, q = got.transform.translation, got.transform.rotation
         assert [t.x, t.y, t.z, q.x, q.y, q.z, q.w] == numbers
+
+
+@pytest.mark.parametrize('velocity_count', [0, 1, 3])
+def test_an_empty_sequence_of_doubles_adds_no_padding(velocity_count):
+    # CDR aligns a double where one is written: an empty sequence has none to align, and a
+    # padding written for it shifts every field after it.
+    names = ('a', 'b', 'c')
+    write = JointTrajectoryBytes(names, 0.005)
+    positions, velocities = np.array([0.1, 0.2, 0.3]), np.arange(velocity_count, dtype=float)
+    stamp = Time(sec=3, nanosec=5)
+    reference = JointTrajectory(joint_names=list(names))
+    reference.header.stamp = stamp
+    reference.points = [JointTrajectoryPoint(positions=positions.tolist(),
+                                             velocities=velocities.tolist(),
+                                             time_from_start=duration(0.005))]
+    assert deserialize_message(write(stamp, positions, velocities), JointTrajectory) == reference
+    # Header, dimensions (none), data offset, data length: nothing after them.
+    empty = float64_array_bytes(np.zeros(0))
+    assert len(empty) == 4 + 3 * 4
+    assert deserialize_message(empty, Float64MultiArray) == Float64MultiArray()
+
+
+@pytest.mark.parametrize('data, words', [(b'\x00\x00\x00\x00' + bytes(64), '0x0000'),
+                                         (b'\x00\x07\x00\x00' + bytes(64), '0x0007'),
+                                         (b'\x00\x01', 'shorter')])
+def test_an_unsupported_encapsulation_is_a_clear_error(data, words):
+    # (0x0000: big-endian CDR; 0x0007: XCDR2, neither of which the nodes write.)
+    with pytest.raises(CdrError, match=words):
+        read_multi_dof_trajectory(data)

@@ -49,7 +49,7 @@ def test_with_no_file_the_nodes_read_the_topic(context, node_class):
     node = node_class(context=context, parameter_overrides=_overrides(
         robot_description_file='', robot_description_wait=10.0))
     try:
-        assert node._model.root_link == 'pelvis_link'
+        assert node.robot_model.root_link == 'pelvis_link'
     finally:
         node.destroy_node()
         publisher_node.destroy_node()
@@ -73,7 +73,7 @@ def test_by_default_the_nodes_wait_for_a_description_that_comes_late(context, no
     node = node_class(context=context)
     try:
         assert time.monotonic() - start >= 1.5
-        assert node._model.root_link == 'pelvis_link'
+        assert node.robot_model.root_link == 'pelvis_link'
     finally:
         late.join()
         node.destroy_node()
@@ -86,7 +86,7 @@ def test_nothing_on_the_topic_the_package_urdf_after_a_wait_configured(context):
         robot_description_file='', robot_description_wait=0.3))
     try:
         assert time.monotonic() - start >= 0.3
-        assert node._model.root_link == 'body_link'
+        assert node.robot_model.root_link == 'body_link'
     finally:
         node.destroy_node()
 

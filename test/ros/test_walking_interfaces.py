@@ -186,7 +186,7 @@ def test_tf_carries_the_odometry_and_with_tf_soles_the_measured_soles():
         assert (base.header.frame_id, base.child_frame_id) == ('odom', 'body_link')
         assert (base.transform.translation.z, base.transform.rotation.w) == (
             pose.position.z, pose.orientation.w)
-        model = ros.node._model
+        model = ros.node.robot_model
         names = LEFT_LEG + RIGHT_LEG
         expected = model.soles_in_base(names, np.array(positions))
         assert [(t.header.frame_id, t.child_frame_id) for t in soles] == [
