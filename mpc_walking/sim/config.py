@@ -125,6 +125,9 @@ class SimConfig:
             raise ConfigError('contact_timeconst', self.contact_timeconst,
                               f'at least two physics steps ({2.0 * self.timestep} s)')
         require_positive('contact_dampratio', self.contact_dampratio)
+        for name in ('torso_com_offset', 'contact_solimp'):
+            if len(getattr(self, name)) != 3:
+                raise ConfigError(name, getattr(self, name), 'three values')
         d0, dwidth, width = self.contact_solimp
         if not (0.0 < d0 <= dwidth < 1.0 and width > 0.0):
             raise ConfigError('contact_solimp', self.contact_solimp,

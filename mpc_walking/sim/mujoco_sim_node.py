@@ -81,11 +81,51 @@ MUJOCO_SIM_PARAMETERS = (
     _spec('accel_bias', _SIM.accel_bias, 'accelerometer bias on each axis [m/s^2]',
           -10.0, 10.0),
     _spec('payload_mass', _SIM.payload_mass, 'mass fixed on top of the torso [kg]', 0.0, 5.0),
-    _spec('seed', _SIM.seed, 'sensor noise seed [-]', 0, 2 ** 31 - 1),
+    _spec('seed', _SIM.seed, 'sensor noise, drawn masses and bumps seed [-]', 0, 2 ** 31 - 1),
+    _spec('servo_torque_limit', _SIM.servo_torque_limit, 'servo torque saturation [N m]',
+          0.01, 100.0),
+    _spec('armature', _SIM.armature, 'reflected rotor inertia of each joint [kg m^2]',
+          0.0, 1.0),
+    _spec('frictionloss', _SIM.frictionloss, 'dry friction of each joint [N m]', 0.0, 10.0),
+    _spec('backlash', _SIM.backlash, 'gearbox play of each servo, whole width [rad]',
+          0.0, 0.1),
+    _spec('encoder_ticks', _SIM.encoder_ticks,
+          'joint encoder ticks per revolution (0: exact) [-]', 0, 1 << 20),
+    _spec('latency_jitter', _SIM.latency_jitter,
+          'up to this much more command latency, uniform, in order [s]', 0.0, 0.5),
+    _spec('joint_state_period', _SIM.joint_state_period,
+          'the encoders are sampled this often (0: every physics step) [s]', 0.0, 0.1),
+    _spec('joint_state_delay', _SIM.joint_state_delay,
+          'a joint sample is read this long after it was taken [s]', 0.0, 0.5),
+    _spec('imu_period', _SIM.imu_period,
+          'the IMU is sampled this often (0: every physics step) [s]', 0.0, 0.1),
+    _spec('imu_delay', _SIM.imu_delay, 'an IMU sample is read this long after it was taken [s]',
+          0.0, 0.5),
+    _spec('link_mass_spread', _SIM.link_mass_spread,
+          "each link's mass scaled by a factor in [1 - spread, 1 + spread] [-]", 0.0, 0.5),
+    _spec('torso_com_offset', list(_SIM.torso_com_offset),
+          "shift of the torso's CoM in its frame, x y z [m]"),
+    _spec('pyramidal_cone', _SIM.pyramidal_cone, 'pyramidal friction cones (else elliptic)'),
+    _spec('contact_condim', _SIM.contact_condim, 'contact dimensionality: 3, 4 or 6 [-]', 3, 6),
+    _spec('contact_timeconst', _SIM.contact_timeconst,
+          "the contacts' time constant (solref) [s]", 0.002, 1.0),
+    _spec('contact_dampratio', _SIM.contact_dampratio, "the contacts' damping ratio [-]",
+          0.01, 10.0),
+    _spec('contact_solimp', list(_SIM.contact_solimp),
+          "the contacts' impedance d0, dwidth, width (solimp) [-, -, m]"),
+    _spec('bump_height', _SIM.bump_height, 'bumps on the floor up to this high (0: none) [m]',
+          0.0, 0.05),
+    _spec('bump_count', _SIM.bump_count, 'how many bumps over 4 m x 4 m [-]', 0, 1000),
 )
 _VARIATIONS = ('friction', 'floor_tilt', 'servo_gain_scale', 'servo_damping_scale',
                'command_latency', 'gyro_noise', 'gyro_bias', 'accel_noise', 'accel_bias',
-               'payload_mass', 'seed')
+               'payload_mass', 'seed', 'servo_torque_limit', 'armature', 'frictionloss',
+               'backlash', 'encoder_ticks', 'latency_jitter', 'joint_state_period',
+               'joint_state_delay', 'imu_period', 'imu_delay', 'link_mass_spread',
+               'torso_com_offset', 'pyramidal_cone', 'contact_condim', 'contact_timeconst',
+               'contact_dampratio', 'contact_solimp', 'bump_height', 'bump_count')
+_VECTORS = ('torso_com_offset', 'contact_solimp')
+"""Variations given as arrays (the configuration takes them as tuples)."""
 
 
 def standing_pose(urdf: str, com_height: float) -> dict[str, float]:
@@ -115,7 +155,9 @@ class MujocoSimNode(Node):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__('mujoco_sim', **kwargs)
         values = declare(self, MUJOCO_SIM_PARAMETERS)
-        self.config = SimConfig(**{name: values[name] for name in _VARIATIONS})
+        self.config = SimConfig(**{name: tuple(float(v) for v in values[name])
+                                   if name in _VECTORS else values[name]
+                                   for name in _VARIATIONS})
         urdf = robot_description_path(str(values['robot_description_file']))
         self.sim = Simulator(urdf, self.config)
         if values['initial_pose'] not in ('standing', 'zero'):

@@ -43,3 +43,27 @@ def test_the_simulated_time_is_the_clock(run):
     steps = [b - a for a, b in zip(times, times[1:])]
     assert max(steps) == pytest.approx(0.005, abs=1e-6)
     assert not any(math.isnan(t) for t in times)
+
+
+def test_a_drawn_robot_is_built_from_the_nodes_parameters():
+    # Every variation of the randomized trials is a mujoco_sim parameter: a trial through
+    # the node processes can run the robot the in-process trial ran.
+    import time as clock
+
+    from mpc_walking.sim import robustness
+    from mpc_walking.sim.mujoco_sim_node import MujocoSimNode
+    import rclpy
+    from rclpy.parameter import Parameter
+
+    drawn = robustness.draw(1000).sim
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=int(clock.monotonic_ns()) % 90 + 5)
+    overrides = [Parameter(name, value=list(value) if isinstance(value, tuple) else value)
+                 for name, value in vars(drawn).items()
+                 if name not in ('timestep', 'servo_kp', 'servo_damping', 'accel_bias')]
+    try:
+        node = MujocoSimNode(context=context, parameter_overrides=overrides)
+        assert node.config == drawn
+        node.destroy_node()
+    finally:
+        rclpy.shutdown(context=context)
