@@ -1,0 +1,207 @@
+"""
+Randomized trials through the node processes: mujoco_sim, walk_planner and leg_ik.
+
+Usage: ``python -m mpc_walking.sim.process_trials [--count N] [--first I] [--repeat R]
+[--nominal] [--duration S]``.
+
+Each trial is a draw of :mod:`mpc_walking.sim.robustness` (the same robot, the same
+schedule), run with ``mujoco_sim`` (the drawn robot as its parameters, lockstep on sim time),
+``walk_planner`` and ``leg_ik`` as processes of their own with the shipped parameter files
+and sim time, and this process playing the schedule on ``cmd_vel`` at 10 Hz of sim time and
+watching ``sim/ground_truth`` for a fall (the simulator's own test: torso below 0.15 m or
+tilted beyond 50 deg). The processes' timing varies from run to run: ``--repeat`` runs each
+trial again. Prints one row per run and the falls.
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass
+import math
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from typing import Any
+
+from geometry_msgs.msg import Twist
+from mpc_walking.ros import qos
+from mpc_walking.ros.robot_description import robot_description_path
+from mpc_walking.sim import robustness
+from mpc_walking.sim.config import SimConfig
+from mpc_walking.sim.simulator import FALL_HEIGHT, FALL_TILT
+from nav_msgs.msg import Odometry
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rosgraph_msgs.msg import Clock
+
+CONFIG = Path(__file__).resolve().parents[2] / 'config'
+_NOT_NODE_PARAMETERS = ('timestep', 'servo_kp', 'servo_damping')
+
+
+@dataclass(frozen=True)
+class ProcessRun:
+    """
+    One run through the processes.
+
+    :param seed: the draw's seed.
+    :param fell_at: sim time of the fall [s], or None.
+    :param reached: the last sim time seen [s].
+    :param exit_codes: each process's exit code after SIGINT (None: killed).
+    :param wall_time: how long it took [s].
+    """
+
+    seed: int
+    fell_at: float | None
+    reached: float
+    exit_codes: dict[str, int | None]
+    wall_time: float
+
+
+def _value(value: Any) -> str:
+    if isinstance(value, tuple):
+        return '[' + ','.join(repr(float(v)) for v in value) + ']'
+    if isinstance(value, bool):
+        return 'true' if value else 'false'
+    return repr(value)
+
+
+def sim_arguments(sim: SimConfig) -> list[str]:
+    """
+    Return mujoco_sim's ROS arguments for a simulated robot.
+
+    :param sim: the robot.
+    :return: ``-p name:=value`` pairs, flattened.
+    """
+    arguments = []
+    for name, value in vars(sim).items():
+        if name not in _NOT_NODE_PARAMETERS:
+            arguments += ['-p', f'{name}:={_value(value)}']
+    return arguments
+
+
+def _tilt(orientation: Any) -> float:
+    """Return the angle between the torso's z axis and the world's [rad]."""
+    x, y = orientation.x, orientation.y
+    return math.acos(max(-1.0, min(1.0, 1.0 - 2.0 * (x * x + y * y))))
+
+
+def run_trial(trial: robustness.Draw, env: dict[str, str], wall_limit: float) -> ProcessRun:
+    """
+    Run one trial through the three node processes.
+
+    :param trial: the draw.
+    :param env: the processes' environment (their ROS domain).
+    :param wall_limit: the longest wall time it may take [s].
+    :return: what happened.
+    """
+    urdf = f'robot_description_file:={robot_description_path("")}'
+    common = ['-p', 'use_sim_time:=true', '-p', urdf]
+    commands = {
+        'mujoco_sim': ['mpc_walking.sim.mujoco_sim_node', '-p', urdf,
+                       *sim_arguments(trial.sim)],
+        'walk_planner': ['mpc_walking.ros.walk_planner_node', '--params-file',
+                         str(CONFIG / 'walk_planner.yaml'), *common],
+        'leg_ik': ['mpc_walking.ros.leg_ik_node', '--params-file', str(CONFIG / 'leg_ik.yaml'),
+                   *common],
+    }
+    start = time.monotonic()
+    processes = {name: subprocess.Popen([sys.executable, '-m', module, '--ros-args', *args],
+                                        env=env, stdout=subprocess.DEVNULL,
+                                        stderr=subprocess.DEVNULL)
+                 for name, (module, *args) in commands.items()}
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=int(env['ROS_DOMAIN_ID']))
+    node = rclpy.create_node('trial_commander', context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    state: dict[str, float | None] = {'now': 0.0, 'fell': None, 'sent': -1.0}
+    command = node.create_publisher(Twist, 'cmd_vel', qos.COMMAND)
+
+    def on_clock(msg: Clock) -> None:
+        now = msg.clock.sec + msg.clock.nanosec * 1e-9
+        state['now'] = now
+        sent = state['sent']
+        assert sent is not None
+        if now - sent >= 0.1:
+            state['sent'] = now
+            wanted = trial.schedule.command_at(now)
+            twist = Twist()
+            twist.linear.x, twist.linear.y = wanted.forward, wanted.lateral
+            twist.angular.z = wanted.yaw_rate
+            command.publish(twist)
+
+    def on_truth(msg: Odometry) -> None:
+        pose = msg.pose.pose
+        stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        if state['fell'] is None and stamp > 1.0 and (
+                pose.position.z < FALL_HEIGHT or _tilt(pose.orientation) > FALL_TILT):
+            state['fell'] = stamp
+
+    node.create_subscription(Clock, '/clock', on_clock, 10)
+    node.create_subscription(Odometry, 'sim/ground_truth', on_truth, qos.SENSOR)
+    try:
+        while (time.monotonic() - start < wall_limit and state['fell'] is None
+               and (state['now'] or 0.0) < trial.schedule.duration
+               and all(p.poll() is None for p in processes.values())):
+            executor.spin_once(timeout_sec=0.05)
+    finally:
+        executor.remove_node(node)
+        node.destroy_node()
+        rclpy.try_shutdown(context=context)
+        codes: dict[str, int | None] = {}
+        for name, process in processes.items():
+            if process.poll() is None:
+                process.send_signal(signal.SIGINT)
+            try:
+                codes[name] = process.wait(timeout=10.0)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                codes[name] = None
+    return ProcessRun(trial.seed, state['fell'], float(state['now'] or 0.0), codes,
+                      time.monotonic() - start)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """
+    Run the trials through the processes and print one row per run.
+
+    :param argv: arguments (default: sys.argv).
+    :return: 0 when nothing fell, 1 otherwise.
+    """
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--count', type=int, default=30, help='trials, from the first seed')
+    parser.add_argument('--first', type=int, default=0, help='index of the first seed')
+    parser.add_argument('--repeat', type=int, default=1, help='runs of each trial')
+    parser.add_argument('--nominal', action='store_true',
+                        help="the nominal robot on the seeds' schedules")
+    parser.add_argument('--duration', type=float, default=60.0, help='schedule length [s]')
+    args = parser.parse_args(argv)
+    home = tempfile.mkdtemp(prefix='process_trials_')
+    env = dict(os.environ, ROS_HOME=home, ROS_LOG_DIR=os.path.join(home, 'log'),
+               ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+               ROS_DOMAIN_ID=os.environ.get('ROS_DOMAIN_ID', str(os.getpid() % 90 + 5)))
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    seeds = robustness.TRIAL_SEEDS[args.first:args.first + args.count]
+    print(f'{"seed":>6s} {"run":>4s} {"fell":>6s} {"reached":>8s} {"wall":>6s}  exit codes')
+    falls = runs = 0
+    for seed in seeds:
+        trial = robustness.draw(seed, args.duration)
+        if args.nominal:
+            trial = robustness.Draw(seed, {}, SimConfig(seed=seed), trial.schedule)
+        for index in range(args.repeat):
+            run = run_trial(trial, env, wall_limit=20.0 * args.duration)
+            runs += 1
+            falls += run.fell_at is not None
+            fell = '-' if run.fell_at is None else f'{run.fell_at:.1f}'
+            print(f'{seed:6d} {index + 1:4d} {fell:>6s} {run.reached:8.1f} '
+                  f'{run.wall_time:6.0f}  {run.exit_codes}', flush=True)
+    print(f'falls: {falls} of {runs} runs')
+    return 0 if falls == 0 else 1
+
+
+if __name__ == '__main__':
+    sys.exit(main())
