@@ -5,9 +5,11 @@ Forward kinematics with the torso attitude from the IMU puts both soles and the 
 gravity-aligned frame at the torso. The support foot is the lower sole (a robot without
 foot sensors has no better evidence); both feet support when their heights differ by
 less than ``contact_band``, with hysteresis so that a foot rolling on an edge does not
-chatter. The CoM velocity relative to the support sole comes from the joint velocities and
-the gyro through the Jacobians (the unknown base velocity cancels: the sole does not move),
-not from differences of positions, so it does not lag.
+chatter, and in double support after a step the CoM stays expressed from the sole that
+supported last (before any step, the lower one). The CoM velocity relative to the support
+sole comes from the joint velocities and the gyro through the Jacobians (the unknown base
+velocity cancels: the sole does not move), not from differences of positions, so it does
+not lag.
 
 Everything is expressed in the support sole's heading frame (yaw of the sole, gravity
 up): that is what the planner, which knows where it planned that foot, needs.
@@ -53,7 +55,8 @@ class StateEstimate:
     The measured CoM state relative to a support sole.
 
     :param contact: which feet support.
-    :param support: the sole the CoM is expressed from (the lower one in double support).
+    :param support: the sole the CoM is expressed from (in double support, the one that
+        supported last; before any step, the lower one).
     :param com: CoM position in the support sole's heading frame [m].
     :param com_velocity: CoM velocity relative to that sole, same frame [m/s].
     :param other_sole: the other sole's position in that frame [m].
@@ -101,6 +104,7 @@ class StateEstimator:
         self._sole_frames = {side: model.model.getFrameId(spec.sole_frame)
                              for side, spec in model.legs.items()}
         self._contact = Contact.BOTH
+        self._support: Side | None = None
 
     def estimate(self, positions: dict[str, float], velocities: dict[str, float],
                  orientation_xyzw: FloatArray, angular_velocity: FloatArray
@@ -153,11 +157,16 @@ class StateEstimator:
         soles = {side: data.oMf[frame] for side, frame in self._sole_frames.items()}
         contact = self._contact_from(soles[Side.LEFT].translation[2],
                                      soles[Side.RIGHT].translation[2])
-        if contact is Contact.BOTH:
+        if contact is not Contact.BOTH:
+            lower = self._support = contact.sides[0]
+        elif self._support is not None:
+            # Standing, the soles' heights cross at every sway: re-expressing the CoM from
+            # the other sole moved it by the feet's placement error (mm) in one period,
+            # and the CoM tracking turned that into a joint step.
+            lower = self._support
+        else:
             lower = Side.LEFT if soles[Side.LEFT].translation[2] <= soles[
                 Side.RIGHT].translation[2] else Side.RIGHT
-        else:
-            lower = contact.sides[0]
         sole = soles[lower]
         sole_jacobian = pin.getFrameJacobian(model, data, self._sole_frames[lower],
                                              pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[:3]

@@ -83,7 +83,8 @@ class MpcInputAssembly:
             footstep_yaws=yaws, first_side=swing.side,
             velocity_reference=self.velocity_reference(state.heading, command),
             past_positions=past, step_origin=support.position,
-            step_reference=(self.step_reference(command, support.yaw, yaws, swing.side)
+            step_reference=(self.step_reference(command, support.yaw, yaws, swing.side,
+                                                state.step_command)
                             if step_reference else self._no_step_reference))
 
     def velocity_reference(self, heading: float, command: VelocityCommand) -> FloatArray:
@@ -107,30 +108,41 @@ class MpcInputAssembly:
         return velocity
 
     def step_reference(self, command: VelocityCommand, support_yaw: float,
-                       yaws: FloatArray, first_side: Side) -> FloatArray:
+                       yaws: FloatArray, first_side: Side,
+                       first_command: VelocityCommand | None = None) -> FloatArray:
         """
         Return the displacements f_j - f_(j-1) the command asks of the footsteps [m].
+
+        Footstep 1 ends the step in progress, whose CoM momentum the ZMP pattern of the
+        command at its start built: its displacement is that command's. A command change
+        within a step moves the footsteps after it, the first one it can plan a step for;
+        asked of footstep 1, a sideways walk stopped put the leading foot where standing
+        wants it while the CoM still moved to that side, and the ZMP alone had to stop it
+        at the sole's edge (``docs/robustness.md``).
 
         :param command: the command, robot frame.
         :param support_yaw: the support foot's yaw [rad].
         :param yaws: the footsteps' yaws [rad].
         :param first_side: the side of footstep 1.
+        :param first_command: the command footstep 1's displacement follows (default:
+            ``command``).
         :return: (N_f, 2), world frame.
         """
         cfg = self.config
         # A few footsteps: scalar arithmetic, cheaper than arrays this small.
         half_separation = cfg.foot_separation / 2.0
-        forward = command.forward * cfg.step_duration
         wanted = np.empty((cfg.footstep_count, 2))
         before = support_yaw
         side = float(first_side)
         for j, yaw in enumerate(yaws.tolist()):
+            asked = first_command if j == 0 and first_command is not None else command
+            forward = asked.forward * cfg.step_duration
             turn = yaw - before
             heading = before + math.atan2(math.sin(turn), math.cos(turn)) / 2.0
             # The feet cannot come closer than y_sep: a sideways command is carried by the
             # leading foot's steps alone (2 T_step v_y each), the trailing foot closes to y_sep.
-            lateral = (2.0 * command.lateral * cfg.step_duration
-                       if side * command.lateral > 0.0 else 0.0)
+            lateral = (2.0 * asked.lateral * cfg.step_duration
+                       if side * asked.lateral > 0.0 else 0.0)
             c, s = math.cos(heading), math.sin(heading)
             # Feet sit y_sep / 2 each side of the path: the stepping foot's side sets the
             # offset.

@@ -12,7 +12,7 @@ from dataclasses import dataclass, replace
 import math
 
 from mpc_walking.core.geometry import rotate_planar
-from mpc_walking.core.walk_types import Footstep, GaitMode, Side
+from mpc_walking.core.walk_types import Footstep, GaitMode, Side, VelocityCommand
 import numpy as np
 from numpy.typing import NDArray
 
@@ -71,6 +71,9 @@ class PlannerState:
     :param lift_off_after: the swing foot lifts off no earlier than this (a quick
         recovery step lifts off when decided) [s].
     :param recovery_step: whether the current step is planned as a recovery.
+    :param step_command: the command at the current step's first sample, robot frame: the
+        one its CoM momentum was planned for, and the reference of the footstep it ends
+        on (see :meth:`MpcInputAssembly.step_reference`).
     """
 
     com: FloatArray
@@ -89,6 +92,7 @@ class PlannerState:
     steps_taken: int
     lift_off_after: float
     recovery_step: bool
+    step_command: VelocityCommand = VelocityCommand()
 
     def foot(self, side: Side) -> Footstep:
         """

@@ -70,6 +70,8 @@ class WalkingCycle:
         :return: the plan and the next state.
         """
         setup_start = time.perf_counter()
+        if state.samples_into_step == 0:
+            state = replace(state, step_command=command)
         inputs = inputs_for(state)
         state = replace(state, recovery_step=recovering and state.mode is GaitMode.WALKING)
         qp = builder.build(inputs)

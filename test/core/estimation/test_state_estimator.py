@@ -84,3 +84,20 @@ def test_the_floor_slope_from_a_flat_stance_sole_sets_heights_and_tilt():
     assert slope.height_at(np.array([0.1, 0.0])) == pytest.approx(0.0035)
     # A level sole tilted onto the floor: its x axis rises with the floor.
     assert (slope.tilt(0.0) @ [1.0, 0.0, 0.0])[2] == pytest.approx(0.035, abs=1e-3)
+
+
+def test_in_double_support_the_com_stays_expressed_from_the_sole_that_supported(model):
+    # Standing, the soles' heights cross at every sway: the support must not flip with them
+    # (the CoM would move by the feet's placement error in one period).
+    estimator = StateEstimator(model)
+    standing = standing_targets(0.22, 0.1)
+    lifted = replace(standing, right=FootTarget(0.0, -0.05, 0.02, 0.0),
+                     com=np.array([0.0, 0.05, 0.22]))
+    assert estimator.estimate(_pose(model, lifted), {}, UPRIGHT, np.zeros(3)).support is Side.LEFT
+    # Back on both soles, the left one 1 mm higher (within the contact band).
+    higher = replace(standing, left=replace(standing.left, z=standing.left.z + 0.001))
+    estimate = estimator.estimate(_pose(model, higher), {}, UPRIGHT, np.zeros(3))
+    assert estimate.contact is Contact.BOTH and estimate.support is Side.LEFT
+    # A fresh estimator takes the lower sole.
+    fresh = StateEstimator(model).estimate(_pose(model, higher), {}, UPRIGHT, np.zeros(3))
+    assert fresh.support is Side.RIGHT

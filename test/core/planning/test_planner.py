@@ -130,3 +130,27 @@ def test_a_plan_with_any_non_finite_number_is_not_finite():
     footsteps[2] = replace(footsteps[2], yaw=np.nan)
     assert not replace(plan, footsteps=tuple(footsteps)).is_finite
     assert not replace(plan, swing_foot=replace(plan.swing_foot, x=np.inf)).is_finite
+
+
+def test_the_step_in_progress_lands_where_its_own_command_puts_it():
+    # Walking sideways, the command stops mid-step: the foot in the air still lands a
+    # sideways step (its CoM momentum was planned for it); the next step closes the feet.
+    sideways = VelocityCommand(0.0, -0.07, 0.0)
+    planner = WalkPlanner(ROBOT_GAIT, *standing_feet(ROBOT_GAIT))
+    for _ in range(40):
+        planner.step(sideways)
+    while not (planner.state.samples_into_step == 2
+               and planner.state.swing.side is planner.state.swing.side.RIGHT):
+        planner.step(sideways)
+    assert planner.state.step_command == sideways
+    support = planner.state.support
+    stopped = planner.step(VelocityCommand())
+    assert planner.state.step_command == sideways      # kept to the step's end
+    landing = stopped.footsteps[0]
+    # The leading (right) foot: 2 T v_y further right than the left support's y_sep.
+    assert support.y - landing.y == pytest.approx(0.1 + 2 * 0.5 * 0.07, abs=0.02)
+    while planner.state.samples_into_step != 0:
+        planner.step(VelocityCommand())
+    after = planner.step(VelocityCommand())
+    assert planner.state.step_command == VelocityCommand()
+    assert abs(after.footsteps[0].y - planner.state.support.y) == pytest.approx(0.1, abs=0.02)
