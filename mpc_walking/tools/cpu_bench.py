@@ -1,5 +1,5 @@
 """
-CPU load of the two nodes walking, each in its own process (figures for the README).
+CPU load of the two nodes walking, each in its own process (figures for docs/timing.md).
 
 Usage: ``python -m mpc_walking.tools.cpu_bench [--seconds 20]``. Starts walk_planner and
 leg_ik as processes (``python -m``, the shipped defaults but the URDF file), drives them from

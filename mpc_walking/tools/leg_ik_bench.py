@@ -1,5 +1,5 @@
 """
-Benchmark of the leg_ik path (figures for the README, not a test).
+Benchmark of the leg_ik path (figures for docs/timing.md, not a test).
 
 Usage: ``python -m mpc_walking.tools.leg_ik_bench [--seconds 5]``. Prints:
 

@@ -1,5 +1,5 @@
 """
-Benchmark of the walk_planner node (figures for the README, not a test).
+Benchmark of the walk_planner node (figures for docs/timing.md, not a test).
 
 Usage: ``python -m mpc_walking.tools.planner_node_bench [--minutes 10]``. Prints:
 

@@ -23,7 +23,7 @@ class CommandLimits:
     Limits on the walking command, robot frame.
 
     The defaults are what the shipped gait was verified to follow on the simulated robot
-    (README, "Walking a physical robot"), not what the MPC could plan.
+    (docs/physics.md), not what the MPC could plan.
 
     :param max_forward: largest forward and backward speed [m/s].
     :param max_lateral: largest sideways speed [m/s].

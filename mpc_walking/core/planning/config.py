@@ -39,7 +39,7 @@ class SolverConfig:
     :param warm_start_mu_in: proxsuite's initial inequality penalty on warm starts.
     :param warm_start_rho: proxsuite's initial primal proximal parameter on warm starts.
     :param preconditioner: compute proxsuite's Ruiz preconditioner for every QP; off by
-        default, as it costs more than the solve on these QPs (see the README).
+        default, as it costs more than the solve on these QPs (see docs/timing.md).
     :param method: ``'active_set'``, the dual active-set solver hot-started from the last
         cycle's active set (proxsuite when it fails), or ``'proxsuite'`` alone.
     :param active_set_max_iter: the active-set solver's iteration limit, one row added
