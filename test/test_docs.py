@@ -5,7 +5,8 @@ import re
 
 DOCS = Path(__file__).resolve().parents[1] / 'docs'
 # A command that prints figures: a module of the package, a make target or a repository script.
-COMMAND = re.compile(r'python -m mpc_walking\.|`make [a-z-]+|python bags/|mpc_walking\.(sim|tools)\.')
+COMMAND = re.compile(
+    r'python -m mpc_walking\.|`make [a-z-]+|python bags/|mpc_walking\.(sim|tools)\.')
 NUMBER = re.compile(r'\d+\.\d+|\d+ (of|/) \d+|\d+ ?%')
 
 
