@@ -39,7 +39,7 @@ leg_ik:
     balance_max_tilt: 0.3
     balance_swing_ramp: 0.0
     ground_slope: true
-    com_gain: 0.25
+    com_gain: 0.1
     com_filter_time: 0.0
     heading_gain: 1.0
     imu_timeout: 0.1

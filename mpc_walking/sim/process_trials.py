@@ -2,7 +2,7 @@
 Randomized trials through the node processes: mujoco_sim, walk_planner and leg_ik.
 
 Usage: ``python -m mpc_walking.sim.process_trials [--count N] [--first I] [--repeat R]
-[--nominal] [--duration S]``.
+[--nominal] [--duration S] [--param NODE:NAME:=VALUE]``.
 
 Each trial is a draw of :mod:`mpc_walking.sim.robustness` (the same robot, the same
 schedule), run with ``mujoco_sim`` (the drawn robot as its parameters, lockstep on sim time),
@@ -89,15 +89,19 @@ def _tilt(orientation: Any) -> float:
     return math.acos(max(-1.0, min(1.0, 1.0 - 2.0 * (x * x + y * y))))
 
 
-def run_trial(trial: robustness.Draw, env: dict[str, str], wall_limit: float) -> ProcessRun:
+def run_trial(trial: robustness.Draw, env: dict[str, str], wall_limit: float,
+              overrides: dict[str, list[str]] | None = None) -> ProcessRun:
     """
     Run one trial through the three node processes.
 
     :param trial: the draw.
     :param env: the processes' environment (their ROS domain).
     :param wall_limit: the longest wall time it may take [s].
+    :param overrides: node name -> ``name:=value`` parameters given after its shipped
+        file (a sweep through the processes).
     :return: what happened.
     """
+    overrides = overrides or {}
     urdf = f'robot_description_file:={robot_description_path("")}'
     common = ['-p', 'use_sim_time:=true', '-p', urdf]
     commands = {
@@ -108,6 +112,9 @@ def run_trial(trial: robustness.Draw, env: dict[str, str], wall_limit: float) ->
         'leg_ik': ['mpc_walking.ros.leg_ik_node', '--params-file', str(CONFIG / 'leg_ik.yaml'),
                    *common],
     }
+    for name, assignments in overrides.items():
+        for assignment in assignments:
+            commands[name] += ['-p', assignment]
     start = time.monotonic()
     processes = {name: subprocess.Popen([sys.executable, '-m', module, '--ros-args', *args],
                                         env=env, stdout=subprocess.DEVNULL,
@@ -179,7 +186,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--nominal', action='store_true',
                         help="the nominal robot on the seeds' schedules")
     parser.add_argument('--duration', type=float, default=60.0, help='schedule length [s]')
+    parser.add_argument('--param', action='append', default=[], metavar='NODE:NAME:=VALUE',
+                        help='a parameter of walk_planner or leg_ik over its shipped file, '
+                        'e.g. leg_ik:com_gain:=0.1 (a sweep)')
     args = parser.parse_args(argv)
+    overrides: dict[str, list[str]] = {}
+    for text in args.param:
+        node_name, _, assignment = text.partition(':')
+        if node_name not in ('walk_planner', 'leg_ik') or ':=' not in assignment:
+            parser.error(f'--param {text}: expected walk_planner:NAME:=VALUE or '
+                         'leg_ik:NAME:=VALUE')
+        overrides.setdefault(node_name, []).append(assignment)
     home = tempfile.mkdtemp(prefix='process_trials_')
     env = dict(os.environ, ROS_HOME=home, ROS_LOG_DIR=os.path.join(home, 'log'),
                ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
@@ -193,7 +210,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.nominal:
             trial = robustness.Draw(seed, {}, SimConfig(seed=seed), trial.schedule)
         for index in range(args.repeat):
-            run = run_trial(trial, env, wall_limit=20.0 * args.duration)
+            run = run_trial(trial, env, 20.0 * args.duration, overrides)
             runs += 1
             falls += run.fell_at is not None
             fell = '-' if run.fell_at is None else f'{run.fell_at:.1f}'

@@ -1,7 +1,8 @@
 """
 The walking trials: the controller on the simulated robot, nominal and varied, one table.
 
-Usage: ``python -m mpc_walking.sim.trials [--only NAME ...] [--held-out] [--jobs N]``
+Usage: ``python -m mpc_walking.sim.trials [--only NAME ...] [--held-out] [--jobs N]
+[--set FIELD=VALUE]``
 (``make trials``). Each scenario runs the in-process walking loop (the nodes' core objects
 on their schedule, the physics at 1 kHz, faster than real time) and prints one row: fell or
 not, the worst settled velocity error against the command, heading drift while walking
@@ -16,6 +17,7 @@ from __future__ import annotations
 import argparse
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
+from functools import partial
 import math
 import random
 import sys
@@ -25,8 +27,9 @@ from mpc_walking.core.walk_types import VelocityCommand
 from mpc_walking.sim.config import SimConfig
 from mpc_walking.sim.metrics import evaluate, TrialResult
 from mpc_walking.sim.plots import summary_lines
+from mpc_walking.sim.robustness import controller_setup
 from mpc_walking.sim.schedule import constant, OMNIDIRECTIONAL, Schedule, Segment
-from mpc_walking.sim.walking_loop import ControllerSetup, WalkingLoop
+from mpc_walking.sim.walking_loop import WalkingLoop
 
 
 @dataclass(frozen=True)
@@ -94,14 +97,17 @@ HELD_OUT = (
 )
 
 
-def run_scenario(scenario: Scenario) -> TrialResult:
+def run_scenario(scenario: Scenario, overrides: tuple[tuple[str, float], ...] = ()
+                 ) -> TrialResult:
     """
     Run one trial.
 
     :param scenario: the trial.
+    :param overrides: controller fields changed from the shipped ones (a sweep; see
+        :func:`mpc_walking.sim.robustness.controller_setup`).
     :return: its metrics.
     """
-    loop = WalkingLoop(ControllerSetup(), SimConfig(**scenario.sim))
+    loop = WalkingLoop(controller_setup(overrides), SimConfig(**scenario.sim))
     return evaluate(loop.run(scenario.schedule), scenario.schedule)
 
 
@@ -140,12 +146,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--held-out', action='store_true',
                         help='also run the held-out schedules')
     parser.add_argument('--jobs', type=int, default=2, help='parallel processes')
+    parser.add_argument('--set', action='append', default=[], metavar='FIELD=VALUE',
+                        help='change a controller field, e.g. legs.com_gain=0.1 (a sweep)')
     args = parser.parse_args(argv)
+    overrides = tuple((text.split('=')[0], float(text.split('=')[1])) for text in args.set)
+    controller_setup(overrides)  # (a wrong name fails here, not in every worker)
     scenarios = list(SCENARIOS) + (list(HELD_OUT) if args.held_out else [])
     if args.only:
         scenarios = [s for s in scenarios if any(word in s.name for word in args.only)]
     with ProcessPoolExecutor(max(1, args.jobs)) as pool:
-        results = list(pool.map(run_scenario, scenarios))
+        results = list(pool.map(partial(run_scenario, overrides=overrides), scenarios))
     print(HEADER)
     for scenario, result in zip(scenarios, results):
         print(row(scenario.name, result))

@@ -52,7 +52,11 @@ class LegControllerConfig:
     :param ground_slope: land the swing foot on the floor's measured slope (needs the IMU
         and joint states), else on a flat floor.
     :param com_gain: share of the measured CoM error from the plan (relative to the
-        supporting sole) taken off the CoM target at the servo rate [-].
+        supporting sole) taken off the CoM target at the servo rate [-]. 0.1 (a time
+        constant of 50 ms at 200 Hz) from a sweep through the node processes, where the
+        measurements reach leg_ik some milliseconds old (the nominal robot fell in 8 of 10
+        runs at 0.25, 1 at 0.1, none at 0.05) and the walking trials (at 0.075 and below
+        the latency-and-payload one falls) (``docs/robustness.md``).
     :param com_filter_time: time constant of the low-pass on that error (0: none) [s].
     :param heading_gain: share of the IMU's heading error taken off each step's landing
         yaw (the swing foot turns back about the stance foot) [-].
@@ -68,7 +72,7 @@ class LegControllerConfig:
     balance: BalanceConfig | None = field(default_factory=BalanceConfig)
     imu_timeout: float = 0.1
     ground_slope: bool = True
-    com_gain: float = 0.25
+    com_gain: float = 0.1
     com_filter_time: float = 0.0
     heading_gain: float = 1.0
 
