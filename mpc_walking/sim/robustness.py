@@ -231,6 +231,27 @@ def controller_setup(overrides: tuple[tuple[str, float], ...] = ()) -> Controlle
     return setup
 
 
+def parse_overrides(texts: list[str]) -> tuple[tuple[str, float], ...]:
+    """
+    Return ``FIELD=VALUE`` arguments as controller overrides, checked against the setup.
+
+    :param texts: the arguments.
+    :return: (dotted field path, value) pairs.
+    :raises ValueError: for an argument that is not ``FIELD=NUMBER`` or names no field.
+    """
+    overrides = []
+    for text in texts:
+        path, equals, value = text.partition('=')
+        try:
+            overrides.append((path, float(value)))
+        except ValueError:
+            raise ValueError(f'{text}: expected FIELD=NUMBER') from None
+        if not equals:
+            raise ValueError(f'{text}: expected FIELD=NUMBER')
+    controller_setup(tuple(overrides))  # (a wrong name fails here, not in every worker)
+    return tuple(overrides)
+
+
 def run(trial: Draw, overrides: tuple[tuple[str, float], ...] = ()) -> Outcome:
     """
     Run one trial in the in-process walking loop with the shipped configuration.
@@ -412,8 +433,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--set', action='append', default=[], metavar='FIELD=VALUE',
                         help='change a controller field, e.g. legs.com_gain=0.1 (a sweep)')
     args = parser.parse_args(argv)
-    overrides = tuple((text.split('=')[0], float(text.split('=')[1])) for text in args.set)
-    controller_setup(overrides)  # (a wrong name fails here, not in every worker)
+    try:
+        overrides = parse_overrides(args.set)
+    except ValueError as error:
+        parser.error(str(error))
     pool_of_seeds = HELD_OUT_SEEDS if args.held_out else TRIAL_SEEDS
     seeds = pool_of_seeds[args.first:args.first + args.count]
     if args.extremes:

@@ -27,7 +27,7 @@ from mpc_walking.core.walk_types import VelocityCommand
 from mpc_walking.sim.config import SimConfig
 from mpc_walking.sim.metrics import evaluate, TrialResult
 from mpc_walking.sim.plots import summary_lines
-from mpc_walking.sim.robustness import controller_setup
+from mpc_walking.sim.robustness import controller_setup, parse_overrides
 from mpc_walking.sim.schedule import constant, OMNIDIRECTIONAL, Schedule, Segment
 from mpc_walking.sim.walking_loop import WalkingLoop
 
@@ -149,8 +149,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--set', action='append', default=[], metavar='FIELD=VALUE',
                         help='change a controller field, e.g. legs.com_gain=0.1 (a sweep)')
     args = parser.parse_args(argv)
-    overrides = tuple((text.split('=')[0], float(text.split('=')[1])) for text in args.set)
-    controller_setup(overrides)  # (a wrong name fails here, not in every worker)
+    try:
+        overrides = parse_overrides(args.set)
+    except ValueError as error:
+        parser.error(str(error))
     scenarios = list(SCENARIOS) + (list(HELD_OUT) if args.held_out else [])
     if args.only:
         scenarios = [s for s in scenarios if any(word in s.name for word in args.only)]

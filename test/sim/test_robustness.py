@@ -74,3 +74,11 @@ def test_a_controller_override_names_a_field_or_fails():
     assert setup.legs.com_gain == 0.1
     with pytest.raises(ValueError, match='names no field'):
         robustness.controller_setup((('legs.no_such_gain', 0.1),))
+
+
+def test_sweep_arguments_are_parsed_and_checked():
+    assert robustness.parse_overrides(['legs.com_gain=0.1', 'feedback_gain=0']) == (
+        ('legs.com_gain', 0.1), ('feedback_gain', 0.0))
+    for bad in ('legs.com_gain', 'legs.com_gain=x', 'legs.no_such_gain=1'):
+        with pytest.raises(ValueError):
+            robustness.parse_overrides([bad])
