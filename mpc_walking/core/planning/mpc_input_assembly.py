@@ -109,7 +109,7 @@ class MpcInputAssembly:
 
     def step_reference(self, command: VelocityCommand, support_yaw: float,
                        yaws: FloatArray, first_side: Side,
-                       first_command: VelocityCommand | None = None) -> FloatArray:
+                       first_command: VelocityCommand) -> FloatArray:
         """
         Return the displacements f_j - f_(j-1) the command asks of the footsteps [m].
 
@@ -124,8 +124,8 @@ class MpcInputAssembly:
         :param support_yaw: the support foot's yaw [rad].
         :param yaws: the footsteps' yaws [rad].
         :param first_side: the side of footstep 1.
-        :param first_command: the command footstep 1's displacement follows (default:
-            ``command``).
+        :param first_command: the command footstep 1's displacement follows (the one its
+            step started with), robot frame.
         :return: (N_f, 2), world frame.
         """
         cfg = self.config
@@ -135,7 +135,7 @@ class MpcInputAssembly:
         before = support_yaw
         side = float(first_side)
         for j, yaw in enumerate(yaws.tolist()):
-            asked = first_command if j == 0 and first_command is not None else command
+            asked = first_command if j == 0 else command
             forward = asked.forward * cfg.step_duration
             turn = yaw - before
             heading = before + math.atan2(math.sin(turn), math.cos(turn)) / 2.0
