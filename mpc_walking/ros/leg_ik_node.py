@@ -13,7 +13,6 @@ from __future__ import annotations
 from typing import Any, Callable
 
 from diagnostic_msgs.msg import DiagnosticArray
-from mpc_walking.core.errors import ConfigError
 from mpc_walking.core.legs.balance import TorsoAttitude
 from mpc_walking.core.legs.leg_controller import build_leg_supervisor
 from mpc_walking.core.legs.supervisor import PlanDecision, ServoState
@@ -48,7 +47,6 @@ from trajectory_msgs.msg import JointTrajectory, MultiDOFJointTrajectory
 _THROTTLE = 2.0
 COM_HEIGHT_TOLERANCE = 0.005
 """A plan's CoM height this far from leg_ik's standing one is a misconfiguration [m]."""
-_COMMAND_TYPES = ('joint_trajectory', 'forward_position')
 DIAGNOSTIC_PERIOD = 1.0
 """Period of leg_ik's /diagnostics status [s]."""
 DIAGNOSTIC_WINDOW = 3.0
@@ -73,14 +71,14 @@ class LegIkNode(ManagedNode):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__('leg_ik', **kwargs)
-        values = parameters.declare(self, parameters.LEG_IK_PARAMETERS)
+        settings = parameters.leg_ik_config(parameters.declare(self,
+                                                               parameters.LEG_IK_PARAMETERS))
+        self.config = settings
         self._log = ThrottledLog(self.get_logger(), _THROTTLE)
-        self.command_type = str(values['command_type'])
-        if self.command_type not in _COMMAND_TYPES:
-            raise ConfigError('command_type', self.command_type, ' or '.join(_COMMAND_TYPES))
-        self.joint_order = tuple(values['joint_order'])
-        config = parameters.leg_controller_config(values)
-        self.robot_model = robot_model(values, self)
+        self.command_type = settings.node.command_type
+        config = settings.controller
+        self.joint_order = config.joint_order
+        self.robot_model = robot_model(settings.robot, self)
         self.supervisor = build_leg_supervisor(self.robot_model, config)
         self._imu_timeout = config.imu_timeout
         self._com_height = config.com_height
@@ -121,7 +119,7 @@ class LegIkNode(ManagedNode):
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                       qos.DIAGNOSTICS)
         self._diagnostics_timer = self.create_timer(DIAGNOSTIC_PERIOD, self._on_diagnostics)
-        self.manage([self._timer], bool(values['autostart']))
+        self.manage([self._timer], settings.lifecycle.autostart)
         self.get_logger().info(f'leg_ik: {len(self.joint_order)} joints at '
                                f'{1.0 / self._period:g} Hz ({self.command_type})')
 

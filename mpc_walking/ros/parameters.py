@@ -1,38 +1,60 @@
 """
 ROS parameters: declared from one table with descriptors, ranges and units.
 
-Defaults come from the core dataclasses, so the node, the YAML file (a test checks it) and
-the core cannot disagree. Ranges are enforced by rclpy (inclusive, step 0); relations between
-values (a dead band below its limit, a window that is a multiple of the sample period) are
-checked by building the core configuration, which raises a ConfigError with a reason.
+Each parameter sets one field of one configuration dataclass (the core's, or the node's own
+settings in :mod:`mpc_walking.ros.node_settings`) and takes its default from the
+configuration the package ships, so the node, the YAML files (a test checks them), the
+in-process trials and the core cannot disagree. Ranges are enforced by rclpy (inclusive,
+step 0) and choices listed in the descriptor; values and relations between values (a dead
+band below its limit, a window that is a multiple of the sample period, a choice) are
+checked by building the typed configuration (:func:`walk_planner_config`,
+:func:`leg_ik_config`), which raises a ConfigError with a reason.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 import math
-from typing import Any, Iterable
+from typing import Any, Iterable, Mapping, TypeVar
 
 from mpc_walking.core.errors import ConfigError
+from mpc_walking.core.estimation.state_feedback import StateFeedbackConfig
 from mpc_walking.core.legs.balance import BalanceConfig
 from mpc_walking.core.legs.leg_controller import LEFT_LEG, LegControllerConfig, RIGHT_LEG
 from mpc_walking.core.legs.sampler import SamplerConfig
 from mpc_walking.core.legs.servo_compensation import ServoModel
 from mpc_walking.core.legs.supervisor import SupervisorConfig
 from mpc_walking.core.planning.command_filter import CommandLimits
-from mpc_walking.core.planning.config import MpcConfig, ROBOT_GAIT, SolverConfig
+from mpc_walking.core.planning.config import MpcConfig, ROBOT_GAIT, SOLVER_METHODS, SolverConfig
+from mpc_walking.ros.node_settings import (
+    COMMAND_TYPES,
+    LegIkNodeSettings,
+    LifecycleSettings,
+    PlannerNodeSettings,
+    RobotSettings,
+)
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.node import Node
 
 ParameterValue = bool | int | float | str | list[str]
+Config = TypeVar('Config')
 
-_MPC, _LIMITS, _SOLVER = ROBOT_GAIT, CommandLimits(), SolverConfig()
+SHIPPED_LEGS = LegControllerConfig(joint_order=LEFT_LEG + RIGHT_LEG,
+                                   com_height=ROBOT_GAIT.com_height,
+                                   stance_width=ROBOT_GAIT.foot_separation)
+"""leg_ik's controller as shipped: the standing CoM height and stance of the shipped gait."""
+
+_MPC, _SOLVER, _LIMITS = ROBOT_GAIT, SolverConfig(), CommandLimits()
+_FEEDBACK, _PLANNER, _ROBOT = StateFeedbackConfig(), PlannerNodeSettings(), RobotSettings()
+_LIFECYCLE, _LEG_IK = LifecycleSettings(), LegIkNodeSettings()
+_SAMPLER, _SUPERVISOR = SamplerConfig(), SupervisorConfig()
+_SERVO, _BALANCE, _LEGS = ServoModel(), BalanceConfig(), SHIPPED_LEGS
 
 
 @dataclass(frozen=True)
 class ParameterSpec:
     """
-    One declared parameter.
+    One declared parameter: the field of a configuration it sets.
 
     :param name: parameter name.
     :param default: default value; its type is the parameter's type.
@@ -40,6 +62,11 @@ class ParameterSpec:
     :param minimum: inclusive lower bound, or None.
     :param maximum: inclusive upper bound, or None.
     :param read_only: True when it cannot change after start-up.
+    :param owner: the configuration dataclass it sets a field of (None: a tool's parameter
+        read by name).
+    :param field: that field's name.
+    :param choices: the values a string parameter may take (empty: any).
+    :param reciprocal: the parameter is the reciprocal of the field (a rate for a period).
     """
 
     name: str
@@ -48,11 +75,17 @@ class ParameterSpec:
     minimum: float | None = None
     maximum: float | None = None
     read_only: bool = True
+    owner: type | None = None
+    field: str = ''
+    choices: tuple[str, ...] = ()
+    reciprocal: bool = False
 
     def descriptor(self) -> ParameterDescriptor:
-        """Return the rclpy descriptor with the range."""
+        """Return the rclpy descriptor with the range and the choices."""
         descriptor = ParameterDescriptor(name=self.name, description=self.description,
                                          read_only=self.read_only)
+        if self.choices:
+            descriptor.additional_constraints = 'one of: ' + ', '.join(self.choices)
         if self.minimum is not None and self.maximum is not None:
             if isinstance(self.default, (bool, str, list)):
                 pass
@@ -64,233 +97,253 @@ class ParameterSpec:
                     from_value=float(self.minimum), to_value=float(self.maximum), step=0.0)]
         return descriptor
 
+    def field_value(self, value: ParameterValue) -> Any:
+        """
+        Return a parameter value as its configuration field takes it.
 
-def _spec(name: str, default: ParameterValue, description: str, low: float | None = None,
-          high: float | None = None, read_only: bool = True) -> ParameterSpec:
-    return ParameterSpec(name, default, description, low, high, read_only)
+        :param value: the parameter's value.
+        :return: a tuple for a list, the reciprocal for a rate, else the value.
+        """
+        if isinstance(value, list):
+            return tuple(value)
+        if self.reciprocal and isinstance(value, (int, float)) and value:
+            return 1.0 / value
+        return value
+
+
+def _param(shipped: object, field: str, description: str, low: float | None = None,
+           high: float | None = None, *, name: str | None = None, read_only: bool = True,
+           choices: tuple[str, ...] = (), reciprocal: bool = False) -> ParameterSpec:
+    """Declare the parameter that sets ``field`` of the shipped configuration ``shipped``."""
+    default = getattr(shipped, field)
+    if isinstance(default, tuple):
+        default = list(default)
+    elif reciprocal:
+        default = 1.0 / default
+    return ParameterSpec(name or field, default, description, low, high, read_only,
+                         type(shipped), field, choices, reciprocal)
 
 
 MPC_PARAMETERS = (
-    _spec('sample_period', _MPC.sample_period, 'MPC sample time T and timer period [s]',
-          0.01, 1.0),
-    _spec('horizon_samples', _MPC.horizon_samples, 'predicted samples N [-]', 1, 200),
-    _spec('com_height', _MPC.com_height, 'constant CoM height h [m]', 0.05, 2.0),
-    _spec('gravity', _MPC.gravity, 'gravitational acceleration g [m/s^2]', 1.0, 20.0),
-    _spec('step_duration', _MPC.step_duration, 'duration of one step [s]', 0.05, 5.0),
-    _spec('double_support_ratio', _MPC.double_support_ratio,
-          'share of a step in double support [-]', 0.0, 0.95),
-    _spec('foot_length', _MPC.foot_length, 'ZMP support rectangle length l [m]', 1e-4, 0.5),
-    _spec('foot_width', _MPC.foot_width, 'ZMP support rectangle width w [m]', 1e-4, 0.5),
-    _spec('foot_separation', _MPC.foot_separation,
-          'minimum lateral distance y_sep between footsteps [m]', 0.0, 1.0),
-    _spec('max_foot_speed_x', _MPC.max_foot_speed_x,
-          'swing foot speed limit along the support foot [m/s]', 1e-3, 10.0),
-    _spec('max_foot_speed_y', _MPC.max_foot_speed_y,
-          'swing foot speed limit across the support foot [m/s]', 1e-3, 10.0),
-    _spec('max_step_length', _MPC.max_step_length,
-          'how far a footstep may land ahead of or behind the one before it, along it '
-          '(the reach of the legs; not in the paper, .inf: no limit) [m]', 0.01, math.inf),
-    _spec('max_step_width', _MPC.max_step_width,
-          'how far apart sideways two successive footsteps may land, more than '
-          'foot_separation (.inf: no limit) [m]', 0.01, math.inf),
-    _spec('jerk_weight', _MPC.jerk_weight, 'alpha, CoM jerk cost weight [s^6/m^2]',
-          1e-12, 1e6, read_only=False),
-    _spec('velocity_weight', _MPC.velocity_weight, 'beta, CoM velocity error weight [s^2/m^2]',
-          0.0, 1e6, read_only=False),
-    _spec('zmp_weight', _MPC.zmp_weight, 'gamma, ZMP to foot centre weight [1/m^2]',
-          1e-12, 1e6, read_only=False),
-    _spec('mean_velocity_window', _MPC.mean_velocity_window,
-          'track the CoM velocity averaged over this window, 0 for instantaneous [s]',
-          0.0, 20.0),
-    _spec('instant_velocity_weight', _MPC.instant_velocity_weight,
-          'with a mean-velocity window, weight of the instantaneous velocity error too '
-          '[s^2/m^2]', 0.0, 1e6, read_only=False),
-    _spec('footstep_weight', _MPC.footstep_weight,
-          'weight of the footstep displacement error against the command [1/m^2]',
-          0.0, 1e9, read_only=False),
-    _spec('recovery_footstep_weight', _MPC.recovery_footstep_weight,
-          'footstep weight while recovering from a push: the footsteps go where the state '
-          'needs them [1/m^2]', 0.0, 1e9, read_only=False),
-    _spec('recovery_time', _MPC.recovery_time,
-          'a push recovery lasts this long after the last push detected, and to the end of '
-          'the step it is in then [s]', 0.0, 10.0,
-          read_only=False),
-    _spec('recovery_step_timings', _MPC.recovery_step_timings,
-          'a standing robot that must step to catch a push tries this many durations for '
-          'the step (a whole step, then one sample shorter each) with either foot and takes '
-          'the cheapest QP (1: a whole step with the foot on the push side) [-]', 1, 100,
-          read_only=False),
-    _spec('solver_method', _SOLVER.method,
-          "QP solver: 'active_set' (dual active set hot-started from the last cycle's "
-          "active set, proxsuite when it fails) or 'proxsuite'"),
-    _spec('solver_eps_abs', _SOLVER.eps_abs,
-          "QP absolute tolerance; the active set's allowed constraint violation [m]",
-          1e-14, 1e-2),
-    _spec('solver_max_iter', _SOLVER.max_iter, 'proxsuite iteration limit [-]', 1, 100_000),
-    _spec('solver_active_set_max_iter', _SOLVER.active_set_max_iter,
-          'active-set iteration limit, one row added or removed each [-]', 1, 100_000),
+    _param(_MPC, 'sample_period', 'MPC sample time T and timer period [s]', 0.01, 1.0),
+    _param(_MPC, 'horizon_samples', 'predicted samples N [-]', 1, 200),
+    _param(_MPC, 'com_height', 'constant CoM height h [m]', 0.05, 2.0),
+    _param(_MPC, 'gravity', 'gravitational acceleration g [m/s^2]', 1.0, 20.0),
+    _param(_MPC, 'step_duration', 'duration of one step [s]', 0.05, 5.0),
+    _param(_MPC, 'double_support_ratio', 'share of a step in double support [-]', 0.0, 0.95),
+    _param(_MPC, 'foot_length', 'ZMP support rectangle length l [m]', 1e-4, 0.5),
+    _param(_MPC, 'foot_width', 'ZMP support rectangle width w [m]', 1e-4, 0.5),
+    _param(_MPC, 'foot_separation', 'minimum lateral distance y_sep between footsteps [m]',
+           0.0, 1.0),
+    _param(_MPC, 'max_foot_speed_x', 'swing foot speed limit along the support foot [m/s]',
+           1e-3, 10.0),
+    _param(_MPC, 'max_foot_speed_y', 'swing foot speed limit across the support foot [m/s]',
+           1e-3, 10.0),
+    _param(_MPC, 'max_step_length',
+           'how far a footstep may land ahead of or behind the one before it, along it '
+           '(the reach of the legs; not in the paper, .inf: no limit) [m]', 0.01, math.inf),
+    _param(_MPC, 'max_step_width',
+           'how far apart sideways two successive footsteps may land, more than '
+           'foot_separation (.inf: no limit) [m]', 0.01, math.inf),
+    _param(_MPC, 'jerk_weight', 'alpha, CoM jerk cost weight [s^6/m^2]', 1e-12, 1e6,
+           read_only=False),
+    _param(_MPC, 'velocity_weight', 'beta, CoM velocity error weight [s^2/m^2]', 0.0, 1e6,
+           read_only=False),
+    _param(_MPC, 'zmp_weight', 'gamma, ZMP to foot centre weight [1/m^2]', 1e-12, 1e6,
+           read_only=False),
+    _param(_MPC, 'mean_velocity_window',
+           'track the CoM velocity averaged over this window, 0 for instantaneous [s]',
+           0.0, 20.0),
+    _param(_MPC, 'instant_velocity_weight',
+           'with a mean-velocity window, weight of the instantaneous velocity error too '
+           '[s^2/m^2]', 0.0, 1e6, read_only=False),
+    _param(_MPC, 'footstep_weight',
+           'weight of the footstep displacement error against the command [1/m^2]',
+           0.0, 1e9, read_only=False),
+    _param(_MPC, 'recovery_footstep_weight',
+           'footstep weight while recovering from a push: the footsteps go where the state '
+           'needs them [1/m^2]', 0.0, 1e9, read_only=False),
+    _param(_MPC, 'recovery_time',
+           'a push recovery lasts this long after the last push detected, and to the end of '
+           'the step it is in then [s]', 0.0, 10.0, read_only=False),
+    _param(_MPC, 'recovery_step_timings',
+           'a standing robot that must step to catch a push tries this many durations for '
+           'the step (a whole step, then one sample shorter each) with either foot and takes '
+           'the cheapest QP (1: a whole step with the foot on the push side) [-]', 1, 100,
+           read_only=False),
+    _param(_SOLVER, 'method',
+           "QP solver: 'active_set' (dual active set hot-started from the last cycle's "
+           "active set, proxsuite when it fails) or 'proxsuite'", name='solver_method',
+           choices=SOLVER_METHODS),
+    _param(_SOLVER, 'eps_abs',
+           "QP absolute tolerance; the active set's allowed constraint violation [m]",
+           1e-14, 1e-2, name='solver_eps_abs'),
+    _param(_SOLVER, 'max_iter', 'proxsuite iteration limit [-]', 1, 100_000,
+           name='solver_max_iter'),
+    _param(_SOLVER, 'active_set_max_iter',
+           'active-set iteration limit, one row added or removed each [-]', 1, 100_000,
+           name='solver_active_set_max_iter'),
 )
 
 LIMIT_PARAMETERS = (
-    _spec('max_forward', _LIMITS.max_forward, 'forward and backward speed limit [m/s]',
-          0.01, 2.0, read_only=False),
-    _spec('max_lateral', _LIMITS.max_lateral, 'sideways speed limit [m/s]', 0.01, 2.0,
-          read_only=False),
-    _spec('max_yaw_rate', _LIMITS.max_yaw_rate, 'turn rate limit [rad/s]', 0.01, 5.0,
-          read_only=False),
-    _spec('max_linear_acceleration', _LIMITS.max_linear_acceleration,
-          'rate limit of the linear velocity reference [m/s^2]', 0.01, 10.0, read_only=False),
-    _spec('max_yaw_acceleration', _LIMITS.max_yaw_acceleration,
-          'rate limit of the yaw rate reference [rad/s^2]', 0.01, 20.0, read_only=False),
-    _spec('dead_band_linear', _LIMITS.dead_band_linear,
-          'linear commands below this are zero [m/s]', 0.0, 0.5, read_only=False),
-    _spec('dead_band_yaw', _LIMITS.dead_band_yaw, 'yaw rates below this are zero [rad/s]',
-          0.0, 1.0, read_only=False),
-    _spec('cmd_vel_timeout', _LIMITS.timeout,
-          'a cmd_vel older than this counts as zero [s]', 0.01, 60.0, read_only=False),
+    _param(_LIMITS, 'max_forward', 'forward and backward speed limit [m/s]', 0.01, 2.0,
+           read_only=False),
+    _param(_LIMITS, 'max_lateral', 'sideways speed limit [m/s]', 0.01, 2.0, read_only=False),
+    _param(_LIMITS, 'max_yaw_rate', 'turn rate limit [rad/s]', 0.01, 5.0, read_only=False),
+    _param(_LIMITS, 'max_linear_acceleration',
+           'rate limit of the linear velocity reference [m/s^2]', 0.01, 10.0,
+           read_only=False),
+    _param(_LIMITS, 'max_yaw_acceleration', 'rate limit of the yaw rate reference [rad/s^2]',
+           0.01, 20.0, read_only=False),
+    _param(_LIMITS, 'dead_band_linear', 'linear commands below this are zero [m/s]', 0.0, 0.5,
+           read_only=False),
+    _param(_LIMITS, 'dead_band_yaw', 'yaw rates below this are zero [rad/s]', 0.0, 1.0,
+           read_only=False),
+    _param(_LIMITS, 'timeout', 'a cmd_vel older than this counts as zero [s]', 0.01, 60.0,
+           name='cmd_vel_timeout', read_only=False),
 )
 
 LIFECYCLE_PARAMETERS = (
-    _spec('autostart', True,
-          'configure and activate at start-up (off: a lifecycle manager does)'),
+    _param(_LIFECYCLE, 'autostart',
+           'configure and activate at start-up (off: a lifecycle manager does)'),
 )
 
 ROBOT_PARAMETERS = (
-    _spec('left_leg_joints', list(LEFT_LEG),
-          'left hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle roll joints'),
-    _spec('right_leg_joints', list(RIGHT_LEG),
-          'right hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle roll joints'),
-    _spec('left_sole_frame', 'l_sole', 'URDF frame at the centre of the left sole'),
-    _spec('right_sole_frame', 'r_sole', 'URDF frame at the centre of the right sole'),
-    _spec('robot_description_file', '',
-          'URDF of the robot (empty: the latched robot_description topic)'),
-    _spec('robot_description_wait', 0.0,
-          'with no robot_description_file, how long to wait for robot_description before '
-          "using the package's URDF, with a warning (0: as long as it takes) [s]",
-          0.0, 600.0),
+    _param(_ROBOT, 'left_leg_joints',
+           'left hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle roll joints'),
+    _param(_ROBOT, 'right_leg_joints',
+           'right hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle roll joints'),
+    _param(_ROBOT, 'left_sole_frame', 'URDF frame at the centre of the left sole'),
+    _param(_ROBOT, 'right_sole_frame', 'URDF frame at the centre of the right sole'),
+    _param(_ROBOT, 'robot_description_file',
+           'URDF of the robot (empty: the latched robot_description topic)'),
+    _param(_ROBOT, 'robot_description_wait',
+           'with no robot_description_file, how long to wait for robot_description before '
+           "using the package's URDF, with a warning (0: as long as it takes) [s]",
+           0.0, 600.0),
 )
 
 NODE_PARAMETERS = (
-    _spec('world_frame', 'odom', 'frame of the published plans'),
-    _spec('stance_width', _MPC.foot_separation,
-          'lateral distance between the feet when standing at start-up [m]', 0.0, 1.0),
-    _spec('cmd_vel_stamped', False, 'subscribe to geometry_msgs/TwistStamped on cmd_vel'),
-    _spec('state_feedback', True,
-          'correct the MPC state from joint states and IMU (CoM relative to the measured '
-          'support foot) instead of running on the prediction alone'),
-    _spec('feedback_gain', 0.3, 'blend gain of the measured CoM position into the state [-]',
-          0.0, 1.0, read_only=False),
-    _spec('feedback_velocity_gain', 0.3,
-          'blend gain of the measured CoM velocity into the state [-]', 0.0, 1.0,
-          read_only=False),
-    _spec('push_threshold', 0.0,
-          'a measured capture point this far from the predicted one is a push: recover '
-          '(0: never; the push trials use 0.04) [m]', 0.0, 1.0),
-    _spec('push_gain', 0.0,
-          'blend gain of the measured CoM state when a push is detected, if higher than '
-          'the gains above [-]', 0.0, 1.0, read_only=False),
-    _spec('replan_rate', 0.0,
-          'how often between the MPC samples a push is looked for, re-planning at once '
-          'with the first interval shortened; a multiple of 1 / sample_period (0: only at '
-          'the samples) [Hz]', 0.0, 500.0),
-    _spec('measurement_timeout', 0.2,
-          'joint states or IMU older than this are stale; the prediction is used [s]',
-          0.01, 10.0),
-    _spec('publish_markers', True, 'publish walk/markers for RViz and Foxglove'),
-    _spec('odometry_rate', 100.0,
-          'rate of the leg odometry on odom, from the latest joint state and IMU; at least '
-          'twice the joint state rate is not needed, the double support must be seen '
-          '(0: off) [Hz]', 0.0, 1000.0),
-    _spec('odometry_frame', 'odom', 'frame of the odometry (the torso start-up pose)'),
-    _spec('base_frame', 'body_link',
-          "child frame of the odometry and TF: the URDF's root link (the torso), so that "
-          "odom joins robot_state_publisher's tree"),
-    _spec('publish_tf', True,
-          'publish odometry_frame -> base_frame on /tf with the odometry (needs tf2_msgs)'),
-    _spec('tf_soles', False,
-          'also publish base_frame -> the sole frames from the measured joints, for a stack '
-          "without robot_state_publisher (with it, they come from the URDF's tree)"),
-    _spec('odometry_imu_yaw', True,
-          'the odometry heading from the IMU (else from the chained sole yaws)'),
+    _param(_PLANNER, 'world_frame', 'frame of the published plans'),
+    _param(_PLANNER, 'stance_width',
+           'lateral distance between the feet when standing at start-up [m]', 0.0, 1.0),
+    _param(_PLANNER, 'cmd_vel_stamped', 'subscribe to geometry_msgs/TwistStamped on cmd_vel'),
+    _param(_PLANNER, 'state_feedback',
+           'correct the MPC state from joint states and IMU (CoM relative to the measured '
+           'support foot) instead of running on the prediction alone'),
+    _param(_FEEDBACK, 'gain', 'blend gain of the measured CoM position into the state [-]',
+           0.0, 1.0, name='feedback_gain', read_only=False),
+    _param(_FEEDBACK, 'velocity_gain',
+           'blend gain of the measured CoM velocity into the state [-]', 0.0, 1.0,
+           name='feedback_velocity_gain', read_only=False),
+    _param(_FEEDBACK, 'push_threshold',
+           'a measured capture point this far from the predicted one is a push: recover '
+           '(0: never; the push trials use 0.02) [m]', 0.0, 1.0),
+    _param(_FEEDBACK, 'push_gain',
+           'blend gain of the measured CoM state when a push is detected, if higher than '
+           'the gains above [-]', 0.0, 1.0, read_only=False),
+    _param(_PLANNER, 'replan_rate',
+           'how often between the MPC samples a push is looked for, re-planning at once '
+           'with the first interval shortened; a multiple of 1 / sample_period (0: only at '
+           'the samples) [Hz]', 0.0, 500.0),
+    _param(_FEEDBACK, 'timeout',
+           'joint states or IMU older than this are stale; the prediction is used [s]',
+           0.01, 10.0, name='measurement_timeout'),
+    _param(_PLANNER, 'publish_markers', 'publish walk/markers for RViz and Foxglove'),
+    _param(_PLANNER, 'odometry_rate',
+           'rate of the leg odometry on odom, from the latest joint state and IMU; at least '
+           'twice the joint state rate is not needed, the double support must be seen '
+           '(0: off) [Hz]', 0.0, 1000.0),
+    _param(_PLANNER, 'odometry_frame', 'frame of the odometry (the torso start-up pose)'),
+    _param(_PLANNER, 'base_frame',
+           "child frame of the odometry and TF: the URDF's root link (the torso), so that "
+           "odom joins robot_state_publisher's tree"),
+    _param(_PLANNER, 'publish_tf',
+           'publish odometry_frame -> base_frame on /tf with the odometry (needs tf2_msgs)'),
+    _param(_PLANNER, 'tf_soles',
+           'also publish base_frame -> the sole frames from the measured joints, for a stack '
+           "without robot_state_publisher (with it, they come from the URDF's tree)"),
+    _param(_PLANNER, 'odometry_imu_yaw',
+           'the odometry heading from the IMU (else from the chained sole yaws)'),
 )
 
 WALK_PLANNER_PARAMETERS = (MPC_PARAMETERS + LIMIT_PARAMETERS + NODE_PARAMETERS
                            + ROBOT_PARAMETERS + LIFECYCLE_PARAMETERS)
 
-_SAMPLER, _SUPERVISOR = SamplerConfig(), SupervisorConfig()
-_SERVO, _BALANCE = ServoModel(), BalanceConfig()
-_LEGS = LegControllerConfig(joint_order=LEFT_LEG + RIGHT_LEG)
-
 LEG_IK_PARAMETERS = (
-    _spec('servo_rate_hz', 1.0 / _SUPERVISOR.period, 'joint command rate [Hz]', 1.0, 1000.0),
-    _spec('command_type', 'joint_trajectory',
-          'joint_trajectory (trajectory_msgs/JointTrajectory on joint_trajectory) or '
-          'forward_position (std_msgs/Float64MultiArray on '
-          'forward_position_controller/commands)'),
-    _spec('joint_order', list(LEFT_LEG + RIGHT_LEG),
-          'order of the joints in the published commands'),
+    _param(_SUPERVISOR, 'period', 'joint command rate [Hz]', 1.0, 1000.0,
+           name='servo_rate_hz', reciprocal=True),
+    _param(_LEG_IK, 'command_type',
+           'joint_trajectory (trajectory_msgs/JointTrajectory on joint_trajectory) or '
+           'forward_position (std_msgs/Float64MultiArray on '
+           'forward_position_controller/commands)', choices=COMMAND_TYPES),
+    _param(_LEGS, 'joint_order', 'order of the joints in the published commands'),
     *ROBOT_PARAMETERS,
     *LIFECYCLE_PARAMETERS,
-    _spec('com_height', _MPC.com_height, 'CoM height of the standing pose [m]', 0.05, 2.0),
-    _spec('stance_width', _MPC.foot_separation, 'distance between the soles standing [m]',
-          0.0, 1.0),
-    _spec('step_height', _SAMPLER.step_height, 'swing foot apex height [m]', 0.0, 0.2),
-    _spec('quick_step_height', _SAMPLER.quick_step_height,
-          'apex height of a swing shorter than quick_swing_duration (a recovery step) [m]',
-          0.0, 0.2),
-    _spec('quick_swing_duration', _SAMPLER.quick_swing_duration,
-          'a swing shorter than this is quick (0: none) [s]', 0.0, 2.0),
-    _spec('blend_time', _SAMPLER.blend_time, 'CoM blend time when a new plan arrives [s]',
-          0.0, 1.0),
-    _spec('com_iterations', 1, 'pelvis-from-CoM fixed-point iterations per command [-]', 1, 10),
-    _spec('plan_timeout', _SUPERVISOR.plan_timeout,
-          'a plan older than this is stale: finish the step, stand [s]', 0.05, 10.0),
-    _spec('startup_ramp_time', _SUPERVISOR.startup_ramp_time,
-          'ramp from the measured joint state to the standing pose at start-up [s]', 0.0, 30.0),
-    _spec('startup_wait', _SUPERVISOR.startup_wait,
-          'how long to wait for joint_states before starting [s]', 0.0, 10.0),
-    _spec('servo_compensation', True,
-          'command the servos ahead of their lag and gravity sag (the servo model below)'),
-    _spec('servo_stiffness', _SERVO.stiffness, 'position servo stiffness k [N m/rad]',
-          0.1, 1e4),
-    _spec('servo_damping', _SERVO.damping, 'servo and joint damping b [N m s/rad]', 0.0, 1e3),
-    _spec('servo_armature', _SERVO.armature, 'reflected rotor inertia J [kg m^2]', 0.0, 10.0),
-    _spec('servo_torque_limit', _SERVO.torque_limit,
-          'largest torque the compensation may ask of a servo [N m]', 0.01, 1e3),
-    _spec('servo_tracking_gain', _SERVO.tracking_gain,
-          'share of the measured joint tracking error added to the command [-]', 0.0, 2.0),
-    _spec('servo_tracking_filter_time', _SERVO.tracking_filter_time,
-          'time constant of the low-pass on that tracking error (0: none) [s]', 0.0, 5.0),
-    _spec('balance_feedback', True,
-          'correct the torso attitude from imu/data (hip and ankle strategies)'),
-    _spec('balance_tilt_gain', _BALANCE.tilt_gain,
-          'torso counter-rotation per radian of tilt error [-]', 0.0, 5.0),
-    _spec('balance_com_gain', _BALANCE.com_gain,
-          'CoM shift per CoM height times tilt error [-]', 0.0, 5.0),
-    _spec('balance_rate_time', _BALANCE.rate_time,
-          'weight of the gyro rate in the tilt error [s]', 0.0, 1.0),
-    _spec('balance_max_tilt', _BALANCE.max_tilt, 'bound on the tilt error used [rad]',
-          0.01, 1.0),
-    _spec('balance_swing_ramp', _BALANCE.swing_ramp,
-          "the swing foot is placed through the torso's measured tilt over the stance "
-          'sole, not through the commanded counter-tilt, passing between the two over '
-          'this time after lift-off and touchdown (0: off, through the commanded tilt; '
-          'the push trials use 0.2) [s]', 0.0, 1.0),
-    _spec('ground_slope', _LEGS.ground_slope,
-          "land the swing foot on the floor's slope measured under the stance foot"),
-    _spec('com_gain', _LEGS.com_gain,
-          'share of the measured CoM error from the plan taken off the CoM target [-]',
-          0.0, 1.0),
-    _spec('com_filter_time', _LEGS.com_filter_time,
-          'time constant of the low-pass on that CoM error (0: none) [s]', 0.0, 5.0),
-    _spec('heading_gain', _LEGS.heading_gain,
-          "share of the IMU's heading error taken off each step's landing yaw [-]", 0.0, 1.0),
-    _spec('imu_timeout', _LEGS.imu_timeout,
-          'an IMU reading older than this is not used: no balance feedback [s]', 0.001, 10.0),
+    _param(_LEGS, 'com_height', 'CoM height of the standing pose [m]', 0.05, 2.0),
+    _param(_LEGS, 'stance_width', 'distance between the soles standing [m]', 0.0, 1.0),
+    _param(_SAMPLER, 'step_height', 'swing foot apex height [m]', 0.0, 0.2),
+    _param(_SAMPLER, 'quick_step_height',
+           'apex height of a swing shorter than quick_swing_duration (a recovery step) [m]',
+           0.0, 0.2),
+    _param(_SAMPLER, 'quick_swing_duration',
+           'a swing shorter than this is quick (0: none) [s]', 0.0, 2.0),
+    _param(_SAMPLER, 'blend_time', 'CoM blend time when a new plan arrives [s]', 0.0, 1.0),
+    _param(_LEGS, 'com_iterations', 'pelvis-from-CoM fixed-point iterations per command [-]',
+           1, 10),
+    _param(_SUPERVISOR, 'plan_timeout',
+           'a plan older than this is stale: finish the step, stand [s]', 0.05, 10.0),
+    _param(_SUPERVISOR, 'startup_ramp_time',
+           'ramp from the measured joint state to the standing pose at start-up [s]',
+           0.0, 30.0),
+    _param(_SUPERVISOR, 'startup_wait',
+           'how long to wait for joint_states before starting [s]', 0.0, 10.0),
+    _param(_LEG_IK, 'servo_compensation',
+           'command the servos ahead of their lag and gravity sag (the servo model below)'),
+    _param(_SERVO, 'stiffness', 'position servo stiffness k [N m/rad]', 0.1, 1e4,
+           name='servo_stiffness'),
+    _param(_SERVO, 'damping', 'servo and joint damping b [N m s/rad]', 0.0, 1e3,
+           name='servo_damping'),
+    _param(_SERVO, 'armature', 'reflected rotor inertia J [kg m^2]', 0.0, 10.0,
+           name='servo_armature'),
+    _param(_SERVO, 'torque_limit', 'largest torque the compensation may ask of a servo [N m]',
+           0.01, 1e3, name='servo_torque_limit'),
+    _param(_SERVO, 'tracking_gain',
+           'share of the measured joint tracking error added to the command [-]', 0.0, 2.0,
+           name='servo_tracking_gain'),
+    _param(_SERVO, 'tracking_filter_time',
+           'time constant of the low-pass on that tracking error (0: none) [s]', 0.0, 5.0,
+           name='servo_tracking_filter_time'),
+    _param(_LEG_IK, 'balance_feedback',
+           'correct the torso attitude from imu/data (hip and ankle strategies)'),
+    _param(_BALANCE, 'tilt_gain', 'torso counter-rotation per radian of tilt error [-]',
+           0.0, 5.0, name='balance_tilt_gain'),
+    _param(_BALANCE, 'com_gain', 'CoM shift per CoM height times tilt error [-]', 0.0, 5.0,
+           name='balance_com_gain'),
+    _param(_BALANCE, 'rate_time', 'weight of the gyro rate in the tilt error [s]', 0.0, 1.0,
+           name='balance_rate_time'),
+    _param(_BALANCE, 'max_tilt', 'bound on the tilt error used [rad]', 0.01, 1.0,
+           name='balance_max_tilt'),
+    _param(_BALANCE, 'swing_ramp',
+           "the swing foot is placed through the torso's measured tilt over the stance "
+           'sole, not through the commanded counter-tilt, passing between the two over '
+           'this time after lift-off and touchdown (0: off, through the commanded tilt; '
+           'the push trials use 0.2) [s]', 0.0, 1.0, name='balance_swing_ramp'),
+    _param(_LEGS, 'ground_slope',
+           "land the swing foot on the floor's slope measured under the stance foot"),
+    _param(_LEGS, 'com_gain',
+           'share of the measured CoM error from the plan taken off the CoM target [-]',
+           0.0, 1.0),
+    _param(_LEGS, 'com_filter_time',
+           'time constant of the low-pass on that CoM error (0: none) [s]', 0.0, 5.0),
+    _param(_LEGS, 'heading_gain',
+           "share of the IMU's heading error taken off each step's landing yaw [-]", 0.0, 1.0),
+    _param(_LEGS, 'imu_timeout',
+           'an IMU reading older than this is not used: no balance feedback [s]', 0.001, 10.0),
 )
 
 
-def declare(node: Node, specs: Iterable[ParameterSpec]) -> dict[str, Any]:
+def declare(node: Node, specs: Iterable[ParameterSpec]) -> dict[str, ParameterValue]:
     """
     Declare parameters and return their values (overrides applied).
 
@@ -305,22 +358,24 @@ def declare(node: Node, specs: Iterable[ParameterSpec]) -> dict[str, Any]:
     return values
 
 
-def frame_id(name: str, value: str) -> str:
+def build(owner: type[Config], specs: Iterable[ParameterSpec],
+          values: Mapping[str, ParameterValue], **given: Any) -> Config:
     """
-    Return a valid TF frame id, or raise.
+    Build one configuration from the parameters that set its fields.
 
-    :param name: the parameter's name, for the error.
-    :param value: the frame id.
-    :return: the frame id.
-    :raises ConfigError: when empty, with whitespace, or with tf2's forbidden leading slash.
+    :param owner: the configuration dataclass.
+    :param specs: the parameter table.
+    :param values: name -> value.
+    :param given: fields set otherwise (nested configurations, a value rounded).
+    :return: the validated configuration.
+    :raises ConfigError: when a value or a relation between values is invalid.
     """
-    if not value or value != value.strip() or any(c.isspace() for c in value) \
-            or value.startswith('/'):
-        raise ConfigError(name, value, 'a non-empty frame id without spaces or a leading /')
-    return value
+    settings = {spec.field: spec.field_value(values[spec.name])
+                for spec in specs if spec.owner is owner}
+    return owner(**{**settings, **given})
 
 
-def mpc_config(values: dict[str, Any]) -> MpcConfig:
+def mpc_config(values: Mapping[str, ParameterValue]) -> MpcConfig:
     """
     Build the MPC configuration from parameter values.
 
@@ -333,83 +388,104 @@ def mpc_config(values: dict[str, Any]) -> MpcConfig:
     :return: the validated configuration.
     :raises ConfigError: when a value or a relation between values is invalid.
     """
-    solver = SolverConfig(method=values['solver_method'], eps_abs=values['solver_eps_abs'],
-                          max_iter=values['solver_max_iter'],
-                          active_set_max_iter=values['solver_active_set_max_iter'])
-    names = [spec.name for spec in MPC_PARAMETERS if not spec.name.startswith('solver_')]
-    fields = {name: values[name] for name in names}
-    period, step = float(fields['sample_period']), float(fields['step_duration'])
+    period, step = _number(values, 'sample_period'), _number(values, 'step_duration')
     per_step = round(step / period) if period > 0.0 else 0
+    rounded = {}
     if per_step >= 1 and abs(per_step * period - step) < 1e-9 * max(1.0, step):
-        horizon = int(fields['horizon_samples'])
-        fields['horizon_samples'] = max(per_step, -(-horizon // per_step) * per_step)
-    return MpcConfig(**fields, solver=solver)
+        horizon = int(_number(values, 'horizon_samples'))
+        rounded['horizon_samples'] = max(per_step, -(-horizon // per_step) * per_step)
+    return build(MpcConfig, MPC_PARAMETERS, values,
+                 solver=build(SolverConfig, MPC_PARAMETERS, values), **rounded)
 
 
-def command_limits(values: dict[str, Any]) -> CommandLimits:
+def _number(values: Mapping[str, ParameterValue], name: str) -> float:
+    value = values[name]
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(name, value, 'a number')
+    return value
+
+
+@dataclass(frozen=True)
+class WalkPlannerConfig:
     """
-    Build the command limits from parameter values.
+    walk_planner's whole configuration, typed.
 
-    :param values: name -> value.
-    :return: the validated limits.
+    :param mpc: the MPC.
+    :param limits: the command limits.
+    :param feedback: the state feedback (on when ``node.state_feedback``); its timeout also
+        bounds the measurements' age for the odometry.
+    :param node: the node's frames, topics and rates.
+    :param robot: the robot model's source and legs.
+    :param lifecycle: how it starts.
+    """
+
+    mpc: MpcConfig
+    limits: CommandLimits
+    feedback: StateFeedbackConfig
+    node: PlannerNodeSettings
+    robot: RobotSettings
+    lifecycle: LifecycleSettings
+
+
+def walk_planner_config(values: Mapping[str, ParameterValue]) -> WalkPlannerConfig:
+    """
+    Build walk_planner's configuration from its parameter values.
+
+    :param values: name -> value, every parameter of :data:`WALK_PLANNER_PARAMETERS`.
+    :return: the validated configuration.
     :raises ConfigError: when a value or a relation between values is invalid.
     """
-    names = [spec.name for spec in LIMIT_PARAMETERS if spec.name != 'cmd_vel_timeout']
-    return CommandLimits(**{name: values[name] for name in names},
-                         timeout=values['cmd_vel_timeout'])
+    specs = WALK_PLANNER_PARAMETERS
+    return WalkPlannerConfig(mpc_config(values), build(CommandLimits, specs, values),
+                             build(StateFeedbackConfig, specs, values),
+                             build(PlannerNodeSettings, specs, values),
+                             build(RobotSettings, specs, values),
+                             build(LifecycleSettings, specs, values))
 
 
-def sampler_config(values: dict[str, Any]) -> SamplerConfig:
+@dataclass(frozen=True)
+class LegIkConfig:
     """
-    Build leg_ik's swing and blending settings from parameter values.
+    leg_ik's whole configuration, typed.
 
-    :param values: name -> value.
-    :return: the validated settings.
+    :param controller: the servo-side controller (sampler, supervisor, servo, balance).
+    :param node: the node's command interface and switches.
+    :param robot: the robot model's source and legs.
+    :param lifecycle: how it starts.
     """
-    return SamplerConfig(step_height=values['step_height'], blend_time=values['blend_time'],
-                         quick_step_height=values['quick_step_height'],
-                         quick_swing_duration=values['quick_swing_duration'])
+
+    controller: LegControllerConfig
+    node: LegIkNodeSettings
+    robot: RobotSettings
+    lifecycle: LifecycleSettings
 
 
-def leg_controller_config(values: dict[str, Any]) -> LegControllerConfig:
+def leg_ik_config(values: Mapping[str, ParameterValue]) -> LegIkConfig:
     """
-    Build leg_ik's controller configuration from parameter values.
+    Build leg_ik's configuration from its parameter values.
 
-    :param values: name -> value.
+    :param values: name -> value, every parameter of :data:`LEG_IK_PARAMETERS`.
     :return: the validated configuration.
     :raises ConfigError: when a value is invalid.
     """
-    servo = None
-    if values['servo_compensation']:
-        servo = ServoModel(stiffness=values['servo_stiffness'], damping=values['servo_damping'],
-                           armature=values['servo_armature'],
-                           torque_limit=values['servo_torque_limit'],
-                           tracking_gain=values['servo_tracking_gain'],
-                           tracking_filter_time=values['servo_tracking_filter_time'])
-    balance = None
-    if values['balance_feedback']:
-        balance = BalanceConfig(tilt_gain=values['balance_tilt_gain'],
-                                com_gain=values['balance_com_gain'],
-                                rate_time=values['balance_rate_time'],
-                                max_tilt=values['balance_max_tilt'],
-                                swing_ramp=values['balance_swing_ramp'])
-    return LegControllerConfig(
-        joint_order=tuple(values['joint_order']), com_height=values['com_height'],
-        stance_width=values['stance_width'], com_iterations=values['com_iterations'],
-        sampler=sampler_config(values), supervisor=supervisor_config(values), servo=servo,
-        balance=balance, imu_timeout=values['imu_timeout'], ground_slope=values['ground_slope'],
-        com_gain=values['com_gain'], com_filter_time=values['com_filter_time'],
-        heading_gain=values['heading_gain'])
+    specs = LEG_IK_PARAMETERS
+    node = build(LegIkNodeSettings, specs, values)
+    servo = build(ServoModel, specs, values) if node.servo_compensation else None
+    balance = build(BalanceConfig, specs, values) if node.balance_feedback else None
+    controller = build(LegControllerConfig, specs, values,
+                       sampler=build(SamplerConfig, specs, values),
+                       supervisor=build(SupervisorConfig, specs, values),
+                       servo=servo, balance=balance)
+    return LegIkConfig(controller, node, build(RobotSettings, specs, values),
+                       build(LifecycleSettings, specs, values))
 
 
-def supervisor_config(values: dict[str, Any]) -> SupervisorConfig:
+def configured_fields(owner: type) -> set[str]:
     """
-    Build leg_ik's supervisor timing from parameter values.
+    Return the fields of a configuration that some parameter sets (for the tests).
 
-    :param values: name -> value.
-    :return: the validated timing.
+    :param owner: the configuration dataclass.
+    :return: field names.
     """
-    return SupervisorConfig(period=1.0 / float(values['servo_rate_hz']),
-                            plan_timeout=values['plan_timeout'],
-                            startup_ramp_time=values['startup_ramp_time'],
-                            startup_wait=values['startup_wait'])
+    return {spec.field for spec in WALK_PLANNER_PARAMETERS + LEG_IK_PARAMETERS
+            if spec.owner is owner} & {f.name for f in fields(owner)}

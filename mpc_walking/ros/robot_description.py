@@ -16,12 +16,11 @@ from __future__ import annotations
 import math
 from pathlib import Path
 import time
-from typing import Any
 
 from ament_index_python.packages import get_package_share_directory, PackageNotFoundError
-from mpc_walking.core.robot.leg_chain import LegSpec
 from mpc_walking.core.robot.robot_model import RobotModel
 from mpc_walking.ros import qos
+from mpc_walking.ros.node_settings import RobotSettings
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from std_msgs.msg import String
@@ -86,31 +85,28 @@ def receive_robot_description(node: Node, wait: float,
     return received[-1] if received else None
 
 
-def robot_model(values: dict[str, Any], node: Node | None = None) -> RobotModel:
+def robot_model(settings: RobotSettings, node: Node | None = None) -> RobotModel:
     """
-    Build the robot model from leg_ik-style parameter values.
+    Build the robot model the robot settings name.
 
-    :param values: name -> value (robot_description_file, robot_description_wait, leg joints,
-        sole frames).
+    :param settings: the description file or wait, the leg joints and sole frames.
     :param node: the node building it: with no file configured, it reads the
         ``robot_description`` topic (without a node, the package's URDF).
     :return: the model.
     :raises ModelError: when the URDF is missing or its legs do not fit.
     :raises RuntimeError: when the node was shut down while it waited.
     """
-    configured = str(values.get('robot_description_file', ''))
-    left = LegSpec(tuple(values['left_leg_joints']), str(values['left_sole_frame']))
-    right = LegSpec(tuple(values['right_leg_joints']), str(values['right_sole_frame']))
+    configured = settings.robot_description_file
     if not configured and node is not None:
-        wait = float(values.get('robot_description_wait', 0.0))
+        wait = settings.robot_description_wait
         description = receive_robot_description(node, wait)
         if not node.context.ok():
             raise RuntimeError('shut down while waiting for the robot description')
         if description is not None:
             node.get_logger().info(f'robot description from {node.resolve_topic_name(TOPIC)}')
-            return RobotModel(description, left, right)
+            return RobotModel(description, settings.left, settings.right)
         node.get_logger().warning(
             f'no robot description on {node.resolve_topic_name(TOPIC)} within {wait:g} s: '
             f'using {robot_description_path("")} (set robot_description_file, or publish '
             'the URDF there)')
-    return RobotModel(str(robot_description_path(configured)), left, right)
+    return RobotModel(str(robot_description_path(configured)), settings.left, settings.right)

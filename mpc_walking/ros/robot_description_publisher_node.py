@@ -12,15 +12,16 @@ from typing import Any
 
 from mpc_walking.core.errors import ConfigError
 from mpc_walking.ros import qos
-from mpc_walking.ros.parameters import declare, ParameterSpec
+from mpc_walking.ros.node_settings import RobotSettings
+from mpc_walking.ros.parameters import build, declare, ParameterSpec
 from mpc_walking.ros.robot_description import robot_description_path, TOPIC
 from mpc_walking.ros.run import run_node
 from rclpy.node import Node
 from std_msgs.msg import String
 
 PARAMETERS = (
-    ParameterSpec('robot_description_file', '',
-                  'URDF to publish (empty: the package default)'),
+    ParameterSpec('robot_description_file', '', 'URDF to publish (empty: the package default)',
+                  owner=RobotSettings, field='robot_description_file'),
 )
 
 
@@ -34,8 +35,8 @@ class RobotDescriptionPublisherNode(Node):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__('robot_description_publisher', **kwargs)
-        values = declare(self, PARAMETERS)
-        path = robot_description_path(str(values['robot_description_file']))
+        settings = build(RobotSettings, PARAMETERS, declare(self, PARAMETERS))
+        path = robot_description_path(settings.robot_description_file)
         try:
             self.description = path.read_text()
         except OSError as error:

@@ -92,35 +92,31 @@ class WalkPlannerNode(ManagedNode):
         self._log = ThrottledLog(self.get_logger(), _THROTTLE)
         self._graph_log = ThrottledLog(self.get_logger(), GRAPH_WARNING_PERIOD)
         # Invalid start-up parameters raise ConfigError here, before anything runs.
-        config = parameters.mpc_config(self._values)
-        self._filter = CommandFilter(parameters.command_limits(self._values))
+        self.config = settings = parameters.walk_planner_config(self._values)
+        config, node = settings.mpc, settings.node
+        self._filter = CommandFilter(settings.limits)
         self._gate = CommandGate()
         self._gate_changed = False
-        half = float(self._values['stance_width']) / 2.0
+        half = node.stance_width / 2.0
         self.planner = WalkPlanner(config, Footstep(0.0, half, 0.0, Side.LEFT),
                                    Footstep(0.0, -half, 0.0, Side.RIGHT))
-        self._frame = parameters.frame_id('world_frame', str(self._values['world_frame']))
+        self._frame = node.world_frame
         # A horizon valid in itself may still be too long for this computer: refused here.
         cycle = require_cycle_budget(config, 2.0 * half)
-        self._pending: dict[str, Any] = {}
+        self._pending: dict[str, parameters.ParameterValue] = {}
         self._time = NodeTime(self, config.sample_period)
         self.counters = PlannerCounters()
         self._last_cycle: float | None = None
         self._joints: JointMeasurement | None = None
         self._imu: ImuMeasurement | None = None
-        model = self.robot_model = robot_model(self._values, self)
+        model = self.robot_model = robot_model(settings.robot, self)
         self._leg_joints = tuple(n for spec in model.legs.values() for n in spec.joints)
-        self._feedback = (StateFeedback(StateEstimator(model),
-                                        float(self._values['feedback_gain']),
-                                        float(self._values['measurement_timeout']),
-                                        float(self._values['feedback_velocity_gain']),
-                                        float(self._values['push_threshold']) or None,
-                                        float(self._values['push_gain']))
-                          if self._values['state_feedback'] else None)
+        self._feedback = (StateFeedback.from_config(StateEstimator(model), settings.feedback)
+                          if node.state_feedback else None)
         self._feedback_status = FeedbackStatus.OFF
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
-        command_type = TwistStamped if self._values['cmd_vel_stamped'] else Twist
+        command_type = TwistStamped if node.cmd_vel_stamped else Twist
         self._cmd_topic = self.create_subscription(command_type, 'cmd_vel', self._on_cmd_vel,
                                                    qos.COMMAND).topic_name
         self.create_subscription(JointState, 'joint_states', self._on_joint_state, qos.SENSOR)
@@ -135,27 +131,23 @@ class WalkPlannerNode(ManagedNode):
         self._state_pub = self.create_publisher(String, 'walk/state', qos.STATE)
         self._state_text = ''
         self._odometry: tuple[StateEstimator, LegOdometry] | None = None
-        rate = float(self._values['odometry_rate'])
-        if rate > 0.0:
+        if node.odometry_rate > 0.0:
             # Its own estimator: the contact hysteresis must see every sample it is given.
-            self._odometry = (StateEstimator(model),
-                              LegOdometry(bool(self._values['odometry_imu_yaw'])))
-            self._odometry_frames = (
-                parameters.frame_id('odometry_frame', str(self._values['odometry_frame'])),
-                parameters.frame_id('base_frame', str(self._values['base_frame'])))
+            self._odometry = (StateEstimator(model), LegOdometry(node.odometry_imu_yaw))
+            self._odometry_frames = (node.odometry_frame, node.base_frame)
             self._odometry_pub = self.create_publisher(Odometry, 'odom', qos.SENSOR)
-            self._tf = TfPublisher(self) if self._values['publish_tf'] else None
+            self._tf = TfPublisher(self) if node.publish_tf else None
             if self._odometry_frames[1] != model.root_link:
                 self.get_logger().warning(
                     f'base_frame {self._odometry_frames[1]!r} is not the URDF root link '
                     f'{model.root_link!r}: odom -> {self._odometry_frames[1]} does not join '
                     "robot_state_publisher's tree")
-            self._odometry_timer = self.create_timer(1.0 / rate, self._on_odometry_timer)
+            self._odometry_timer = self.create_timer(1.0 / node.odometry_rate,
+                                                     self._on_odometry_timer)
         self.create_service(SetBool, 'walk/enable', self._on_enable)
         self.create_service(Trigger, 'walk/stop', self._on_stop)
         # Every tick between two samples only looks for a push (and re-plans if found).
-        self._ticks_per_sample = max(1, round(float(self._values['replan_rate'])
-                                              * config.sample_period))
+        self._ticks_per_sample = max(1, round(node.replan_rate * config.sample_period))
         self._tick = self._ticks_per_sample - 1
         self._reference = VelocityCommand()
         self._timer = self.create_timer(config.sample_period / self._ticks_per_sample,
@@ -164,7 +156,7 @@ class WalkPlannerNode(ManagedNode):
         self._recent = RecentEvents(round(DIAGNOSTIC_WINDOW / config.sample_period))
         self._graph_problems: list[str] = []
         self._graph_timer = self.create_timer(GRAPH_CHECK_PERIOD, self._check_graph)
-        rate = float(self._values['replan_rate'])
+        rate = node.replan_rate
         if rate and abs(rate - self._ticks_per_sample / config.sample_period) > 1e-6:
             self.get_logger().info(f'replan_rate {rate} Hz rounded to '
                                    f'{self._ticks_per_sample / config.sample_period:g} Hz: '
@@ -174,7 +166,7 @@ class WalkPlannerNode(ManagedNode):
                                    f'up to {config.horizon_samples}: whole steps of '
                                    f'{config.samples_per_step} samples')
         self.manage([self._timer] + ([] if self._odometry is None else [self._odometry_timer]),
-                    bool(self._values['autostart']))
+                    settings.lifecycle.autostart)
         self.get_logger().info(
             f'walk_planner: MPC every {config.sample_period} s over {config.horizon_samples} '
             f'samples, {config.footstep_count} footsteps ({cycle * 1e3:.1f} ms a cycle here); '
@@ -251,8 +243,7 @@ class WalkPlannerNode(ManagedNode):
     def _on_set_parameters(self, changes: list[Parameter]) -> SetParametersResult:
         candidate = {**self._values, **self._pending, **{p.name: p.value for p in changes}}
         try:
-            parameters.mpc_config(candidate)
-            parameters.command_limits(candidate)
+            parameters.walk_planner_config(candidate)
         except ConfigError as error:
             self.counters.rejected_parameters += 1
             return SetParametersResult(successful=False, reason=str(error))
@@ -282,12 +273,11 @@ class WalkPlannerNode(ManagedNode):
             return
         self._values.update(self._pending)
         self._pending.clear()
-        self.planner.reconfigure(parameters.mpc_config(self._values))
+        self.config = parameters.walk_planner_config(self._values)
+        self.planner.reconfigure(self.config.mpc)
         if self._feedback is not None:
-            self._feedback.gain = float(self._values['feedback_gain'])
-            self._feedback.velocity_gain = float(self._values['feedback_velocity_gain'])
-            self._feedback.push_gain = float(self._values['push_gain'])
-        self._filter.limits = parameters.command_limits(self._values)
+            self._feedback.set_gains(self.config.feedback)
+        self._filter.limits = self.config.limits
 
     def _on_timer(self) -> None:
         start = time.perf_counter()
@@ -332,7 +322,7 @@ class WalkPlannerNode(ManagedNode):
         if now is None or self._odometry is None:
             return
         estimator, odometry = self._odometry
-        estimate = fresh_estimate(estimator, now, float(self._values['measurement_timeout']),
+        estimate = fresh_estimate(estimator, now, self.config.feedback.timeout,
                                   self._joints, self._imu)
         if isinstance(estimate, FeedbackStatus):
             return
@@ -347,7 +337,7 @@ class WalkPlannerNode(ManagedNode):
 
     def _sole_poses(self, base: str) -> list[tuple[str, str, list[float]]]:
         """Return base_frame -> the soles from the joints the estimate used (tf_soles)."""
-        if not self._values['tf_soles'] or self._joints is None:
+        if not self.config.node.tf_soles or self._joints is None:
             return []
         names = self._leg_joints
         poses = self.robot_model.soles_in_base(
@@ -384,7 +374,7 @@ class WalkPlannerNode(ManagedNode):
         # Written as CDR bytes: the same messages at a tenth of the cost of message objects.
         self._com_pub.publish(com_trajectory_bytes(plan.trajectory, stamp, self._frame))
         self._footsteps_pub.publish(footsteps_bytes(plan.trajectory, stamp, self._frame))
-        if self._values['publish_markers'] and self._markers_pub.get_subscription_count():
+        if self.config.node.publish_markers and self._markers_pub.get_subscription_count():
             # Nobody looking (RViz closed): the markers are not worth building.
             self._markers_pub.publish(markers_msg(plan, stamp, self._frame, config.foot_length,
                                                   config.foot_width, config.com_height))

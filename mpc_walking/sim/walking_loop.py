@@ -21,6 +21,7 @@ from mpc_walking.core.estimation.state_feedback import (
     ImuMeasurement,
     JointMeasurement,
     StateFeedback,
+    StateFeedbackConfig,
 )
 from mpc_walking.core.geometry import yaw_rotation
 from mpc_walking.core.legs.balance import TorsoAttitude
@@ -67,6 +68,9 @@ class Push:
         return float(np.linalg.norm(self.force)) * self.duration
 
 
+_FEEDBACK = StateFeedbackConfig()
+
+
 @dataclass(frozen=True)
 class ControllerSetup:
     """
@@ -91,13 +95,13 @@ class ControllerSetup:
     legs: LegControllerConfig = field(
         default_factory=lambda: LegControllerConfig(joint_order=LEFT_LEG + RIGHT_LEG,
                                                     com_height=ROBOT_GAIT.com_height))
-    stance_width: float = 0.1
-    feedback_gain: float | None = 0.3
-    feedback_velocity_gain: float = 0.3
-    measurement_timeout: float = 0.2
-    push_threshold: float | None = None
+    stance_width: float = ROBOT_GAIT.foot_separation
+    feedback_gain: float | None = _FEEDBACK.gain
+    feedback_velocity_gain: float = _FEEDBACK.velocity_gain
+    measurement_timeout: float = _FEEDBACK.timeout
+    push_threshold: float | None = _FEEDBACK.push_threshold or None
     replan_period: float | None = None
-    push_gain: float = 0.0
+    push_gain: float = _FEEDBACK.push_gain
 
 
 @dataclass

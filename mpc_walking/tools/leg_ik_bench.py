@@ -27,7 +27,7 @@ from mpc_walking.core.walk_types import VelocityCommand
 from mpc_walking.ros import qos
 from mpc_walking.ros.lean_executor import LeanExecutor
 from mpc_walking.ros.leg_ik_node import LegIkNode
-from mpc_walking.ros.parameters import LEFT_LEG, RIGHT_LEG
+from mpc_walking.ros.node_settings import RobotSettings
 from mpc_walking.ros.robot_description import robot_description_path, robot_model
 from mpc_walking.tools.analysis import standing_feet
 import numpy as np
@@ -55,8 +55,7 @@ def ik_cycle_times(servo_rate: float = 200.0) -> list[float]:
     The trajectories come straight from the core planner: the same objects leg_ik gets
     from the plan messages.
     """
-    model = robot_model({'left_leg_joints': list(LEFT_LEG), 'right_leg_joints': list(RIGHT_LEG),
-                         'left_sole_frame': 'l_sole', 'right_sole_frame': 'r_sole'})
+    model = robot_model(RobotSettings())
     solver, sampler = WholeBodyIk(model), TrajectorySampler(SamplerConfig())
     times = []
     dt = 1.0 / servo_rate

@@ -96,15 +96,13 @@ def test_replayed_plans_keep_every_invariant(replays, name):
 
 @pytest.mark.parametrize('name', SCENARIOS)
 def test_replayed_joint_commands_are_at_rate_within_limits_and_finite(name):
-    from mpc_walking.ros.parameters import LEFT_LEG, RIGHT_LEG
+    from mpc_walking.ros.node_settings import RobotSettings
     from mpc_walking.ros.robot_description import robot_model
 
     replay = replay_through_planner(_bag(name), duration=8.0, with_leg_ik=True)
     commands = replay.outputs['joint_trajectory']
     assert len(commands) >= 8.0 * 200 * 0.95
-    model = robot_model({'left_leg_joints': list(LEFT_LEG), 'right_leg_joints':
-                         list(RIGHT_LEG), 'left_sole_frame': 'l_sole',
-                         'right_sole_frame': 'r_sole'}).model
+    model = robot_model(RobotSettings()).model
     names = list(commands[0].joint_names)
     ids = [model.joints[model.getJointId(n)] for n in names]
     lower = np.array([model.lowerPositionLimit[j.idx_q] for j in ids])

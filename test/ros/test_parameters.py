@@ -39,15 +39,76 @@ def test_only_weights_limits_and_gains_change_at_run_time():
     assert not writable & {'sample_period', 'horizon_samples', 'step_duration'}
 
 
-def test_defaults_build_valid_core_configurations():
-    values = {s.name: s.default for s in parameters.WALK_PLANNER_PARAMETERS}
-    assert parameters.mpc_config(values).horizon_samples == 30
-    assert parameters.command_limits(values).timeout == 0.5
+def _defaults(specs):
+    return {spec.name: spec.default for spec in specs}
+
+
+def test_the_default_parameters_build_the_configurations_the_core_and_the_trials_run():
+    """A default written as a literal that disagrees with the core's fails here."""
+    from mpc_walking.core.estimation.state_feedback import StateFeedbackConfig
+    from mpc_walking.core.legs.leg_controller import LEFT_LEG, LegControllerConfig, RIGHT_LEG
+    from mpc_walking.core.planning.command_filter import CommandLimits
+    from mpc_walking.core.planning.config import ROBOT_GAIT
+    from mpc_walking.sim.walking_loop import ControllerSetup
+
+    planner = parameters.walk_planner_config(_defaults(parameters.WALK_PLANNER_PARAMETERS))
+    assert planner.mpc == ROBOT_GAIT
+    assert planner.limits == CommandLimits()
+    assert planner.feedback == StateFeedbackConfig()
+    legs = parameters.leg_ik_config(_defaults(parameters.LEG_IK_PARAMETERS)).controller
+    assert legs == LegControllerConfig(joint_order=LEFT_LEG + RIGHT_LEG,
+                                       com_height=ROBOT_GAIT.com_height)
+    setup = ControllerSetup()
+    assert (setup.mpc, setup.limits, setup.legs) == (planner.mpc, planner.limits, legs)
+    assert setup.stance_width == planner.node.stance_width
+    assert (setup.feedback_gain, setup.feedback_velocity_gain, setup.measurement_timeout,
+            setup.push_threshold or 0.0, setup.push_gain) == (
+        planner.feedback.gain, planner.feedback.velocity_gain, planner.feedback.timeout,
+        planner.feedback.push_threshold, planner.feedback.push_gain)
+
+
+@pytest.mark.parametrize('spec', parameters.WALK_PLANNER_PARAMETERS
+                         + parameters.LEG_IK_PARAMETERS, ids=lambda s: s.name)
+def test_every_parameter_sets_one_field_of_the_type_it_declares(spec):
+    import typing
+
+    assert spec.owner is not None and spec.field in parameters.configured_fields(spec.owner)
+    hints = typing.get_type_hints(spec.owner)
+    annotation = typing.get_origin(hints[spec.field]) or hints[spec.field]
+    expected = {float: float, int: int, bool: bool, str: str, tuple: list}[annotation]
+    assert type(spec.default) is expected, (spec.name, spec.default, annotation)
+
+
+def test_a_choice_outside_its_list_is_refused_naming_the_choices():
+    from mpc_walking.core.errors import ConfigError
+
+    planner = _defaults(parameters.WALK_PLANNER_PARAMETERS)
+    with pytest.raises(ConfigError, match="method = 'qpoases'.*active_set"):
+        parameters.walk_planner_config({**planner, 'solver_method': 'qpoases'})
+    leg_ik = _defaults(parameters.LEG_IK_PARAMETERS)
+    with pytest.raises(ConfigError, match='command_type.*forward_position'):
+        parameters.leg_ik_config({**leg_ik, 'command_type': 'effort'})
+    (spec,) = [s for s in parameters.LEG_IK_PARAMETERS if s.name == 'command_type']
+    assert spec.descriptor().additional_constraints == (
+        'one of: joint_trajectory, forward_position')
+
+
+def test_switches_and_rates_reach_the_typed_configuration():
+    leg_ik = _defaults(parameters.LEG_IK_PARAMETERS)
+    config = parameters.leg_ik_config({**leg_ik, 'servo_compensation': False,
+                                       'servo_rate_hz': 100.0, 'balance_tilt_gain': 0.5})
+    assert config.controller.servo is None
+    assert config.controller.supervisor.period == pytest.approx(0.01)
+    assert config.controller.balance is not None and config.controller.balance.tilt_gain == 0.5
+    planner = _defaults(parameters.WALK_PLANNER_PARAMETERS)
+    config = parameters.walk_planner_config({**planner, 'feedback_gain': 0.5,
+                                             'cmd_vel_timeout': 0.25})
+    assert config.feedback.gain == 0.5 and config.limits.timeout == 0.25
 
 
 def test_any_step_duration_that_is_a_multiple_of_the_sample_period_starts():
     from mpc_walking.ros import parameters
-    values = {spec.name: spec.default for spec in parameters.WALK_PLANNER_PARAMETERS}
+    values = _defaults(parameters.WALK_PLANNER_PARAMETERS)
     for step, horizon in ((0.7, 35), (0.8, 32), (0.5, 30), (0.3, 30)):
         config = parameters.mpc_config({**values, 'step_duration': step})
         assert config.horizon_samples == horizon
@@ -78,8 +139,9 @@ def test_typos_and_a_params_file_for_another_node_are_reported(tmp_path):
 def test_an_invalid_world_frame_is_refused(frame):
     from mpc_walking.core.errors import ConfigError
 
+    values = _defaults(parameters.WALK_PLANNER_PARAMETERS)
     with pytest.raises(ConfigError, match='world_frame'):
-        parameters.frame_id('world_frame', frame)
+        parameters.walk_planner_config({**values, 'world_frame': frame})
 
 
 def test_a_horizon_this_machine_cannot_plan_in_time_is_refused():

@@ -15,11 +15,12 @@ from dataclasses import dataclass, field
 import enum
 import math
 
+from mpc_walking.core.errors import ConfigError
 from mpc_walking.core.estimation.state_estimator import Contact, StateEstimate, StateEstimator
 from mpc_walking.core.geometry import rotate_planar
 from mpc_walking.core.planning.planner import WalkPlanner
 from mpc_walking.core.timing import is_fresh
-from mpc_walking.core.validation import require_positive
+from mpc_walking.core.validation import require_non_negative, require_positive
 import numpy as np
 from numpy.typing import NDArray
 
@@ -71,6 +72,36 @@ class ImuMeasurement:
     time: float
     orientation: FloatArray
     angular_velocity: FloatArray = field(default_factory=lambda: np.zeros(3))
+
+
+@dataclass(frozen=True)
+class StateFeedbackConfig:
+    """
+    How the measured CoM state corrects the plan (:class:`StateFeedback`).
+
+    :param gain: blend gain of the measured CoM position into the prediction [-].
+    :param velocity_gain: blend gain of the measured CoM velocity [-].
+    :param timeout: measurements older than this are stale: the prediction is used [s].
+    :param push_threshold: a measured capture point this far from the predicted one is a
+        push, and the planner recovers (0: never) [m].
+    :param push_gain: the blend gain (position and velocity) while a push is detected, if
+        higher than the others [-].
+    :raises ConfigError: when a gain is outside [0, 1] or the timeout is not positive.
+    """
+
+    gain: float = 0.3
+    velocity_gain: float = 0.3
+    timeout: float = 0.2
+    push_threshold: float = 0.0
+    push_gain: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ('gain', 'velocity_gain', 'push_gain'):
+            value = getattr(self, name)
+            if not 0.0 <= value <= 1.0:
+                raise ConfigError(name, value, 'within [0, 1]')
+        require_positive('timeout', self.timeout)
+        require_non_negative('push_threshold', self.push_threshold)
 
 
 def fresh_estimate(estimator: StateEstimator, now: float, timeout: float,
@@ -133,6 +164,29 @@ class StateFeedback:
         """Re-plans between samples (:meth:`check`)."""
         self.contact: Contact | None = None
         self.estimate: StateEstimate | None = None
+
+    @classmethod
+    def from_config(cls, estimator: StateEstimator, config: StateFeedbackConfig
+                    ) -> StateFeedback:
+        """
+        Return the state feedback a configuration describes.
+
+        :param estimator: the state estimator.
+        :param config: gains, timeout and push detection.
+        :return: the feedback.
+        """
+        return cls(estimator, config.gain, config.timeout, config.velocity_gain,
+                   config.push_threshold or None, config.push_gain)
+
+    def set_gains(self, config: StateFeedbackConfig) -> None:
+        """
+        Take the blend gains of a new configuration (the others are read-only).
+
+        :param config: the configuration.
+        """
+        self.gain = config.gain
+        self.velocity_gain = config.velocity_gain
+        self.push_gain = config.push_gain
 
     def correct(self, planner: WalkPlanner, now: float, joints: JointMeasurement | None,
                 imu: ImuMeasurement | None) -> FeedbackStatus:
