@@ -29,6 +29,7 @@ import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.utilities import try_shutdown
 from rosgraph_msgs.msg import Clock
 
 CLOCK_RATE = 1000.0
@@ -88,7 +89,7 @@ def record_main(argv: list[str] | None = None) -> int:
         return 0
     finally:
         node.destroy_node()
-        rclpy.try_shutdown()
+        try_shutdown()
 
 
 def _clock_msg(nanoseconds: int) -> Clock:
@@ -182,4 +183,4 @@ def replay_main(argv: list[str] | None = None) -> int:
         return 0
     finally:
         node.destroy_node()
-        rclpy.try_shutdown()
+        try_shutdown()

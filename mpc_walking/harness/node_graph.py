@@ -45,6 +45,7 @@ class Graph:
     def __init__(self, start: float = 200.0, history: bool = True, **planner: Any) -> None:
         self.ros = RosHarness(WalkPlannerNode, **planner)
         self.ros.sim_time = start
+        assert isinstance(self.ros.node, WalkPlannerNode)
         self.planner: WalkPlannerNode | None = self.ros.node
         self.leg_ik: LegIkNode | None = None
         self.start_leg_ik()
@@ -58,9 +59,8 @@ class Graph:
         self._history = history
         self.ros.helper.create_subscription(JointTrajectory, 'joint_trajectory', self._command,
                                             qos.JOINT_COMMAND)
-        self.ros.helper.create_subscription(
-            DiagnosticArray, '/diagnostics', lambda m: self.statuses.extend(m.status),
-            qos.DIAGNOSTICS)
+        self.ros.helper.create_subscription(DiagnosticArray, '/diagnostics', self._status,
+                                            qos.DIAGNOSTICS)
         self.ros.listen('walk/com_trajectory', MultiDOFJointTrajectory)
         self.ros.wait_for_subscribers('walk/com_trajectory')
         self.non_finite = self.out_of_limits = 0
@@ -99,6 +99,9 @@ class Graph:
         if node is self.planner:
             self.planner = None
 
+    def _status(self, msg: DiagnosticArray) -> None:
+        self.statuses.extend(msg.status)
+
     def _command(self, msg: JointTrajectory) -> None:
         q = np.array(msg.points[0].positions)
         self.commands.append(q)
@@ -123,7 +126,11 @@ class Graph:
             before = self.command_count
             self.ros.sim_time += SERVO_PERIOD
             self.ros.publish_clock()
-            self.ros.spin_until(lambda n=before: self.command_count > n, timeout=0.3)
+
+            def commanded(n: int = before) -> bool:
+                return self.command_count > n
+
+            self.ros.spin_until(commanded, timeout=0.3)
             # The other nodes' callbacks due at this instant run before the clock moves on
             # (waiting for leg_ik alone could starve the planner on a loaded machine).
             for _ in range(8):

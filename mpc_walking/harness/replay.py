@@ -79,7 +79,9 @@ def replay_through_planner(bag: Path, duration: float | None = None,
         period = ROBOT_GAIT.sample_period   # the node runs with its defaults
         cycles = math.ceil(((span + 3.0) if duration is None else duration) / period)
         index = 0
-        counters = ros.node.counters
+        node = ros.node
+        assert isinstance(node, WalkPlannerNode)
+        counters = node.counters
         for k in range(cycles):
             now = (k + 1) * period
             while index < len(inputs) and (inputs[index].log_time_ns - start) * 1e-9 <= now:
@@ -91,8 +93,11 @@ def replay_through_planner(bag: Path, duration: float | None = None,
                 count = 'commands_received' if topic == '/cmd_vel' else 'measurements_received'
                 received = getattr(counters, count)
                 publishers[topic].publish(inputs[index].message)
-                ros.spin_until(lambda c=count, n=received: getattr(counters, c) > n,
-                               timeout=2.0)
+
+                def taken(c: str = count, n: int = received) -> bool:
+                    return bool(getattr(counters, c) > n)
+
+                ros.spin_until(taken, timeout=2.0)
                 index += 1
             if leg_ik is None:
                 ros.tick()

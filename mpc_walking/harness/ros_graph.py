@@ -22,8 +22,10 @@ from mpc_walking.ros.conversions import trajectory_from_msgs
 from mpc_walking.ros.lean_executor import LeanExecutor
 from mpc_walking.ros.robot_description import robot_description_path
 import rclpy
+from rclpy.context import Context
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.utilities import try_shutdown
 from rosgraph_msgs.msg import Clock
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 from visualization_msgs.msg import MarkerArray
@@ -57,7 +59,7 @@ class RosHarness:
 
     def __init__(self, make_node: Callable[..., Node], cmd_vel_type: type = Twist,
                  **parameters: Any) -> None:
-        self.context = rclpy.Context()
+        self.context = Context()
         rclpy.init(context=self.context, domain_id=next(_DOMAINS) % 101 + 1)
         self.node = make_node(context=self.context,
                               parameter_overrides=sim_time_override(**parameters))
@@ -170,7 +172,11 @@ class RosHarness:
             before = len(messages)
             self.sim_time += period
             self.publish_clock()
-            if not self.spin_until(lambda n=before: len(messages) > n):
+
+            def arrived(n: int = before) -> bool:
+                return len(messages) > n
+
+            if not self.spin_until(arrived):
                 raise TimeoutError(f'no message on {topic} at sim time {self.sim_time:.2f} s')
 
     def trajectory(self, index: int = -1) -> WalkTrajectory:
@@ -229,4 +235,4 @@ class RosHarness:
         self.executor.shutdown()
         self.node.destroy_node()
         self.helper.destroy_node()
-        rclpy.try_shutdown(context=self.context)
+        try_shutdown(context=self.context)

@@ -31,6 +31,8 @@ HISTORY = 36_000
 class PlannerCounters:
     """Counts and timings the node accumulates between diagnostics."""
 
+    ticks: int = 0
+    """Timer ticks run (a tick between two MPC samples only looks for a push)."""
     cycles: int = 0
     commands_received: int = 0
     measurements_received: int = 0

@@ -14,16 +14,27 @@ conditions with callbacks. Callback groups are honoured (a callback whose group 
 is skipped, as rclpy does).
 
 It relies on rclpy's executor internals (``_rclpy.WaitSet``, ``Executor._make_handler``,
-the take methods), as rclpy 7.1 (Jazzy) has them; ``test_lean_executor`` pins their
-behaviour.
+the take methods), as rclpy 7.1 (Jazzy) has them (:data:`WRITTEN_FOR_RCLPY`);
+``test_lean_executor`` pins their behaviour and fails, naming both versions, on another
+rclpy. Like rclpy it calls an entity only inside ``with entity.handle``: an entity that an
+earlier callback of the same wake-up destroyed is skipped, not called.
+
+Why not rclpy's EventsExecutor, which costs no more CPU here (docs/timing.md): on sim time
+its timers are driven by a thread of their own, and after a clock jump a timer ran twice at
+the jump's time and skipped its next period (leg_ik at 5 ms, the test harness's start from
+0 to 1 s), where rclpy's executors and this one run it once and keep the period.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+import importlib.metadata
 import inspect
+from pathlib import Path
+import re
 from typing import Any, Callable
 
+from rclpy.exceptions import InvalidHandle
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor, TimeoutObject
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
@@ -31,6 +42,30 @@ from rclpy.service import Service
 from rclpy.subscription import Subscription
 from rclpy.timer import Timer
 from rclpy.utilities import timeout_sec_to_nsec
+
+
+WRITTEN_FOR_RCLPY = '7.1'
+"""The rclpy release (major.minor) whose internals this executor was written against."""
+
+
+def rclpy_version() -> str:
+    """
+    Return the installed rclpy's version.
+
+    :return: e.g. ``'7.1.6'``: from the PyPI wheel's metadata, else from rclpy's package.xml
+        in the ament index (an apt install), else ``'unknown'``.
+    """
+    try:
+        return importlib.metadata.version('ros-jazzy-rclpy')
+    except importlib.metadata.PackageNotFoundError:
+        pass
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        text = (Path(get_package_share_directory('rclpy')) / 'package.xml').read_text()
+    except (LookupError, OSError, ValueError):
+        return 'unknown'
+    found = re.search(r'<version>([^<]+)</version>', text)
+    return found.group(1) if found else 'unknown'
 
 
 @dataclass
@@ -179,12 +214,16 @@ class LeanExecutor(SingleThreadedExecutor):
                 if found is None:
                     continue
                 entity, node = found
-                if kind == 'timer' and not entity.handle.is_timer_ready():
-                    continue   # cancelled meanwhile (rclpy checks it too)
-                if call is not None and _inline(entity.callback):
-                    self._run(entity, call)
-                else:
-                    deferred.append((entity, node, take))
+                try:
+                    with entity.handle:
+                        if kind == 'timer' and not entity.handle.is_timer_ready():
+                            continue   # cancelled meanwhile (rclpy checks it too)
+                        if call is not None and _inline(entity.callback):
+                            self._run(entity, call)
+                            continue
+                except InvalidHandle:
+                    continue   # destroyed by an earlier callback of this wake-up
+                deferred.append((entity, node, take))
         guards_ready = wait_set.get_ready_entities('guard_condition')
         for guard in layout.guards:
             if guard.handle.pointer in guards_ready and guard.callback is not None:

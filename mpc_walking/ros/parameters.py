@@ -13,6 +13,7 @@ checked by building the typed configuration (:func:`walk_planner_config`,
 
 from __future__ import annotations
 
+import array
 from dataclasses import dataclass, fields
 import math
 from typing import Any, Iterable, Mapping, TypeVar
@@ -36,7 +37,7 @@ from mpc_walking.ros.node_settings import (
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.node import Node
 
-ParameterValue = bool | int | float | str | list[str]
+ParameterValue = bool | int | float | str | list[str] | list[float]
 Config = TypeVar('Config')
 
 SHIPPED_LEGS = LegControllerConfig(joint_order=LEFT_LEG + RIGHT_LEG,
@@ -104,17 +105,30 @@ class ParameterSpec:
         :param value: the parameter's value.
         :return: a tuple for a list, the reciprocal for a rate, else the value.
         """
-        if isinstance(value, list):
+        if isinstance(value, (list, array.array)):   # rclpy gives double arrays as array
             return tuple(value)
         if self.reciprocal and isinstance(value, (int, float)) and value:
             return 1.0 / value
         return value
 
 
-def _param(shipped: object, field: str, description: str, low: float | None = None,
-           high: float | None = None, *, name: str | None = None, read_only: bool = True,
-           choices: tuple[str, ...] = (), reciprocal: bool = False) -> ParameterSpec:
-    """Declare the parameter that sets ``field`` of the shipped configuration ``shipped``."""
+def parameter(shipped: object, field: str, description: str, low: float | None = None,
+              high: float | None = None, *, name: str | None = None, read_only: bool = True,
+              choices: tuple[str, ...] = (), reciprocal: bool = False) -> ParameterSpec:
+    """
+    Return the parameter that sets ``field`` of a configuration, its default from ``shipped``.
+
+    :param shipped: the configuration as shipped (a dataclass instance).
+    :param field: the field.
+    :param description: meaning and unit.
+    :param low: inclusive lower bound, or None.
+    :param high: inclusive upper bound, or None.
+    :param name: the parameter's name (None: the field's).
+    :param read_only: True when it cannot change after start-up.
+    :param choices: the values a string parameter may take.
+    :param reciprocal: the parameter is the reciprocal of the field (a rate for a period).
+    :return: the declared parameter.
+    """
     default = getattr(shipped, field)
     if isinstance(default, tuple):
         default = list(default)
@@ -125,221 +139,221 @@ def _param(shipped: object, field: str, description: str, low: float | None = No
 
 
 MPC_PARAMETERS = (
-    _param(_MPC, 'sample_period', 'MPC sample time T and timer period [s]', 0.01, 1.0),
-    _param(_MPC, 'horizon_samples', 'predicted samples N [-]', 1, 200),
-    _param(_MPC, 'com_height', 'constant CoM height h [m]', 0.05, 2.0),
-    _param(_MPC, 'gravity', 'gravitational acceleration g [m/s^2]', 1.0, 20.0),
-    _param(_MPC, 'step_duration', 'duration of one step [s]', 0.05, 5.0),
-    _param(_MPC, 'double_support_ratio', 'share of a step in double support [-]', 0.0, 0.95),
-    _param(_MPC, 'foot_length', 'ZMP support rectangle length l [m]', 1e-4, 0.5),
-    _param(_MPC, 'foot_width', 'ZMP support rectangle width w [m]', 1e-4, 0.5),
-    _param(_MPC, 'foot_separation', 'minimum lateral distance y_sep between footsteps [m]',
-           0.0, 1.0),
-    _param(_MPC, 'max_foot_speed_x', 'swing foot speed limit along the support foot [m/s]',
-           1e-3, 10.0),
-    _param(_MPC, 'max_foot_speed_y', 'swing foot speed limit across the support foot [m/s]',
-           1e-3, 10.0),
-    _param(_MPC, 'max_step_length',
-           'how far a footstep may land ahead of or behind the one before it, along it '
-           '(the reach of the legs; not in the paper, .inf: no limit) [m]', 0.01, math.inf),
-    _param(_MPC, 'max_step_width',
-           'how far apart sideways two successive footsteps may land, more than '
-           'foot_separation (.inf: no limit) [m]', 0.01, math.inf),
-    _param(_MPC, 'jerk_weight', 'alpha, CoM jerk cost weight [s^6/m^2]', 1e-12, 1e6,
-           read_only=False),
-    _param(_MPC, 'velocity_weight', 'beta, CoM velocity error weight [s^2/m^2]', 0.0, 1e6,
-           read_only=False),
-    _param(_MPC, 'zmp_weight', 'gamma, ZMP to foot centre weight [1/m^2]', 1e-12, 1e6,
-           read_only=False),
-    _param(_MPC, 'mean_velocity_window',
-           'track the CoM velocity averaged over this window, 0 for instantaneous [s]',
-           0.0, 20.0),
-    _param(_MPC, 'instant_velocity_weight',
-           'with a mean-velocity window, weight of the instantaneous velocity error too '
-           '[s^2/m^2]', 0.0, 1e6, read_only=False),
-    _param(_MPC, 'footstep_weight',
-           'weight of the footstep displacement error against the command [1/m^2]',
-           0.0, 1e9, read_only=False),
-    _param(_MPC, 'recovery_footstep_weight',
-           'footstep weight while recovering from a push: the footsteps go where the state '
-           'needs them [1/m^2]', 0.0, 1e9, read_only=False),
-    _param(_MPC, 'recovery_time',
-           'a push recovery lasts this long after the last push detected, and to the end of '
-           'the step it is in then [s]', 0.0, 10.0, read_only=False),
-    _param(_MPC, 'recovery_step_timings',
-           'a standing robot that must step to catch a push tries this many durations for '
-           'the step (a whole step, then one sample shorter each) with either foot and takes '
-           'the cheapest QP (1: a whole step with the foot on the push side) [-]', 1, 100,
-           read_only=False),
-    _param(_SOLVER, 'method',
-           "QP solver: 'active_set' (dual active set hot-started from the last cycle's "
-           "active set, proxsuite when it fails) or 'proxsuite'", name='solver_method',
-           choices=SOLVER_METHODS),
-    _param(_SOLVER, 'eps_abs',
-           "QP absolute tolerance; the active set's allowed constraint violation [m]",
-           1e-14, 1e-2, name='solver_eps_abs'),
-    _param(_SOLVER, 'max_iter', 'proxsuite iteration limit [-]', 1, 100_000,
-           name='solver_max_iter'),
-    _param(_SOLVER, 'active_set_max_iter',
-           'active-set iteration limit, one row added or removed each [-]', 1, 100_000,
-           name='solver_active_set_max_iter'),
+    parameter(_MPC, 'sample_period', 'MPC sample time T and timer period [s]', 0.01, 1.0),
+    parameter(_MPC, 'horizon_samples', 'predicted samples N [-]', 1, 200),
+    parameter(_MPC, 'com_height', 'constant CoM height h [m]', 0.05, 2.0),
+    parameter(_MPC, 'gravity', 'gravitational acceleration g [m/s^2]', 1.0, 20.0),
+    parameter(_MPC, 'step_duration', 'duration of one step [s]', 0.05, 5.0),
+    parameter(_MPC, 'double_support_ratio', 'share of a step in double support [-]', 0.0, 0.95),
+    parameter(_MPC, 'foot_length', 'ZMP support rectangle length l [m]', 1e-4, 0.5),
+    parameter(_MPC, 'foot_width', 'ZMP support rectangle width w [m]', 1e-4, 0.5),
+    parameter(_MPC, 'foot_separation', 'minimum lateral distance y_sep between footsteps [m]',
+              0.0, 1.0),
+    parameter(_MPC, 'max_foot_speed_x', 'swing foot speed limit along the support foot [m/s]',
+              1e-3, 10.0),
+    parameter(_MPC, 'max_foot_speed_y', 'swing foot speed limit across the support foot [m/s]',
+              1e-3, 10.0),
+    parameter(_MPC, 'max_step_length',
+              'how far a footstep may land ahead of or behind the one before it, along it '
+              '(the reach of the legs; not in the paper, .inf: no limit) [m]', 0.01, math.inf),
+    parameter(_MPC, 'max_step_width',
+              'how far apart sideways two successive footsteps may land, more than '
+              'foot_separation (.inf: no limit) [m]', 0.01, math.inf),
+    parameter(_MPC, 'jerk_weight', 'alpha, CoM jerk cost weight [s^6/m^2]', 1e-12, 1e6,
+              read_only=False),
+    parameter(_MPC, 'velocity_weight', 'beta, CoM velocity error weight [s^2/m^2]', 0.0, 1e6,
+              read_only=False),
+    parameter(_MPC, 'zmp_weight', 'gamma, ZMP to foot centre weight [1/m^2]', 1e-12, 1e6,
+              read_only=False),
+    parameter(_MPC, 'mean_velocity_window',
+              'track the CoM velocity averaged over this window, 0 for instantaneous [s]',
+              0.0, 20.0),
+    parameter(_MPC, 'instant_velocity_weight',
+              'with a mean-velocity window, weight of the instantaneous velocity error too '
+              '[s^2/m^2]', 0.0, 1e6, read_only=False),
+    parameter(_MPC, 'footstep_weight',
+              'weight of the footstep displacement error against the command [1/m^2]',
+              0.0, 1e9, read_only=False),
+    parameter(_MPC, 'recovery_footstep_weight',
+              'footstep weight while recovering from a push: the footsteps go where the state '
+              'needs them [1/m^2]', 0.0, 1e9, read_only=False),
+    parameter(_MPC, 'recovery_time',
+              'a push recovery lasts this long after the last push detected, and to the end of '
+              'the step it is in then [s]', 0.0, 10.0, read_only=False),
+    parameter(_MPC, 'recovery_step_timings',
+              'a standing robot that must step to catch a push tries this many durations for '
+              'the step (a whole step, then one sample shorter each) with either foot and takes '
+              'the cheapest QP (1: a whole step with the foot on the push side) [-]', 1, 100,
+              read_only=False),
+    parameter(_SOLVER, 'method',
+              "QP solver: 'active_set' (dual active set hot-started from the last cycle's "
+              "active set, proxsuite when it fails) or 'proxsuite'", name='solver_method',
+              choices=SOLVER_METHODS),
+    parameter(_SOLVER, 'eps_abs',
+              "QP absolute tolerance; the active set's allowed constraint violation [m]",
+              1e-14, 1e-2, name='solver_eps_abs'),
+    parameter(_SOLVER, 'max_iter', 'proxsuite iteration limit [-]', 1, 100_000,
+              name='solver_max_iter'),
+    parameter(_SOLVER, 'active_set_max_iter',
+              'active-set iteration limit, one row added or removed each [-]', 1, 100_000,
+              name='solver_active_set_max_iter'),
 )
 
 LIMIT_PARAMETERS = (
-    _param(_LIMITS, 'max_forward', 'forward and backward speed limit [m/s]', 0.01, 2.0,
-           read_only=False),
-    _param(_LIMITS, 'max_lateral', 'sideways speed limit [m/s]', 0.01, 2.0, read_only=False),
-    _param(_LIMITS, 'max_yaw_rate', 'turn rate limit [rad/s]', 0.01, 5.0, read_only=False),
-    _param(_LIMITS, 'max_linear_acceleration',
-           'rate limit of the linear velocity reference [m/s^2]', 0.01, 10.0,
-           read_only=False),
-    _param(_LIMITS, 'max_yaw_acceleration', 'rate limit of the yaw rate reference [rad/s^2]',
-           0.01, 20.0, read_only=False),
-    _param(_LIMITS, 'dead_band_linear', 'linear commands below this are zero [m/s]', 0.0, 0.5,
-           read_only=False),
-    _param(_LIMITS, 'dead_band_yaw', 'yaw rates below this are zero [rad/s]', 0.0, 1.0,
-           read_only=False),
-    _param(_LIMITS, 'timeout', 'a cmd_vel older than this counts as zero [s]', 0.01, 60.0,
-           name='cmd_vel_timeout', read_only=False),
+    parameter(_LIMITS, 'max_forward', 'forward and backward speed limit [m/s]', 0.01, 2.0,
+              read_only=False),
+    parameter(_LIMITS, 'max_lateral', 'sideways speed limit [m/s]', 0.01, 2.0, read_only=False),
+    parameter(_LIMITS, 'max_yaw_rate', 'turn rate limit [rad/s]', 0.01, 5.0, read_only=False),
+    parameter(_LIMITS, 'max_linear_acceleration',
+              'rate limit of the linear velocity reference [m/s^2]', 0.01, 10.0,
+              read_only=False),
+    parameter(_LIMITS, 'max_yaw_acceleration', 'rate limit of the yaw rate reference [rad/s^2]',
+              0.01, 20.0, read_only=False),
+    parameter(_LIMITS, 'dead_band_linear', 'linear commands below this are zero [m/s]', 0.0, 0.5,
+              read_only=False),
+    parameter(_LIMITS, 'dead_band_yaw', 'yaw rates below this are zero [rad/s]', 0.0, 1.0,
+              read_only=False),
+    parameter(_LIMITS, 'timeout', 'a cmd_vel older than this counts as zero [s]', 0.01, 60.0,
+              name='cmd_vel_timeout', read_only=False),
 )
 
 LIFECYCLE_PARAMETERS = (
-    _param(_LIFECYCLE, 'autostart',
-           'configure and activate at start-up (off: a lifecycle manager does)'),
+    parameter(_LIFECYCLE, 'autostart',
+              'configure and activate at start-up (off: a lifecycle manager does)'),
 )
 
 ROBOT_PARAMETERS = (
-    _param(_ROBOT, 'left_leg_joints',
-           'left hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle roll joints'),
-    _param(_ROBOT, 'right_leg_joints',
-           'right hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle roll joints'),
-    _param(_ROBOT, 'left_sole_frame', 'URDF frame at the centre of the left sole'),
-    _param(_ROBOT, 'right_sole_frame', 'URDF frame at the centre of the right sole'),
-    _param(_ROBOT, 'robot_description_file',
-           'URDF of the robot (empty: the latched robot_description topic)'),
-    _param(_ROBOT, 'robot_description_wait',
-           'with no robot_description_file, how long to wait for robot_description before '
-           "using the package's URDF, with a warning (0: as long as it takes) [s]",
-           0.0, 600.0),
+    parameter(_ROBOT, 'left_leg_joints',
+              'left hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle roll joints'),
+    parameter(_ROBOT, 'right_leg_joints',
+              'right hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle roll joints'),
+    parameter(_ROBOT, 'left_sole_frame', 'URDF frame at the centre of the left sole'),
+    parameter(_ROBOT, 'right_sole_frame', 'URDF frame at the centre of the right sole'),
+    parameter(_ROBOT, 'robot_description_file',
+              'URDF of the robot (empty: the latched robot_description topic)'),
+    parameter(_ROBOT, 'robot_description_wait',
+              'with no robot_description_file, how long to wait for robot_description before '
+              "using the package's URDF, with a warning (0: as long as it takes) [s]",
+              0.0, 600.0),
 )
 
 NODE_PARAMETERS = (
-    _param(_PLANNER, 'world_frame', 'frame of the published plans'),
-    _param(_PLANNER, 'stance_width',
-           'lateral distance between the feet when standing at start-up [m]', 0.0, 1.0),
-    _param(_PLANNER, 'cmd_vel_stamped', 'subscribe to geometry_msgs/TwistStamped on cmd_vel'),
-    _param(_PLANNER, 'state_feedback',
-           'correct the MPC state from joint states and IMU (CoM relative to the measured '
-           'support foot) instead of running on the prediction alone'),
-    _param(_FEEDBACK, 'gain', 'blend gain of the measured CoM position into the state [-]',
-           0.0, 1.0, name='feedback_gain', read_only=False),
-    _param(_FEEDBACK, 'velocity_gain',
-           'blend gain of the measured CoM velocity into the state [-]', 0.0, 1.0,
-           name='feedback_velocity_gain', read_only=False),
-    _param(_FEEDBACK, 'push_threshold',
-           'a measured capture point this far from the predicted one is a push: recover '
-           '(0: never; the push trials use 0.02) [m]', 0.0, 1.0),
-    _param(_FEEDBACK, 'push_gain',
-           'blend gain of the measured CoM state when a push is detected, if higher than '
-           'the gains above [-]', 0.0, 1.0, read_only=False),
-    _param(_PLANNER, 'replan_rate',
-           'how often between the MPC samples a push is looked for, re-planning at once '
-           'with the first interval shortened; a multiple of 1 / sample_period (0: only at '
-           'the samples) [Hz]', 0.0, 500.0),
-    _param(_FEEDBACK, 'timeout',
-           'joint states or IMU older than this are stale; the prediction is used [s]',
-           0.01, 10.0, name='measurement_timeout'),
-    _param(_PLANNER, 'publish_markers', 'publish walk/markers for RViz and Foxglove'),
-    _param(_PLANNER, 'odometry_rate',
-           'rate of the leg odometry on odom, from the latest joint state and IMU; at least '
-           'twice the joint state rate is not needed, the double support must be seen '
-           '(0: off) [Hz]', 0.0, 1000.0),
-    _param(_PLANNER, 'odometry_frame', 'frame of the odometry (the torso start-up pose)'),
-    _param(_PLANNER, 'base_frame',
-           "child frame of the odometry and TF: the URDF's root link (the torso), so that "
-           "odom joins robot_state_publisher's tree"),
-    _param(_PLANNER, 'publish_tf',
-           'publish odometry_frame -> base_frame on /tf with the odometry (needs tf2_msgs)'),
-    _param(_PLANNER, 'tf_soles',
-           'also publish base_frame -> the sole frames from the measured joints, for a stack '
-           "without robot_state_publisher (with it, they come from the URDF's tree)"),
-    _param(_PLANNER, 'odometry_imu_yaw',
-           'the odometry heading from the IMU (else from the chained sole yaws)'),
+    parameter(_PLANNER, 'world_frame', 'frame of the published plans'),
+    parameter(_PLANNER, 'stance_width',
+              'lateral distance between the feet when standing at start-up [m]', 0.0, 1.0),
+    parameter(_PLANNER, 'cmd_vel_stamped', 'subscribe to geometry_msgs/TwistStamped on cmd_vel'),
+    parameter(_PLANNER, 'state_feedback',
+              'correct the MPC state from joint states and IMU (CoM relative to the measured '
+              'support foot) instead of running on the prediction alone'),
+    parameter(_FEEDBACK, 'gain', 'blend gain of the measured CoM position into the state [-]',
+              0.0, 1.0, name='feedback_gain', read_only=False),
+    parameter(_FEEDBACK, 'velocity_gain',
+              'blend gain of the measured CoM velocity into the state [-]', 0.0, 1.0,
+              name='feedback_velocity_gain', read_only=False),
+    parameter(_FEEDBACK, 'push_threshold',
+              'a measured capture point this far from the predicted one is a push: recover '
+              '(0: never; the push trials use 0.02) [m]', 0.0, 1.0),
+    parameter(_FEEDBACK, 'push_gain',
+              'blend gain of the measured CoM state when a push is detected, if higher than '
+              'the gains above [-]', 0.0, 1.0, read_only=False),
+    parameter(_PLANNER, 'replan_rate',
+              'how often between the MPC samples a push is looked for, re-planning at once '
+              'with the first interval shortened; a multiple of 1 / sample_period (0: only at '
+              'the samples) [Hz]', 0.0, 500.0),
+    parameter(_FEEDBACK, 'timeout',
+              'joint states or IMU older than this are stale; the prediction is used [s]',
+              0.01, 10.0, name='measurement_timeout'),
+    parameter(_PLANNER, 'publish_markers', 'publish walk/markers for RViz and Foxglove'),
+    parameter(_PLANNER, 'odometry_rate',
+              'rate of the leg odometry on odom, from the latest joint state and IMU; at least '
+              'twice the joint state rate is not needed, the double support must be seen '
+              '(0: off) [Hz]', 0.0, 1000.0),
+    parameter(_PLANNER, 'odometry_frame', 'frame of the odometry (the torso start-up pose)'),
+    parameter(_PLANNER, 'base_frame',
+              "child frame of the odometry and TF: the URDF's root link (the torso), so that "
+              "odom joins robot_state_publisher's tree"),
+    parameter(_PLANNER, 'publish_tf',
+              'publish odometry_frame -> base_frame on /tf with the odometry (needs tf2_msgs)'),
+    parameter(_PLANNER, 'tf_soles',
+              'also publish base_frame -> the sole frames from the measured joints, for a stack '
+              "without robot_state_publisher (with it, they come from the URDF's tree)"),
+    parameter(_PLANNER, 'odometry_imu_yaw',
+              'the odometry heading from the IMU (else from the chained sole yaws)'),
 )
 
 WALK_PLANNER_PARAMETERS = (MPC_PARAMETERS + LIMIT_PARAMETERS + NODE_PARAMETERS
                            + ROBOT_PARAMETERS + LIFECYCLE_PARAMETERS)
 
 LEG_IK_PARAMETERS = (
-    _param(_SUPERVISOR, 'period', 'joint command rate [Hz]', 1.0, 1000.0,
-           name='servo_rate_hz', reciprocal=True),
-    _param(_LEG_IK, 'command_type',
-           'joint_trajectory (trajectory_msgs/JointTrajectory on joint_trajectory) or '
-           'forward_position (std_msgs/Float64MultiArray on '
-           'forward_position_controller/commands)', choices=COMMAND_TYPES),
-    _param(_LEGS, 'joint_order', 'order of the joints in the published commands'),
+    parameter(_SUPERVISOR, 'period', 'joint command rate [Hz]', 1.0, 1000.0,
+              name='servo_rate_hz', reciprocal=True),
+    parameter(_LEG_IK, 'command_type',
+              'joint_trajectory (trajectory_msgs/JointTrajectory on joint_trajectory) or '
+              'forward_position (std_msgs/Float64MultiArray on '
+              'forward_position_controller/commands)', choices=COMMAND_TYPES),
+    parameter(_LEGS, 'joint_order', 'order of the joints in the published commands'),
     *ROBOT_PARAMETERS,
     *LIFECYCLE_PARAMETERS,
-    _param(_LEGS, 'com_height', 'CoM height of the standing pose [m]', 0.05, 2.0),
-    _param(_LEGS, 'stance_width', 'distance between the soles standing [m]', 0.0, 1.0),
-    _param(_SAMPLER, 'step_height', 'swing foot apex height [m]', 0.0, 0.2),
-    _param(_SAMPLER, 'quick_step_height',
-           'apex height of a swing shorter than quick_swing_duration (a recovery step) [m]',
-           0.0, 0.2),
-    _param(_SAMPLER, 'quick_swing_duration',
-           'a swing shorter than this is quick (0: none) [s]', 0.0, 2.0),
-    _param(_SAMPLER, 'blend_time', 'CoM blend time when a new plan arrives [s]', 0.0, 1.0),
-    _param(_LEGS, 'com_iterations', 'pelvis-from-CoM fixed-point iterations per command [-]',
-           1, 10),
-    _param(_SUPERVISOR, 'plan_timeout',
-           'a plan older than this is stale: finish the step, stand [s]', 0.05, 10.0),
-    _param(_SUPERVISOR, 'startup_ramp_time',
-           'ramp from the measured joint state to the standing pose at start-up [s]',
-           0.0, 30.0),
-    _param(_SUPERVISOR, 'startup_wait',
-           'how long to wait for joint_states before starting [s]', 0.0, 10.0),
-    _param(_LEG_IK, 'servo_compensation',
-           'command the servos ahead of their lag and gravity sag (the servo model below)'),
-    _param(_SERVO, 'stiffness', 'position servo stiffness k [N m/rad]', 0.1, 1e4,
-           name='servo_stiffness'),
-    _param(_SERVO, 'damping', 'servo and joint damping b [N m s/rad]', 0.0, 1e3,
-           name='servo_damping'),
-    _param(_SERVO, 'armature', 'reflected rotor inertia J [kg m^2]', 0.0, 10.0,
-           name='servo_armature'),
-    _param(_SERVO, 'torque_limit', 'largest torque the compensation may ask of a servo [N m]',
-           0.01, 1e3, name='servo_torque_limit'),
-    _param(_SERVO, 'tracking_gain',
-           'share of the measured joint tracking error added to the command [-]', 0.0, 2.0,
-           name='servo_tracking_gain'),
-    _param(_SERVO, 'tracking_filter_time',
-           'time constant of the low-pass on that tracking error (0: none) [s]', 0.0, 5.0,
-           name='servo_tracking_filter_time'),
-    _param(_LEG_IK, 'balance_feedback',
-           'correct the torso attitude from imu/data (hip and ankle strategies)'),
-    _param(_BALANCE, 'tilt_gain', 'torso counter-rotation per radian of tilt error [-]',
-           0.0, 5.0, name='balance_tilt_gain'),
-    _param(_BALANCE, 'com_gain', 'CoM shift per CoM height times tilt error [-]', 0.0, 5.0,
-           name='balance_com_gain'),
-    _param(_BALANCE, 'rate_time', 'weight of the gyro rate in the tilt error [s]', 0.0, 1.0,
-           name='balance_rate_time'),
-    _param(_BALANCE, 'max_tilt', 'bound on the tilt error used [rad]', 0.01, 1.0,
-           name='balance_max_tilt'),
-    _param(_BALANCE, 'swing_ramp',
-           "the swing foot is placed through the torso's measured tilt over the stance "
-           'sole, not through the commanded counter-tilt, passing between the two over '
-           'this time after lift-off and touchdown (0: off, through the commanded tilt; '
-           'the push trials use 0.2) [s]', 0.0, 1.0, name='balance_swing_ramp'),
-    _param(_LEGS, 'ground_slope',
-           "land the swing foot on the floor's slope measured under the stance foot"),
-    _param(_LEGS, 'com_gain',
-           'share of the measured CoM error from the plan taken off the CoM target [-]',
-           0.0, 1.0),
-    _param(_LEGS, 'com_filter_time',
-           'time constant of the low-pass on that CoM error (0: none) [s]', 0.0, 5.0),
-    _param(_LEGS, 'heading_gain',
-           "share of the IMU's heading error taken off each step's landing yaw [-]", 0.0, 1.0),
-    _param(_LEGS, 'imu_timeout',
-           'an IMU reading older than this is not used: no balance feedback [s]', 0.001, 10.0),
+    parameter(_LEGS, 'com_height', 'CoM height of the standing pose [m]', 0.05, 2.0),
+    parameter(_LEGS, 'stance_width', 'distance between the soles standing [m]', 0.0, 1.0),
+    parameter(_SAMPLER, 'step_height', 'swing foot apex height [m]', 0.0, 0.2),
+    parameter(_SAMPLER, 'quick_step_height',
+              'apex height of a swing shorter than quick_swing_duration (a recovery step) [m]',
+              0.0, 0.2),
+    parameter(_SAMPLER, 'quick_swing_duration',
+              'a swing shorter than this is quick (0: none) [s]', 0.0, 2.0),
+    parameter(_SAMPLER, 'blend_time', 'CoM blend time when a new plan arrives [s]', 0.0, 1.0),
+    parameter(_LEGS, 'com_iterations', 'pelvis-from-CoM fixed-point iterations per command [-]',
+              1, 10),
+    parameter(_SUPERVISOR, 'plan_timeout',
+              'a plan older than this is stale: finish the step, stand [s]', 0.05, 10.0),
+    parameter(_SUPERVISOR, 'startup_ramp_time',
+              'ramp from the measured joint state to the standing pose at start-up [s]',
+              0.0, 30.0),
+    parameter(_SUPERVISOR, 'startup_wait',
+              'how long to wait for joint_states before starting [s]', 0.0, 10.0),
+    parameter(_LEG_IK, 'servo_compensation',
+              'command the servos ahead of their lag and gravity sag (the servo model below)'),
+    parameter(_SERVO, 'stiffness', 'position servo stiffness k [N m/rad]', 0.1, 1e4,
+              name='servo_stiffness'),
+    parameter(_SERVO, 'damping', 'servo and joint damping b [N m s/rad]', 0.0, 1e3,
+              name='servo_damping'),
+    parameter(_SERVO, 'armature', 'reflected rotor inertia J [kg m^2]', 0.0, 10.0,
+              name='servo_armature'),
+    parameter(_SERVO, 'torque_limit', 'largest torque the compensation may ask of a servo [N m]',
+              0.01, 1e3, name='servo_torque_limit'),
+    parameter(_SERVO, 'tracking_gain',
+              'share of the measured joint tracking error added to the command [-]', 0.0, 2.0,
+              name='servo_tracking_gain'),
+    parameter(_SERVO, 'tracking_filter_time',
+              'time constant of the low-pass on that tracking error (0: none) [s]', 0.0, 5.0,
+              name='servo_tracking_filter_time'),
+    parameter(_LEG_IK, 'balance_feedback',
+              'correct the torso attitude from imu/data (hip and ankle strategies)'),
+    parameter(_BALANCE, 'tilt_gain', 'torso counter-rotation per radian of tilt error [-]',
+              0.0, 5.0, name='balance_tilt_gain'),
+    parameter(_BALANCE, 'com_gain', 'CoM shift per CoM height times tilt error [-]', 0.0, 5.0,
+              name='balance_com_gain'),
+    parameter(_BALANCE, 'rate_time', 'weight of the gyro rate in the tilt error [s]', 0.0, 1.0,
+              name='balance_rate_time'),
+    parameter(_BALANCE, 'max_tilt', 'bound on the tilt error used [rad]', 0.01, 1.0,
+              name='balance_max_tilt'),
+    parameter(_BALANCE, 'swing_ramp',
+              "the swing foot is placed through the torso's measured tilt over the stance "
+              'sole, not through the commanded counter-tilt, passing between the two over '
+              'this time after lift-off and touchdown (0: off, through the commanded tilt; '
+              'the push trials use 0.2) [s]', 0.0, 1.0, name='balance_swing_ramp'),
+    parameter(_LEGS, 'ground_slope',
+              "land the swing foot on the floor's slope measured under the stance foot"),
+    parameter(_LEGS, 'com_gain',
+              'share of the measured CoM error from the plan taken off the CoM target [-]',
+              0.0, 1.0),
+    parameter(_LEGS, 'com_filter_time',
+              'time constant of the low-pass on that CoM error (0: none) [s]', 0.0, 5.0),
+    parameter(_LEGS, 'heading_gain',
+              "share of the IMU's heading error taken off each step's landing yaw [-]", 0.0, 1.0),
+    parameter(_LEGS, 'imu_timeout',
+              'an IMU reading older than this is not used: no balance feedback [s]', 0.001, 10.0),
 )
 
 

@@ -284,6 +284,7 @@ class WalkPlannerNode(ManagedNode):
         now = self._time.now()
         if now is None:
             return
+        self.counters.ticks += 1
         self._tick = (self._tick + 1) % self._ticks_per_sample
         if self._tick:
             self._look_for_push(now)

@@ -17,13 +17,16 @@ warning and the servos keep their last targets.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 import time
 from typing import Any
 
 from geometry_msgs.msg import Wrench
 from mpc_walking.core.errors import ConfigError
+from mpc_walking.core.legs.leg_controller import LEFT_LEG, RIGHT_LEG
+from mpc_walking.core.planning.config import ROBOT_GAIT
 from mpc_walking.ros import qos
-from mpc_walking.ros.parameters import declare, LEFT_LEG, ParameterSpec, RIGHT_LEG
+from mpc_walking.ros.parameters import build, declare, parameter
 from mpc_walking.ros.robot_description import robot_description_path
 from mpc_walking.ros.run import run_node
 from mpc_walking.sim.config import SimConfig
@@ -31,7 +34,8 @@ from mpc_walking.sim.simulator import Simulator
 from mpc_walking.sim.video import VideoRecorder
 from nav_msgs.msg import Odometry
 import numpy as np
-from rclpy.clock import Clock, ClockType
+from rclpy.clock import Clock
+from rclpy.clock_type import ClockType
 from rclpy.node import Node
 from rclpy.time import Time
 from rosgraph_msgs.msg import Clock as ClockMsg
@@ -41,91 +45,118 @@ from trajectory_msgs.msg import JointTrajectory
 
 _THROTTLE = 2.0
 _SIM = SimConfig()
+INITIAL_POSES = ('standing', 'zero')
+"""The legs bent for the walking controller's CoM height, or every joint at zero."""
 
 
-def _spec(name: str, default: Any, description: str, low: float | None = None,
-          high: float | None = None) -> ParameterSpec:
-    return ParameterSpec(name, default, description, low, high)
+@dataclass(frozen=True)
+class SimNodeSettings:
+    """
+    mujoco_sim's own settings (the simulated robot's variations are :class:`SimConfig`).
+
+    :param robot_description_file: URDF of the robot (empty: the package default).
+    :param joint_order: joint order of forward_position_controller/commands.
+    :param step_period: simulated time per step and per published state [s].
+    :param lockstep: wait for the joint command due at each step.
+    :param lockstep_timeout: longest wall-clock wait for a command [s].
+    :param real_time_factor: at most this multiple of real time (0: no cap) [-].
+    :param ground_truth_rate_hz: sim/ground_truth rate [Hz].
+    :param push_duration: how long a sim/push force acts [s].
+    :param initial_pose: 'standing' (legs bent for the walking controller's CoM height) or
+        'zero'.
+    :param initial_com_height: CoM height of the standing initial pose [m].
+    :param video_file: MP4 to render to (empty: none).
+    :param video_fps: video frame rate [Hz].
+    :raises ConfigError: when the initial pose is neither.
+    """
+
+    robot_description_file: str = ''
+    joint_order: tuple[str, ...] = LEFT_LEG + RIGHT_LEG
+    step_period: float = 0.005
+    lockstep: bool = True
+    lockstep_timeout: float = 0.5
+    real_time_factor: float = 0.0
+    ground_truth_rate_hz: float = 100.0
+    push_duration: float = 0.1
+    initial_pose: str = INITIAL_POSES[0]
+    initial_com_height: float = ROBOT_GAIT.com_height
+    video_file: str = ''
+    video_fps: float = 30.0
+
+    def __post_init__(self) -> None:
+        if self.initial_pose not in INITIAL_POSES:
+            raise ConfigError('initial_pose', self.initial_pose, ' or '.join(INITIAL_POSES))
+
+
+_NODE = SimNodeSettings()
 
 
 MUJOCO_SIM_PARAMETERS = (
-    _spec('robot_description_file', '', 'URDF of the robot (empty: the package default)'),
-    _spec('joint_order', list(LEFT_LEG + RIGHT_LEG),
-          'joint order of forward_position_controller/commands'),
-    _spec('step_period', 0.005, 'simulated time per step and per published state [s]',
-          0.001, 0.1),
-    _spec('lockstep', True, 'wait for the joint command due at each step'),
-    _spec('lockstep_timeout', 0.5, 'longest wall-clock wait for a command [s]', 0.001, 10.0),
-    _spec('real_time_factor', 0.0, 'at most this multiple of real time (0: no cap) [-]',
-          0.0, 1000.0),
-    _spec('ground_truth_rate_hz', 100.0, 'sim/ground_truth rate [Hz]', 1.0, 1000.0),
-    _spec('push_duration', 0.1, 'how long a sim/push force acts [s]', 0.001, 10.0),
-    _spec('initial_pose', 'standing',
-          "'standing' (legs bent for the walking controller's CoM height) or 'zero'"),
-    _spec('initial_com_height', 0.22, 'CoM height of the standing initial pose [m]',
-          0.1, 0.3),
-    _spec('video_file', '', 'MP4 to render to (empty: none; needs MUJOCO_GL=egl)'),
-    _spec('video_fps', 30.0, 'video frame rate [Hz]', 1.0, 120.0),
-    _spec('friction', _SIM.friction, 'floor friction coefficient [-]', 0.01, 5.0),
-    _spec('floor_tilt', _SIM.floor_tilt, 'floor slope about the world y axis [rad]', -0.3, 0.3),
-    _spec('servo_gain_scale', _SIM.servo_gain_scale, 'factor on the servo stiffness [-]',
-          0.1, 10.0),
-    _spec('servo_damping_scale', _SIM.servo_damping_scale, 'factor on the joint damping [-]',
-          0.0, 10.0),
-    _spec('command_latency', _SIM.command_latency, 'command to servo delay [s]', 0.0, 0.5),
-    _spec('gyro_noise', _SIM.gyro_noise, 'gyro white noise, standard deviation [rad/s]',
-          0.0, 1.0),
-    _spec('gyro_bias', _SIM.gyro_bias, 'gyro bias on each axis [rad/s]', -1.0, 1.0),
-    _spec('accel_noise', _SIM.accel_noise,
-          'accelerometer white noise, standard deviation [m/s^2]', 0.0, 10.0),
-    _spec('accel_bias', _SIM.accel_bias, 'accelerometer bias on each axis [m/s^2]',
-          -10.0, 10.0),
-    _spec('payload_mass', _SIM.payload_mass, 'mass fixed on top of the torso [kg]', 0.0, 5.0),
-    _spec('seed', _SIM.seed, 'sensor noise, drawn masses and bumps seed [-]', 0, 2 ** 31 - 1),
-    _spec('servo_torque_limit', _SIM.servo_torque_limit, 'servo torque saturation [N m]',
-          0.01, 100.0),
-    _spec('armature', _SIM.armature, 'reflected rotor inertia of each joint [kg m^2]',
-          0.0, 1.0),
-    _spec('frictionloss', _SIM.frictionloss, 'dry friction of each joint [N m]', 0.0, 10.0),
-    _spec('backlash', _SIM.backlash, 'gearbox play of each servo, whole width [rad]',
-          0.0, 0.1),
-    _spec('encoder_ticks', _SIM.encoder_ticks,
-          'joint encoder ticks per revolution (0: exact) [-]', 0, 1 << 20),
-    _spec('latency_jitter', _SIM.latency_jitter,
-          'up to this much more command latency, uniform, in order [s]', 0.0, 0.5),
-    _spec('joint_state_period', _SIM.joint_state_period,
-          'the encoders are sampled this often (0: every physics step) [s]', 0.0, 0.1),
-    _spec('joint_state_delay', _SIM.joint_state_delay,
-          'a joint sample is read this long after it was taken [s]', 0.0, 0.5),
-    _spec('imu_period', _SIM.imu_period,
-          'the IMU is sampled this often (0: every physics step) [s]', 0.0, 0.1),
-    _spec('imu_delay', _SIM.imu_delay, 'an IMU sample is read this long after it was taken [s]',
-          0.0, 0.5),
-    _spec('link_mass_spread', _SIM.link_mass_spread,
-          "each link's mass scaled by a factor in [1 - spread, 1 + spread] [-]", 0.0, 0.5),
-    _spec('torso_com_offset', list(_SIM.torso_com_offset),
-          "shift of the torso's CoM in its frame, x y z [m]"),
-    _spec('pyramidal_cone', _SIM.pyramidal_cone, 'pyramidal friction cones (else elliptic)'),
-    _spec('contact_condim', _SIM.contact_condim, 'contact dimensionality: 3, 4 or 6 [-]', 3, 6),
-    _spec('contact_timeconst', _SIM.contact_timeconst,
-          "the contacts' time constant (solref) [s]", 0.002, 1.0),
-    _spec('contact_dampratio', _SIM.contact_dampratio, "the contacts' damping ratio [-]",
-          0.01, 10.0),
-    _spec('contact_solimp', list(_SIM.contact_solimp),
-          "the contacts' impedance d0, dwidth, width (solimp) [-, -, m]"),
-    _spec('bump_height', _SIM.bump_height, 'bumps on the floor up to this high (0: none) [m]',
-          0.0, 0.05),
-    _spec('bump_count', _SIM.bump_count, 'how many bumps over 4 m x 4 m [-]', 0, 1000),
+    parameter(_NODE, 'robot_description_file', 'URDF of the robot (empty: the package default)'),
+    parameter(_NODE, 'joint_order', 'joint order of forward_position_controller/commands'),
+    parameter(_NODE, 'step_period', 'simulated time per step and per published state [s]',
+              0.001, 0.1),
+    parameter(_NODE, 'lockstep', 'wait for the joint command due at each step'),
+    parameter(_NODE, 'lockstep_timeout', 'longest wall-clock wait for a command [s]', 0.001, 10.0),
+    parameter(_NODE, 'real_time_factor', 'at most this multiple of real time (0: no cap) [-]',
+              0.0, 1000.0),
+    parameter(_NODE, 'ground_truth_rate_hz', 'sim/ground_truth rate [Hz]', 1.0, 1000.0),
+    parameter(_NODE, 'push_duration', 'how long a sim/push force acts [s]', 0.001, 10.0),
+    parameter(_NODE, 'initial_pose',
+              "'standing' (legs bent for the walking controller's CoM height) or 'zero'"),
+    parameter(_NODE, 'initial_com_height', 'CoM height of the standing initial pose [m]',
+              0.1, 0.3),
+    parameter(_NODE, 'video_file', 'MP4 to render to (empty: none; needs MUJOCO_GL=egl)'),
+    parameter(_NODE, 'video_fps', 'video frame rate [Hz]', 1.0, 120.0),
+    parameter(_SIM, 'friction', 'floor friction coefficient [-]', 0.01, 5.0),
+    parameter(_SIM, 'floor_tilt', 'floor slope about the world y axis [rad]', -0.3, 0.3),
+    parameter(_SIM, 'servo_gain_scale', 'factor on the servo stiffness [-]',
+              0.1, 10.0),
+    parameter(_SIM, 'servo_damping_scale', 'factor on the joint damping [-]',
+              0.0, 10.0),
+    parameter(_SIM, 'command_latency', 'command to servo delay [s]', 0.0, 0.5),
+    parameter(_SIM, 'gyro_noise', 'gyro white noise, standard deviation [rad/s]',
+              0.0, 1.0),
+    parameter(_SIM, 'gyro_bias', 'gyro bias on each axis [rad/s]', -1.0, 1.0),
+    parameter(_SIM, 'accel_noise',
+              'accelerometer white noise, standard deviation [m/s^2]', 0.0, 10.0),
+    parameter(_SIM, 'accel_bias', 'accelerometer bias on each axis [m/s^2]',
+              -10.0, 10.0),
+    parameter(_SIM, 'payload_mass', 'mass fixed on top of the torso [kg]', 0.0, 5.0),
+    parameter(_SIM, 'seed', 'sensor noise, drawn masses and bumps seed [-]', 0, 2 ** 31 - 1),
+    parameter(_SIM, 'servo_torque_limit', 'servo torque saturation [N m]',
+              0.01, 100.0),
+    parameter(_SIM, 'armature', 'reflected rotor inertia of each joint [kg m^2]',
+              0.0, 1.0),
+    parameter(_SIM, 'frictionloss', 'dry friction of each joint [N m]', 0.0, 10.0),
+    parameter(_SIM, 'backlash', 'gearbox play of each servo, whole width [rad]',
+              0.0, 0.1),
+    parameter(_SIM, 'encoder_ticks',
+              'joint encoder ticks per revolution (0: exact) [-]', 0, 1 << 20),
+    parameter(_SIM, 'latency_jitter',
+              'up to this much more command latency, uniform, in order [s]', 0.0, 0.5),
+    parameter(_SIM, 'joint_state_period',
+              'the encoders are sampled this often (0: every physics step) [s]', 0.0, 0.1),
+    parameter(_SIM, 'joint_state_delay',
+              'a joint sample is read this long after it was taken [s]', 0.0, 0.5),
+    parameter(_SIM, 'imu_period',
+              'the IMU is sampled this often (0: every physics step) [s]', 0.0, 0.1),
+    parameter(_SIM, 'imu_delay', 'an IMU sample is read this long after it was taken [s]',
+              0.0, 0.5),
+    parameter(_SIM, 'link_mass_spread',
+              "each link's mass scaled by a factor in [1 - spread, 1 + spread] [-]", 0.0, 0.5),
+    parameter(_SIM, 'torso_com_offset', "shift of the torso's CoM in its frame, x y z [m]"),
+    parameter(_SIM, 'pyramidal_cone', 'pyramidal friction cones (else elliptic)'),
+    parameter(_SIM, 'contact_condim', 'contact dimensionality: 3, 4 or 6 [-]', 3, 6),
+    parameter(_SIM, 'contact_timeconst', "the contacts' time constant (solref) [s]", 0.002, 1.0),
+    parameter(_SIM, 'contact_dampratio', "the contacts' damping ratio [-]",
+              0.01, 10.0),
+    parameter(_SIM, 'contact_solimp',
+              "the contacts' impedance d0, dwidth, width (solimp) [-, -, m]"),
+    parameter(_SIM, 'bump_height', 'bumps on the floor up to this high (0: none) [m]',
+              0.0, 0.05),
+    parameter(_SIM, 'bump_count', 'how many bumps over 4 m x 4 m [-]', 0, 1000),
 )
-_VARIATIONS = ('friction', 'floor_tilt', 'servo_gain_scale', 'servo_damping_scale',
-               'command_latency', 'gyro_noise', 'gyro_bias', 'accel_noise', 'accel_bias',
-               'payload_mass', 'seed', 'servo_torque_limit', 'armature', 'frictionloss',
-               'backlash', 'encoder_ticks', 'latency_jitter', 'joint_state_period',
-               'joint_state_delay', 'imu_period', 'imu_delay', 'link_mass_spread',
-               'torso_com_offset', 'pyramidal_cone', 'contact_condim', 'contact_timeconst',
-               'contact_dampratio', 'contact_solimp', 'bump_height', 'bump_count')
-_VECTORS = ('torso_com_offset', 'contact_solimp')
-"""Variations given as arrays (the configuration takes them as tuples)."""
 
 
 def standing_pose(urdf: str, com_height: float) -> dict[str, float]:
@@ -155,31 +186,28 @@ class MujocoSimNode(Node):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__('mujoco_sim', **kwargs)
         values = declare(self, MUJOCO_SIM_PARAMETERS)
-        self.config = SimConfig(**{name: tuple(float(v) for v in values[name])
-                                   if name in _VECTORS else values[name]
-                                   for name in _VARIATIONS})
-        urdf = robot_description_path(str(values['robot_description_file']))
+        self.config = build(SimConfig, MUJOCO_SIM_PARAMETERS, values)
+        settings = build(SimNodeSettings, MUJOCO_SIM_PARAMETERS, values)
+        urdf = robot_description_path(settings.robot_description_file)
         self.sim = Simulator(urdf, self.config)
-        if values['initial_pose'] not in ('standing', 'zero'):
-            raise ConfigError('initial_pose', values['initial_pose'], "'standing' or 'zero'")
-        initial = (standing_pose(str(urdf), values['initial_com_height'])
-                   if values['initial_pose'] == 'standing' else {})
+        initial = (standing_pose(str(urdf), settings.initial_com_height)
+                   if settings.initial_pose == 'standing' else {})
         self.sim.reset(initial)
-        self._period = float(values['step_period'])
-        self._lockstep = bool(values['lockstep'])
-        self._timeout = float(values['lockstep_timeout'])
-        self._factor = float(values['real_time_factor'])
-        self._push_duration = float(values['push_duration'])
-        self._joint_order = tuple(values['joint_order'])
-        self._truth_every = max(1, round(1.0 / (values['ground_truth_rate_hz'] * self._period)))
+        self._period = settings.step_period
+        self._lockstep = settings.lockstep
+        self._timeout = settings.lockstep_timeout
+        self._factor = settings.real_time_factor
+        self._push_duration = settings.push_duration
+        self._joint_order = settings.joint_order
+        self._truth_every = max(1, round(1.0 / (settings.ground_truth_rate_hz * self._period)))
         self._known = set(self.sim.joint_names)
         self.rejected_commands = 0
         self.steps = 0
         self._last_command_time: float | None = None
         self._waiting_since: float | None = None
         self._wall_start = time.monotonic()
-        self.video = (VideoRecorder(self.sim, str(values['video_file']), values['video_fps'])
-                      if values['video_file'] else None)
+        self.video = (VideoRecorder(self.sim, settings.video_file, settings.video_fps)
+                      if settings.video_file else None)
 
         self._clock_pub = self.create_publisher(ClockMsg, '/clock', 10)
         self._states = self.create_publisher(JointState, 'joint_states', qos.SENSOR)

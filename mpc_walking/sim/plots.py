@@ -27,12 +27,12 @@ def landed_feet(log: WalkLog) -> list[tuple[float, int, np.ndarray]]:
     """
     forces = np.asarray(log.contact_force)
     soles = np.asarray(log.soles)
-    landings = []
+    landings: list[tuple[float, int, np.ndarray]] = []
     for foot in (0, 1):
         loaded = forces[:, foot] > STANCE_FORCE
         rises = np.flatnonzero(loaded[1:] & ~loaded[:-1]) + 1
         for k in rises:
-            settle = min(k + 10, len(loaded) - 1)   # 50 ms later: the foot is down
+            settle = min(int(k) + 10, len(loaded) - 1)   # 50 ms later: the foot is down
             landings.append((log.time[k], foot, soles[settle, foot]))
     return sorted(landings, key=lambda row: row[0])
 
@@ -64,8 +64,8 @@ def plot_run(log: WalkLog, result: TrialResult, out: Path, title: str) -> list[P
     for _, foot in log.footsteps:
         ax.plot(foot.x, foot.y, 's', mfc='none', color='tab:blue' if foot.side > 0
                 else 'tab:red', ms=7)
-    for _, foot, position in landed_feet(log):
-        ax.plot(position[0], position[1], '.', color='tab:blue' if foot == 0 else 'tab:red',
+    for _, index, position in landed_feet(log):
+        ax.plot(position[0], position[1], '.', color='tab:blue' if index == 0 else 'tab:red',
                 ms=6)
     ax.plot(planned[:, 0], planned[:, 1], color='0.6', lw=1, label='planned CoM')
     ax.plot(com[:, 0], com[:, 1], color='k', lw=1, label='true CoM')

@@ -35,7 +35,9 @@ from mpc_walking.sim.config import SimConfig
 from mpc_walking.sim.simulator import FALL_HEIGHT, FALL_TILT
 from nav_msgs.msg import Odometry
 import rclpy
+from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.utilities import try_shutdown
 from rosgraph_msgs.msg import Clock
 
 CONFIG = Path(__file__).resolve().parents[2] / 'config'
@@ -120,7 +122,7 @@ def run_trial(trial: robustness.Draw, env: dict[str, str], wall_limit: float,
                                         env=env, stdout=subprocess.DEVNULL,
                                         stderr=subprocess.DEVNULL)
                  for name, (module, *args) in commands.items()}
-    context = rclpy.Context()
+    context = Context()
     rclpy.init(context=context, domain_id=int(env['ROS_DOMAIN_ID']))
     node = rclpy.create_node('trial_commander', context=context)
     executor = SingleThreadedExecutor(context=context)
@@ -158,7 +160,7 @@ def run_trial(trial: robustness.Draw, env: dict[str, str], wall_limit: float,
     finally:
         executor.remove_node(node)
         node.destroy_node()
-        rclpy.try_shutdown(context=context)
+        try_shutdown(context=context)
         codes: dict[str, int | None] = {}
         for name, process in processes.items():
             if process.poll() is None:

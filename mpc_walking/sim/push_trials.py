@@ -23,6 +23,7 @@ from dataclasses import dataclass, field, fields, replace
 import math
 from pathlib import Path
 import sys
+from typing import Any
 
 from mpc_walking.core.errors import ConfigError
 from mpc_walking.core.legs.balance import BalanceConfig
@@ -290,8 +291,8 @@ def push_picture(path: Path, direction: str = 'left', impulse: float = 1.0,
               label="CoM planned (the legs' reference)")
     axes.plot(capture[:, 0], capture[:, 1], 'g-', lw=0.8, label='capture point (true)')
     pushed = np.argmin(np.abs(times[window] - at))
-    axes.annotate('push', com[pushed, :2], xytext=(-40, -30), textcoords='offset points',
-                  arrowprops={'arrowstyle': '->'})
+    axes.annotate('push', (com[pushed, 0], com[pushed, 1]), xytext=(-40, -30),
+                  textcoords='offset points', arrowprops={'arrowstyle': '->'})
     axes.set_aspect('equal')
     axes.set_xlabel('x [m]')
     axes.set_ylabel('y [m]')
@@ -361,7 +362,8 @@ def _parse_sim(text: str) -> SimConfig:
         except ValueError as error:
             raise argparse.ArgumentTypeError(f'{item}: expected NAME=NUMBER') from error
     try:
-        return replace(nominal, **values)
+        changes: dict[str, Any] = values
+        return replace(nominal, **changes)
     except ConfigError as error:
         raise argparse.ArgumentTypeError(str(error)) from error
 

@@ -224,7 +224,8 @@ def controller_setup(overrides: tuple[tuple[str, float], ...] = ()) -> Controlle
             chain.append(getattr(chain[-1], name))
         if not hasattr(chain[-1], names[-1]):
             raise ValueError(f'{path} names no field of the controller setup')
-        changed: Any = replace(chain[-1], **{names[-1]: value})
+        fields: dict[str, Any] = {names[-1]: value}
+        changed: Any = replace(chain[-1], **fields)
         for parent, name in zip(reversed(chain[:-1]), reversed(names[:-1])):
             changed = replace(parent, **{name: changed})
         setup = changed

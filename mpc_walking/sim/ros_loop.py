@@ -33,6 +33,7 @@ from mpc_walking.sim.walking_loop import rpy_of, WalkLog
 from nav_msgs.msg import Odometry
 import numpy as np
 import rclpy
+from rclpy.context import Context
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import Imu, JointState
 from trajectory_msgs.msg import JointTrajectory, MultiDOFJointTrajectory
@@ -130,7 +131,7 @@ def run_physics_loop(schedule: Schedule, bag: Path | None = None,
     :param stop_on_fall: end the run at a fall.
     :return: the run.
     """
-    context = rclpy.Context()
+    context = Context()
     rclpy.init(context=context, domain_id=next(_DOMAINS) % 50 + 150)
     sim = MujocoSimNode(context=context, parameter_overrides=_overrides(
         sim_parameters or {}, sim_time=False))

@@ -362,7 +362,8 @@ class Simulator:
         for body in range(1, m.nbody):
             mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_XBODY, body, velocity, 0)
             momentum += m.body_mass[body] * velocity[3:]
-        return momentum / m.body_subtreemass[self._root]
+        total: float = m.body_subtreemass[self._root]
+        return momentum / total
 
     def _contacts(self) -> dict[str, FootContact]:
         m, d = self.model, self.data

@@ -95,7 +95,7 @@ def reach_violation(plan: WalkPlan, config: MpcConfig) -> float:
     rect = SupportRectangle(plan.swing_foot.x, plan.swing_foot.y, plan.support_foot.yaw,
                             t_touch * config.max_foot_speed_x, t_touch * config.max_foot_speed_y)
     along, across = np.abs(rect.local(plan.footsteps[0].position))
-    return max(along - rect.half_length, across - rect.half_width, 0.0)
+    return max(float(along) - rect.half_length, float(across) - rect.half_width, 0.0)
 
 
 def simulate(config: MpcConfig, command: VelocityCommand, iterations: int) -> ExecutedWalk:

@@ -33,8 +33,10 @@ from mpc_walking.ros.lean_executor import LeanExecutor
 from mpc_walking.ros.robot_description import robot_description_path
 from mpc_walking.ros.run import run_node
 import rclpy
+from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.lifecycle import LifecycleNode
+from rclpy.utilities import try_shutdown
 from sensor_msgs.msg import Imu, JointState
 
 _COMMANDS = ((0.1, 0.0, 0.0), (0.0, 0.05, 0.0), (0.05, 0.0, 0.3))
@@ -80,7 +82,7 @@ def _idle_node(rate: float, executor_name: str, args: list[str]) -> None:
 
     # Run and stopped as the nodes are, so it exits as cleanly on SIGINT (the bench checks).
     run_node(make, f'idle_{executor_name}', args,
-             LeanExecutor if executor_name == 'lean' else SingleThreadedExecutor)
+             LeanExecutor if executor_name == 'nodes' else SingleThreadedExecutor)
 
 
 @dataclass(frozen=True)
@@ -90,8 +92,8 @@ class CpuLoad:
 
     :param planner: walk_planner's CPU [% of one core].
     :param legs: leg_ik's.
-    :param idle: the idle nodes', by executor (``lean``: the nodes', ``rclpy``: rclpy's
-        single-threaded executor).
+    :param idle: the idle nodes', by executor (``nodes``: the nodes' LeanExecutor,
+        ``rclpy``: rclpy's single-threaded executor).
     :param fallback_plans: walk_planner's plans that were not the QP's optimum (its count).
     :param plans_not_continuous: plans leg_ik refused as not continuing its tracked one.
     """
@@ -127,9 +129,9 @@ def measure(seconds: float, servo_rate: float, odometry_rate: float = 100.0,
                   'servo_compensation:=false')
     idlers = {name: _start('mpc_walking.tools.cpu_bench', domain,
                            options=('--idle-node', name, '--idle-rate', str(servo_rate)))
-              for name in (('lean', 'rclpy') if idle else ())}
+              for name in (('nodes', 'rclpy') if idle else ())}
     processes = [planner, legs, *idlers.values()]
-    context = rclpy.Context()
+    context = Context()
     rclpy.init(context=context, domain_id=domain)
     robot = KinematicRobot(context=context)
     commands = robot.create_publisher(Twist, 'cmd_vel', qos.COMMAND)
@@ -175,7 +177,7 @@ def measure(seconds: float, servo_rate: float, odometry_rate: float = 100.0,
         codes = [_stopped(process) for process in processes]
         executor.shutdown()
         robot.destroy_node()
-        rclpy.try_shutdown(context=context)
+        try_shutdown(context=context)
     if any(code != 0 for code in codes):
         raise RuntimeError(f'a node exited with {codes} (walk_planner, leg_ik, the idle '
                            'nodes; None: it did not stop within 10 s of SIGINT and was '
@@ -194,7 +196,7 @@ def main(argv: list[str] | None = None) -> int:
     """
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--seconds', type=float, default=20.0, help='measuring time [s]')
-    parser.add_argument('--idle-node', choices=('lean', 'rclpy'),
+    parser.add_argument('--idle-node', choices=('nodes', 'rclpy'),
                         help='run as the idle node, spun by this executor (the bench does)')
     parser.add_argument('--idle-rate', type=float, default=200.0,
                         help="the idle node's timer rate [Hz]")
@@ -212,7 +214,7 @@ def main(argv: list[str] | None = None) -> int:
               f'100 %): walk_planner {load.planner:.1f} %, leg_ik {load.legs:.1f} %{health}')
     floor = measure(args.seconds, 200.0, 100.0, idle=True).idle
     print(f'CPU of an idle node beside them (the same sensor subscriptions, a 200 Hz timer, '
-          f'empty callbacks): {floor["lean"]:.1f} % spun by the nodes\' executor, '
+          f'empty callbacks): {floor["nodes"]:.1f} % spun by the nodes\' executor, '
           f'{floor["rclpy"]:.1f} % by rclpy\'s single-threaded one')
     return 0
 

@@ -12,13 +12,14 @@ import argparse
 import json
 from pathlib import Path
 import sys
+from typing import Any
 
 from mpc_walking.core.errors import ConfigError
 from mpc_walking.core.planning.config import MpcConfig
 from mpc_walking.tools.analysis import PAPER_EXPERIMENTS, simulate, walk_metrics
 
 
-def _row(metrics: dict) -> str:
+def _row(metrics: dict[str, Any]) -> str:
     vx, vy = metrics['mean_velocity_mps']
     return (f"{metrics['id']:>3} {metrics['max_zmp_violation_m']:>10.1e} "
             f"{metrics['min_foot_separation_margin_m']:>10.1e} {vx:>7.3f} {vy:>7.3f} "
@@ -32,7 +33,7 @@ HEADER = (' id   zmp_viol  sep_margin      vx      vy   edge offset     yaw  set
           '   [ms]')
 
 
-def run(out: Path, iterations: int, mean_velocity_window: float) -> list[dict]:
+def run(out: Path, iterations: int, mean_velocity_window: float) -> list[dict[str, Any]]:
     """
     Run the four experiments and write their figures and metrics.
 

@@ -36,7 +36,9 @@ from mpc_walking.ros.parameter_report import report
 from mpc_walking.ros.walk_planner_node import WalkPlannerNode
 import numpy as np
 import rclpy
+from rclpy.context import Context
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.utilities import try_shutdown
 from rosgraph_msgs.msg import Clock
 from trajectory_msgs.msg import JointTrajectory
 
@@ -221,7 +223,7 @@ def rejected_commands(graph: Graph) -> Outcome:
 
 def mistyped_cmd_vel(graph: Graph) -> Outcome:
     """Publish TwistStamped on a Twist cmd_vel (from another process)."""
-    other = rclpy.Context()
+    other = Context()
     rclpy.init(context=other, domain_id=graph.ros.context.get_domain_id())
     try:
         teleop = rclpy.create_node('teleop', context=other)
@@ -231,7 +233,7 @@ def mistyped_cmd_vel(graph: Graph) -> Outcome:
         status = graph.last_status(': MPC')
         teleop.destroy_node()
     finally:
-        rclpy.try_shutdown(context=other)
+        try_shutdown(context=other)
     assert status is not None
     return _outcome(graph, f'{_level(status)} "{status.message}"',
                     status.level == DiagnosticStatus.WARN and 'TwistStamped' in status.message)
@@ -243,14 +245,14 @@ def _level(status: DiagnosticStatus) -> str:
 
 
 def _refused(**parameters: Any) -> Outcome:
-    context = rclpy.Context()
+    context = Context()
     rclpy.init(context=context)
     try:
         WalkPlannerNode(context=context, parameter_overrides=sim_time_override(**parameters))
     except ConfigError as error:
         return Outcome(f'refused: {error}', True)
     finally:
-        rclpy.try_shutdown(context=context)
+        try_shutdown(context=context)
     return Outcome('accepted', False)
 
 
@@ -323,14 +325,17 @@ def replayed_clock(path: Path, domain_id: int,
     :param topics: the topics to play (all when None).
     :return: the messages published, and the stamps [s] in arrival order.
     """
-    context = rclpy.Context()
+    context = Context()
     rclpy.init(context=context, domain_id=domain_id)
     stamps: list[float] = []
     try:
         player = rclpy.create_node('bag_replay', context=context)
         listener = rclpy.create_node('listener', context=context)
-        listener.create_subscription(Clock, '/clock', lambda m: stamps.append(
-            m.clock.sec + m.clock.nanosec * 1e-9), 1000)
+
+        def stamp(msg: Clock) -> None:
+            stamps.append(msg.clock.sec + msg.clock.nanosec * 1e-9)
+
+        listener.create_subscription(Clock, '/clock', stamp, 1000)
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(listener)
         thread = threading.Thread(target=spin_quietly, args=(executor,), daemon=True)
@@ -338,7 +343,7 @@ def replayed_clock(path: Path, domain_id: int,
         published = replay(player, path, topics, 1.0, 1000.0, False)
         time.sleep(0.1)
     finally:
-        rclpy.try_shutdown(context=context)
+        try_shutdown(context=context)
     return published, stamps
 
 

@@ -32,7 +32,9 @@ from mpc_walking.ros.robot_description import robot_description_path, robot_mode
 from mpc_walking.tools.analysis import standing_feet
 import numpy as np
 import rclpy
+from rclpy.context import Context
 from rclpy.parameter import Parameter
+from rclpy.utilities import try_shutdown
 from trajectory_msgs.msg import JointTrajectory
 
 
@@ -63,7 +65,10 @@ def ik_cycle_times(servo_rate: float = 200.0) -> list[float]:
         sampler.set_trajectory(trajectory, trajectory.start)
         for k in range(round(0.1 / dt)):
             start = time.perf_counter()
-            solver.solve(sampler.sample(trajectory.start + k * dt))
+            targets = sampler.sample(trajectory.start + k * dt)
+            if targets is None:
+                raise RuntimeError('the sampler has no trajectory')
+            solver.solve(targets)
             times.append(time.perf_counter() - start)
     return times
 
@@ -76,7 +81,7 @@ def period_errors(rate: float, seconds: float) -> list[float]:
     :param seconds: measuring time [s].
     :return: |period - 1/rate| per command [s].
     """
-    context = rclpy.Context()
+    context = Context()
     rclpy.init(context=context, domain_id=random.randint(1, 101))
     node = LegIkNode(context=context, parameter_overrides=[
         Parameter('servo_rate_hz', value=rate), Parameter('startup_wait', value=0.0),
@@ -94,7 +99,7 @@ def period_errors(rate: float, seconds: float) -> list[float]:
     executor.shutdown()
     node.destroy_node()
     helper.destroy_node()
-    rclpy.try_shutdown(context=context)
+    try_shutdown(context=context)
     periods = np.diff(np.array(arrivals)[round(0.5 * rate):])
     return list(np.abs(periods - 1.0 / rate))
 

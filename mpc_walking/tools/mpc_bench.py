@@ -17,7 +17,7 @@ import argparse
 from dataclasses import dataclass
 import sys
 import time
-from typing import Callable
+from typing import Callable, Sequence
 
 from mpc_walking.core.planning.config import MpcConfig, SolverConfig
 from mpc_walking.core.planning.planner import WalkPlanner
@@ -206,8 +206,8 @@ def _timed(solve: Solve, problems: list[QpProblem]) -> tuple[list[float], list[F
     return times, solutions
 
 
-def _accuracy(qps: list[WalkingQp], solutions: list[FloatArray | None],
-              references: list[FloatArray | None]) -> str:
+def _accuracy(qps: list[WalkingQp], solutions: Sequence[FloatArray | None],
+              references: Sequence[FloatArray | None]) -> str:
     gaps, jerk, foot = [], [], []
     for qp, x, ref in zip(qps, solutions, references):
         if ref is None or x is None:

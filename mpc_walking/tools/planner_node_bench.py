@@ -29,8 +29,10 @@ from mpc_walking.ros.robot_description import robot_description_path
 from mpc_walking.ros.walk_planner_node import WalkPlannerNode
 import numpy as np
 import rclpy
+from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
+from rclpy.utilities import try_shutdown
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 from visualization_msgs.msg import MarkerArray
 
@@ -51,7 +53,7 @@ def latency(trials: int) -> list[float]:
     """
     results = []
     for _ in range(trials):
-        context = rclpy.Context()
+        context = Context()
         rclpy.init(context=context, domain_id=random.randint(1, 101))
         node = WalkPlannerNode(context=context, parameter_overrides=[Parameter(
             'robot_description_file', value=str(robot_description_path('')))])
@@ -61,7 +63,7 @@ def latency(trials: int) -> list[float]:
         executor.add_node(helper)
         arrivals: list[tuple[float, MultiDOFJointTrajectory]] = []
         helper.create_subscription(MultiDOFJointTrajectory, 'walk/footsteps',
-                                   lambda m, into=arrivals: into.append((time.perf_counter(), m)),
+                                   lambda m: arrivals.append((time.perf_counter(), m)),
                                    qos.PLAN)
         publisher = helper.create_publisher(Twist, 'cmd_vel', qos.COMMAND)
         end = time.perf_counter() + 0.5 + random.random() * 0.1
@@ -78,7 +80,7 @@ def latency(trials: int) -> list[float]:
         executor.shutdown()
         node.destroy_node()
         helper.destroy_node()
-        rclpy.try_shutdown(context=context)
+        try_shutdown(context=context)
     return results
 
 
@@ -111,6 +113,7 @@ def simulated_walk(minutes: float, markers: bool) -> tuple[WalkPlannerNode, floa
         node = ros.node
         wall = time.perf_counter() - start
         ros.close()
+    assert isinstance(node, WalkPlannerNode)
     return node, wall
 
 

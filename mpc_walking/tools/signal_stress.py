@@ -26,7 +26,9 @@ import time
 from mpc_walking.harness.kinematic_robot import KinematicRobot
 from mpc_walking.ros.robot_description import robot_description_path
 import rclpy
+from rclpy.context import Context
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.utilities import try_shutdown
 
 NODES = {
     'walk_planner': ('mpc_walking.ros.walk_planner_node', 'standing until cmd_vel',
@@ -109,7 +111,7 @@ class SensorFeed:
     """
 
     def __init__(self, domain: int) -> None:
-        self._context = rclpy.Context()
+        self._context = Context()
         rclpy.init(context=self._context, domain_id=domain)
         self._node = KinematicRobot(rate_hz=1000.0, context=self._context)
         self._executor = SingleThreadedExecutor(context=self._context)
@@ -126,7 +128,7 @@ class SensorFeed:
 
     def stop(self) -> None:
         """Stop publishing and release the context."""
-        rclpy.try_shutdown(context=self._context)
+        try_shutdown(context=self._context)
         self._thread.join()
         self._executor.shutdown()
         self._node.destroy_node()

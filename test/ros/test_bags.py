@@ -60,13 +60,32 @@ def test_independent_rosbags_reader_sees_the_same_values(name):
 
 
 @pytest.mark.parametrize('name', SCENARIOS)
+def test_replay_figures_hold_within_what_a_harmless_planner_change_moves(replays, name):
+    """The figures a planner change may move a little, with tolerances; the rest exactly."""
+    golden = json.loads((BAGS / name / 'golden.json').read_text())
+    measured = summary(replays[name])
+    # Set by the inputs and the clock alone: one plan a sample, the faults in the bag.
+    for key in ('plans', 'final_mode', 'rejected_commands', 'clamped_commands',
+                'stale_measurements'):
+        assert measured[key] == golden[key], key
+    assert abs(measured['footsteps_placed'] - golden['footsteps_placed']) <= 2
+    for key in ('final_left_foot', 'final_right_foot'):
+        # Where the walk ended, within 3 cm of the recorded end, after the whole bag.
+        assert measured[key][:2] == pytest.approx(golden[key][:2], abs=0.03), key
+
+
+@pytest.mark.parametrize('name', SCENARIOS)
 def test_replay_matches_the_golden_summary(replays, name):
+    """
+    The regression golden: the last accepted planner's figures, to 1e-6.
+
+    An intended planner change moves them: check the test above and the invariants, then
+    regenerate with ``python bags/make_bags.py --golden`` (docs/bags.md).
+    """
     golden = json.loads((BAGS / name / 'golden.json').read_text())
     measured = summary(replays[name])
     for key, expected in golden.items():
-        if isinstance(expected, float):
-            assert measured[key] == pytest.approx(expected, abs=1e-6), key
-        elif isinstance(expected, list):
+        if isinstance(expected, (float, list)):
             # Final foot positions (the replay waits for the latest measurements: a cycle
             # sees the same ones on any machine).
             assert measured[key] == pytest.approx(expected, abs=1e-6), key

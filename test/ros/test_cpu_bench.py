@@ -16,4 +16,4 @@ def test_both_node_processes_run_and_stop_cleanly():
 
 def test_the_idle_nodes_run_beside_them():
     load = measure(seconds=1.0, servo_rate=200.0, idle=True)
-    assert set(load.idle) == {'lean', 'rclpy'} and min(load.idle.values()) > 0.0
+    assert set(load.idle) == {'nodes', 'rclpy'} and min(load.idle.values()) > 0.0

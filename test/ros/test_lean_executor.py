@@ -142,3 +142,63 @@ def test_a_context_shut_down_from_elsewhere_ends_spin(graph):
             executor.spin()
     finally:
         stopper.join()
+
+
+def test_an_entity_destroyed_by_an_earlier_callback_of_the_same_wake_up_is_not_called(graph):
+    node, executor = graph
+    called = []
+    subscriptions = {}
+
+    def callback(name, other):
+        def run(msg):
+            called.append(name)
+            node.destroy_subscription(subscriptions[other])
+        return run
+
+    subscriptions['a'] = node.create_subscription(Int32, 'n', callback('a', 'b'), 10)
+    subscriptions['b'] = node.create_subscription(Int32, 'n', callback('b', 'a'), 10)
+    publisher = node.create_publisher(Int32, 'n', 10)
+    assert _spin_until(executor, lambda: publisher.get_subscription_count() == 2)
+    # Both ready in one wait: the first one called destroys the other, which is skipped.
+    publisher.publish(Int32(data=1))
+    time.sleep(0.2)
+    executor.spin_once(timeout_sec=1.0)
+    _spin_until(executor, lambda: False, seconds=0.2)
+    assert len(called) == 1
+
+    timers = {}
+
+    def tick(name, other):
+        def run():
+            called.append(name)
+            node.destroy_timer(timers[other])
+        return run
+
+    del called[:]
+    timers['a'] = node.create_timer(0.05, tick('a', 'b'))
+    timers['b'] = node.create_timer(0.05, tick('b', 'a'))
+    _spin_until(executor, lambda: len(called) >= 3, seconds=0.5)
+    assert set(called) in ({'a'}, {'b'}) and len(called) >= 3
+
+
+def test_the_rclpy_it_runs_on_is_the_one_it_was_written_for():
+    from mpc_walking.ros.lean_executor import rclpy_version, WRITTEN_FOR_RCLPY
+
+    version = rclpy_version()
+    assert version.startswith(WRITTEN_FOR_RCLPY + '.'), (
+        f'LeanExecutor was written against rclpy {WRITTEN_FOR_RCLPY} internals (its wait '
+        f'set, _make_handler, the take methods) and this is rclpy {version}: check '
+        'mpc_walking/ros/lean_executor.py against it, then update WRITTEN_FOR_RCLPY')
+
+
+def test_a_sim_time_timer_runs_once_a_period_as_the_clock_steps():
+    # Why the nodes keep this executor (docs/timing.md): rclpy's EventsExecutor ran such a
+    # timer twice at one time and skipped periods.
+    from collections import Counter
+
+    from mpc_walking.tools.executor_timers import STEPS, timer_calls
+
+    calls = Counter(timer_calls(lambda context: LeanExecutor(context=context), 0.005,
+                                next(_DOMAINS)))
+    assert max(calls.values()) == 1
+    assert len(calls) >= STEPS - 1   # the last step's call may still be due

@@ -316,10 +316,10 @@ def test_looking_for_pushes_between_samples_keeps_one_plan_per_sample():
 
         def run(ticks):
             for _ in range(ticks):
-                tick = ros.node._tick
+                ticks = ros.node.counters.ticks
                 ros.sim_time += 0.02
                 ros.publish_clock()
-                assert ros.spin_until(lambda t=tick: ros.node._tick != t)
+                assert ros.spin_until(lambda t=ticks: ros.node.counters.ticks != t)
 
         run(10)
         before = len(plans)
@@ -348,7 +348,7 @@ def test_markers_are_built_only_for_a_subscriber(monkeypatch):
         harness.tick(5)
         assert not built
         markers = harness.listen('walk/markers', walk_planner_node.MarkerArray)
-        assert harness.spin_until(lambda: harness.node._markers_pub.get_subscription_count())
+        assert harness.spin_until(lambda: harness.node.count_subscribers('walk/markers'))
         harness.tick(5)
         assert built and harness.spin_until(lambda: markers)
     finally:

@@ -209,9 +209,11 @@ def test_without_tf2_msgs_the_tf_layer_stays_off(monkeypatch):
     monkeypatch.setattr(transforms, 'TFMessage', None)
     ros = RosHarness(WalkPlannerNode, odometry_rate=100.0)
     try:
-        assert ros.node._tf is not None and not ros.node._tf.available
         odometry = ros.listen('odom', Odometry, qos.SENSOR)
+        tf = ros.listen('/tf', TFMessage, qos.TF)
         _stand_still(ros)
         assert ros.spin_until(lambda: len(odometry) > 3)
+        # The odometry runs; nothing publishes /tf (the node logged that it cannot).
+        assert ros.helper.count_publishers('/tf') == 0 and not tf
     finally:
         ros.close()

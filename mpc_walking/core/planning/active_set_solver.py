@@ -54,6 +54,10 @@ class ActiveSetSolver:
         self.fallback = ProxQpSolver(settings)
         self.fallbacks = 0
         """How many solves ended in proxsuite (the active set failed)."""
+        self.factorisations = 0
+        """How many Hessians were factorised (once per Hessian array while it is cached)."""
+        self.constraint_products = 0
+        """How many products ``C L^-T`` were computed (once per read-only C while cached)."""
         self._inverse_factors: dict[int, tuple[FloatArray, FloatArray]] = {}
         # Read-only constraint matrices (the builder's, one per phase, side and yaws) with
         # the factor they were multiplied by and the product.
@@ -68,6 +72,7 @@ class ActiveSetSolver:
             self._inverse_factors.clear()
         # Transposed and contiguous: the cycle's product is C @ L^-T.
         inverse = np.ascontiguousarray(np.linalg.inv(np.linalg.cholesky(hessian)).T)
+        self.factorisations += 1
         # The array itself is kept with its factor so that its id is not reused.
         self._inverse_factors[id(hessian)] = (hessian, inverse)
         return inverse
@@ -89,6 +94,7 @@ class ActiveSetSolver:
         if cached is not None and cached[0] is c and cached[1] is inverse:
             return cached[2]
         product = c @ inverse
+        self.constraint_products += 1
         if not c.flags.writeable:
             if len(self._products) >= _PRODUCT_CACHE_SIZE:
                 self._products.clear()

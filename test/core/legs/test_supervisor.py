@@ -45,11 +45,11 @@ class _Pose:
         self.restarts += 1
 
 
-def _supervisor(**timing):
+def _supervisor(pose=None, **timing):
     limiter = JointLimiter(np.array([-1.0, -1.0]), np.array([1.0, 1.0]), SPEED)
     config = SupervisorConfig(period=PERIOD, **timing)
-    return LegSupervisor(config, TrajectorySampler(SamplerConfig()), _Pose(), STANDING,
-                         STANCE, limiter)
+    return LegSupervisor(config, TrajectorySampler(SamplerConfig()), pose or _Pose(),
+                         STANDING, STANCE, limiter)
 
 
 def _run(supervisor, start, seconds, measured=None):
@@ -156,7 +156,8 @@ def test_a_plan_that_does_not_continue_the_tracked_one_is_refused():
 
 
 def test_standing_only_a_plan_that_starts_from_the_stance_is_entered():
-    supervisor = _supervisor(startup_wait=0.0, startup_ramp_time=0.0)
+    pose = _Pose()
+    supervisor = _supervisor(pose, startup_wait=0.0, startup_ramp_time=0.0)
     _run(supervisor, 0.0, 0.1, STANDING)
     config = MpcConfig()
     # A planner that kept walking (leg_ik restarted mid-walk): its plan is mid-stride.
@@ -171,9 +172,9 @@ def test_standing_only_a_plan_that_starts_from_the_stance_is_entered():
     left, right = standing_feet(config)
     standing = WalkPlanner(config, replace(left, x=4.4, y=left.y - 1.0),
                            replace(right, x=4.4, y=right.y - 1.0), start_time=plan.time + 0.1)
-    restarts = supervisor._solve_pose.restarts
+    restarts = pose.restarts
     commands = _tracking(supervisor, standing, 5, VelocityCommand())
     assert supervisor.plan_decision is PlanDecision.ACCEPTED
-    assert supervisor._solve_pose.restarts == restarts + 1
+    assert pose.restarts == restarts + 1
     assert commands[-1].state is ServoState.TRACKING
     np.testing.assert_allclose([c.positions for c in commands], 0.0, atol=1e-6)

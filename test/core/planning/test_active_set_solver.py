@@ -110,10 +110,12 @@ def test_a_hessian_is_factorised_once_and_a_read_only_matrix_multiplied_once():
     solver = ActiveSetSolver(SolverConfig())
     solver.prepare(problem.H)
     first = solver.solve(shared)
-    product = solver._products[id(constraints)][2]
     second = solver.solve(QpProblem(problem.H, -problem.g, constraints, problem.upper))
-    assert solver._products[id(constraints)][2] is product
-    assert len(solver._inverse_factors) == 1
+    assert (solver.factorisations, solver.constraint_products) == (1, 1)
+    # A writeable C may change between solves: its product is computed every time.
+    solver.solve(QpProblem(problem.H, problem.g, problem.C.copy(), problem.upper))
+    solver.solve(QpProblem(problem.H, problem.g, problem.C.copy(), problem.upper))
+    assert (solver.factorisations, solver.constraint_products) == (1, 3)
     np.testing.assert_allclose(first.x, _exact(shared)[0], atol=1e-8)
     assert second.found
 
