@@ -115,15 +115,6 @@ def build_model(urdf_path: Path, config: SimConfig) -> SimModel:
         friction=[config.friction, 0.005, 0.0001], condim=config.contact_condim)
     floor.contype, floor.conaffinity = _FLOOR_CONTACT
     _set_contact(floor, config)
-    # A checker floor (0.1 m squares) so that a video shows the motion.
-    spec.add_texture(name='grid', type=mujoco.mjtTexture.mjTEXTURE_2D,
-                     builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER, width=256, height=256,
-                     rgb1=[0.35, 0.4, 0.45], rgb2=[0.25, 0.28, 0.32])
-    material = spec.add_material(name='grid')
-    material.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = 'grid'
-    material.texrepeat = [5.0, 5.0]
-    material.texuniform = True
-    floor.material = 'grid'
     half = config.floor_tilt / 2.0
     floor.quat = [math.cos(half), 0.0, -math.sin(half), 0.0]
     if config.bump_height > 0.0:

@@ -21,17 +21,18 @@ from dataclasses import dataclass
 import time
 from typing import Any
 
-from geometry_msgs.msg import Wrench
+from geometry_msgs.msg import Twist, Wrench
 from mpc_walking.core.errors import ConfigError
 from mpc_walking.core.legs.leg_controller import LEFT_LEG, RIGHT_LEG
 from mpc_walking.core.planning.config import ROBOT_GAIT
 from mpc_walking.ros import qos
+from mpc_walking.ros.conversions import contact_schedule_from_msg, PlanMessageError
 from mpc_walking.ros.parameters import build, declare, parameter
 from mpc_walking.ros.robot_description import robot_description_path
 from mpc_walking.ros.run import run_node
 from mpc_walking.sim.config import SimConfig
 from mpc_walking.sim.simulator import Simulator
-from mpc_walking.sim.video import VideoRecorder
+from mpc_walking.sim.video import planned_steps, VideoRecorder
 from nav_msgs.msg import Odometry
 import numpy as np
 from rclpy.clock import Clock
@@ -41,7 +42,7 @@ from rclpy.time import Time
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64MultiArray
-from trajectory_msgs.msg import JointTrajectory
+from trajectory_msgs.msg import JointTrajectory, MultiDOFJointTrajectory
 
 _THROTTLE = 2.0
 _SIM = SimConfig()
@@ -218,6 +219,11 @@ class MujocoSimNode(Node):
         self.create_subscription(Float64MultiArray, 'forward_position_controller/commands',
                                  self._on_forward, qos.JOINT_COMMAND)
         self.create_subscription(Wrench, 'sim/push', self._on_push, qos.COMMAND)
+        if self.video is not None:
+            # What the video shows beside the robot: the command and the planned footsteps.
+            self.create_subscription(Twist, 'cmd_vel', self._on_cmd_vel, qos.COMMAND)
+            self.create_subscription(MultiDOFJointTrajectory, 'walk/footsteps',
+                                     self._on_footsteps, qos.PLAN)
         # The simulator owns simulated time: it is paced by the wall clock.
         self._timer = self.create_timer(min(self._period, 0.001), self._on_timer,
                                         clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -231,6 +237,21 @@ class MujocoSimNode(Node):
             return self._reject('a joint_trajectory without points')
         self._command(list(msg.joint_names), np.asarray(msg.points[0].positions, dtype=float),
                       Time.from_msg(msg.header.stamp).nanoseconds * 1e-9)
+
+    def _on_cmd_vel(self, msg: Twist) -> None:
+        if self.video is not None:
+            self.video.command = (msg.linear.x, msg.linear.y, msg.angular.z)
+
+    def _on_footsteps(self, msg: MultiDOFJointTrajectory) -> None:
+        if self.video is None:
+            return
+        try:
+            schedule = contact_schedule_from_msg(msg)
+        except PlanMessageError:
+            return   # the planner's business: nothing to draw
+        first = schedule.steps[0].side if schedule.steps else None
+        self.video.plan = planned_steps(schedule.feet, [s.target for s in schedule.steps],
+                                        first)
 
     def _on_forward(self, msg: Float64MultiArray) -> None:
         self._command(list(self._joint_order), np.asarray(msg.data, dtype=float), None)
