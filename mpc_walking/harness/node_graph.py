@@ -39,10 +39,17 @@ class Graph:
     :param start: sim time at start [s] (large enough for a clock to jump back).
     :param history: keep every joint command and status (a case's analysis); else only the
         last few (a long soak must not grow the process itself).
-    :param planner: walk_planner parameter overrides.
+    :param compensation: leg_ik's servo compensation (as shipped; off by default here: the
+        kinematic robot's joints are where commanded, it reads the compensation's lead back).
+    :param leg_ik: leg_ik parameter overrides (a restarted leg_ik gets them too).
+    :param planner: walk_planner parameter overrides (a restarted planner gets them too).
     """
 
-    def __init__(self, start: float = 200.0, history: bool = True, **planner: Any) -> None:
+    def __init__(self, start: float = 200.0, history: bool = True, compensation: bool = False,
+                 leg_ik: dict[str, Any] | None = None, **planner: Any) -> None:
+        self._compensation = compensation
+        self._leg_ik_parameters = leg_ik or {}
+        self._planner_parameters = planner
         self.ros = RosHarness(WalkPlannerNode, **planner)
         self.ros.sim_time = start
         assert isinstance(self.ros.node, WalkPlannerNode)
@@ -71,7 +78,8 @@ class Graph:
             self.ros.executor.remove_node(self.leg_ik)
             self.leg_ik.destroy_node()
         self.leg_ik = LegIkNode(context=self.ros.context, parameter_overrides=sim_time_override(
-            startup_ramp_time=1.0, startup_wait=0.0, servo_compensation=False))
+            startup_ramp_time=1.0, startup_wait=0.0, servo_compensation=self._compensation,
+            **self._leg_ik_parameters))
         self.ros.executor.add_node(self.leg_ik)
 
     def start_planner(self, name: str = 'walk_planner', **parameters: Any) -> WalkPlannerNode:
@@ -82,8 +90,8 @@ class Graph:
         :param parameters: parameter overrides.
         :return: the node.
         """
-        node = WalkPlannerNode(context=self.ros.context,
-                               parameter_overrides=sim_time_override(**parameters),
+        node = WalkPlannerNode(context=self.ros.context, parameter_overrides=sim_time_override(
+                                   **{**self._planner_parameters, **parameters}),
                                cli_args=['--ros-args', '-r', f'__node:={name}'])
         self.ros.executor.add_node(node)
         return node

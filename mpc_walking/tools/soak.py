@@ -1,14 +1,17 @@
 """
 The soak: the nodes for a long sim-time run under changing commands, watched over time.
 
-Usage: ``python -m mpc_walking.tools.soak [--duration 3600] [--report 60]``. walk_planner,
+Usage: ``python -m mpc_walking.tools.soak [--duration 3600] [--report 60] [--seed N]
+[--compensation] [--planner NAME=VALUE ...] [--leg-ik NAME=VALUE ...]``. walk_planner,
 leg_ik and the kinematic robot (``mpc_walking.harness.node_graph``) walk on sim time under
 random commands within the limits (4-8 s each, stops among them), with a clock jump back
 and a planner restart along the way. Every ``--report`` seconds of sim time it prints the
 process's resident memory, the planner's cycle time (median, p99, max) and deadline misses
 in that window, leg_ik's state and the plans it refused so far (not continuing the tracked
-one, not starting from the stance), the planner's mode, and the joint commands that were NaN
-or outside the limits.
+one, not starting from the stance), the planner's fallback plans since it (re)started, its
+mode, and the joint commands that were NaN or outside the limits. leg_ik runs without its
+servo compensation unless ``--compensation`` (the kinematic robot's joints are where
+commanded: it reads the compensation back as joint motion).
 The physical simulator has no part here: its pushes belong to the push-recovery trials.
 """
 
@@ -33,22 +36,28 @@ def resident_memory() -> float:
     return float('nan')
 
 
-def soak(duration: float, report: float, seed: int = 0) -> bool:
+def soak(duration: float, report: float, seed: int = 0, compensation: bool = False,
+         planner_parameters: dict[str, float] | None = None,
+         leg_ik_parameters: dict[str, float] | None = None) -> bool:
     """
     Run the soak and print a row per report window.
 
     :param duration: sim time [s].
     :param report: sim time between rows [s].
     :param seed: random seed of the commands.
+    :param compensation: leg_ik's servo compensation on (as shipped).
+    :param planner_parameters: walk_planner parameter overrides.
+    :param leg_ik_parameters: leg_ik parameter overrides.
     :return: True when no joint command was NaN or outside the limits and the nodes ran on.
     """
     rng = random.Random(seed)
-    graph = Graph(history=False)
+    graph = Graph(history=False, compensation=compensation, leg_ik=leg_ik_parameters,
+                  **(planner_parameters or {}))
     try:
         graph.run(2.0)
         print(f'{"sim [s]":>8s} {"wall [s]":>8s} {"RSS [MiB]":>9s} {"cycle p50":>9s} '
               f'{"p99":>7s} {"max":>7s} {"misses":>6s} {"leg_ik":>14s} {"refused":>7s} '
-              f'{"planner":>9s} {"NaN":>4s} {"lim":>4s}')
+              f'{"fallback":>8s} {"planner":>9s} {"NaN":>4s} {"lim":>4s}')
         print(f'{"":>8s} {"":>8s} {"":>9s} {"[ms]":>9s} {"[ms]":>7s} {"[ms]":>7s}')
         wall_start = time.monotonic()
         elapsed, next_report, seen, misses = 0.0, report, 0, 0
@@ -91,7 +100,8 @@ def soak(duration: float, report: float, seed: int = 0) -> bool:
                          f'{"-":>7s}')
                 print(f'{elapsed:8.0f} {time.monotonic() - wall_start:8.0f} '
                       f'{resident_memory():9.1f} {stats} {window_misses:6d} {state:>14s} '
-                      f'{refused:7d} {planner.planner.state.mode.value:>9s} '
+                      f'{refused:7d} {counters.fallback_plans:8d} '
+                      f'{planner.planner.state.mode.value:>9s} '
                       f'{graph.non_finite:4d} {graph.out_of_limits:4d}', flush=True)
         alive = graph.alive()
         ran = graph.leg_ik is not None and graph.leg_ik.supervisor.state is not ServoState.HOLDING
@@ -111,8 +121,25 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--duration', type=float, default=3600.0, help='sim time [s]')
     parser.add_argument('--report', type=float, default=60.0, help='sim time per row [s]')
     parser.add_argument('--seed', type=int, default=0)
+    parser.add_argument('--compensation', action='store_true',
+                        help="leg_ik's servo compensation on, as shipped (off: the kinematic "
+                        'robot reads its lead back as joint positions)')
+    parser.add_argument('--planner', action='append', default=[], metavar='NAME=VALUE',
+                        type=_number_override, help='a walk_planner parameter (repeatable)')
+    parser.add_argument('--leg-ik', action='append', default=[], metavar='NAME=VALUE',
+                        type=_number_override, help='a leg_ik parameter (repeatable)')
     args = parser.parse_args(argv)
-    return 0 if soak(args.duration, args.report, args.seed) else 1
+    ok = soak(args.duration, args.report, args.seed, args.compensation, dict(args.planner),
+              dict(args.leg_ik))
+    return 0 if ok else 1
+
+
+def _number_override(text: str) -> tuple[str, float]:
+    name, _, value = text.partition('=')
+    try:
+        return name, float(value)
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(f'{text}: expected NAME=NUMBER') from error
 
 
 if __name__ == '__main__':
