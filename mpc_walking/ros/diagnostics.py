@@ -33,6 +33,8 @@ class PlannerCounters:
 
     ticks: int = 0
     """Timer ticks run (a tick between two MPC samples only looks for a push)."""
+    restands: int = 0
+    """Times the plan started over standing because leg_ik refused it in mid-stride."""
     cycles: int = 0
     commands_received: int = 0
     measurements_received: int = 0
@@ -242,6 +244,7 @@ def planner_status(plan: WalkPlan, counters: PlannerCounters, requested: Velocit
         'cycles': str(counters.cycles),
         'deadline_misses': str(counters.deadline_misses),
         'fallback_plans': str(counters.fallback_plans),
+        'restands': str(counters.restands),
         'commanded_velocity': _command(requested),
         'achievable_velocity': _command(achievable),
         'reference_velocity': _command(reference),

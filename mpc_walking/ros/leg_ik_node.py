@@ -40,7 +40,7 @@ from mpc_walking.ros.throttled_log import ThrottledLog
 import numpy as np
 from numpy.typing import NDArray
 from sensor_msgs.msg import Imu, JointState
-from std_msgs.msg import Bool, Float64MultiArray
+from std_msgs.msg import Bool, Float64MultiArray, String
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory, MultiDOFJointTrajectory
 
@@ -119,6 +119,10 @@ class LegIkNode(ManagedNode):
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                       qos.DIAGNOSTICS)
         self._diagnostics_timer = self.create_timer(DIAGNOSTIC_PERIOD, self._on_diagnostics)
+        # What became of the plans, for the planner: refused as not starting from the
+        # stance, it starts over from one (after a plan outage, or this node restarted).
+        self._plans_pub = self.create_publisher(String, 'walk/plan_decision', qos.STATE)
+        self._decision_sent: PlanDecision | None = None
         self.manage([self._timer], settings.lifecycle.autostart)
         self.get_logger().info(f'leg_ik: {len(self.joint_order)} joints at '
                                f'{1.0 / self._period:g} Hz ({self.command_type})')
@@ -244,6 +248,9 @@ class LegIkNode(ManagedNode):
             warning = None if decision is None else _DECISION_WARNINGS.get(decision)
             if warning is not None:
                 self._log.warning(warning, warning)
+            if decision is not None and decision is not self._decision_sent:
+                self._decision_sent = decision
+                self._plans_pub.publish(String(data=decision.value))
         self._publish(command.positions, command.velocities)
 
     def _on_diagnostics(self) -> None:

@@ -24,13 +24,14 @@ from mpc_walking.core.estimation.state_feedback import (
     StateFeedback,
 )
 from mpc_walking.core.geometry import rotation_quaternion
+from mpc_walking.core.legs.supervisor import PlanDecision
 from mpc_walking.core.planning.command_filter import CommandFilter, CommandStatus
 from mpc_walking.core.planning.command_gate import CommandGate
 from mpc_walking.core.planning.cycle_budget import require_cycle_budget
 from mpc_walking.core.planning.planner import WalkPlanner
 from mpc_walking.core.planning.walk_plan import PlanStatus, WalkPlan
 from mpc_walking.core.planning.walking_state import WalkingPhase, WalkingState
-from mpc_walking.core.walk_types import Footstep, Side, VelocityCommand
+from mpc_walking.core.walk_types import Footstep, GaitMode, Side, VelocityCommand
 from mpc_walking.ros import parameters, qos
 from mpc_walking.ros.conversions import odometry_values, twist_to_command
 from mpc_walking.ros.diagnostics import (
@@ -121,6 +122,9 @@ class WalkPlannerNode(ManagedNode):
                                                    qos.COMMAND).topic_name
         self.create_subscription(JointState, 'joint_states', self._on_joint_state, qos.SENSOR)
         self.create_subscription(Imu, 'imu/data', self._on_imu, qos.SENSOR)
+        self.create_subscription(String, 'walk/plan_decision', self._on_plan_decision,
+                                 qos.STATE)
+        self._legs_refuse = False
         self._com_pub = self.create_publisher(MultiDOFJointTrajectory, 'walk/com_trajectory',
                                               qos.PLAN)
         self._footsteps_pub = self.create_publisher(MultiDOFJointTrajectory, 'walk/footsteps',
@@ -222,6 +226,10 @@ class WalkPlannerNode(ManagedNode):
         self._imu = ImuMeasurement(now, np.array([q.x, q.y, q.z, q.w]),
                                    np.array([w.x, w.y, w.z]))
 
+    def _on_plan_decision(self, msg: String) -> None:
+        # leg_ik stands and takes only a plan that starts from its stance.
+        self._legs_refuse = msg.data == PlanDecision.NOT_AT_STANCE.value
+
     def _on_enable(self, request: SetBool.Request, response: SetBool.Response
                    ) -> SetBool.Response:
         self._gate.enable(bool(request.data))
@@ -300,6 +308,16 @@ class WalkPlannerNode(ManagedNode):
             self._filter.receive(VelocityCommand(), now)
         self._gate_changed = False
         reference = self._reference = self._filter.update(now, dt)
+        if self._legs_refuse:
+            self._legs_refuse = False
+            if self.planner.state.mode is not GaitMode.STANDING:
+                # The legs closed their stance (a plan outage, leg_ik restarted) and take
+                # only a plan that starts from one: start over standing; the command walks
+                # on from there.
+                self.planner.stand_again()
+                self.counters.restands += 1
+                self.get_logger().info('leg_ik stands and refuses plans in mid-stride: '
+                                       're-planning from a stance')
         if self._feedback is not None:
             self._feedback_status = self._feedback.correct(self.planner, now, self._joints,
                                                            self._imu)

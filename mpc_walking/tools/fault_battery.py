@@ -162,23 +162,27 @@ def two_planners(graph: Graph) -> Outcome:
 
 
 def leg_ik_restart(graph: Graph) -> Outcome:
-    """Restart leg_ik while the planner walks."""
-    assert graph.leg_ik is not None
+    """Restart leg_ik while the planner walks: it must not jump into the stride."""
+    assert graph.leg_ik is not None and graph.planner is not None
     graph.run(1.5)
+    walking_from = len(graph.commands)
     graph.run(3.0, twist(0.15))
+    walking_step = graph.largest_step(walking_from)
     graph.start_leg_ik()
     assert graph.leg_ik is not None
     index = len(graph.commands)
-    graph.run(3.0, twist(0.15))   # ramps, stands, must not enter the mid-stride plan
-    stood = graph.leg_ik.supervisor.state is ServoState.STANDING
+    # It ramps and stands, refuses the mid-stride plans; the planner hears it, starts over
+    # from a stance, and leg_ik enters that plan: the command walks on.
+    graph.run(4.0, twist(0.15))
     refused = graph.leg_ik.supervisor.decisions[PlanDecision.NOT_AT_STANCE]
     step = graph.largest_step(index + 250)   # after the start-up ramp
-    graph.run(3.0)                          # the planner stops, stands: leg_ik follows
-    entered = graph.leg_ik.supervisor.decisions[PlanDecision.ACCEPTED] > 0
-    return _outcome(graph, f'stands while the planner walks: {stood} ({refused} mid-stride plans '
-                    f'not entered), largest command step {step:.4f} rad; enters once '
-                    f'the planner stands: {entered}', stood and refused > 0 and entered
-                    and step < 0.02)
+    tracking = graph.leg_ik.supervisor.state is ServoState.TRACKING
+    restands = graph.planner.counters.restands
+    return _outcome(graph, f'{refused} mid-stride plans not entered, the planner started over '
+                    f'from a stance {restands} time(s), leg_ik tracking again: {tracking}; '
+                    f'largest command step {step:.4f} rad (walking before: '
+                    f'{walking_step:.4f})', refused > 0 and restands == 1 and tracking
+                    and step <= 1.2 * walking_step)
 
 
 def plans_stop_mid_stride(graph: Graph) -> Outcome:
@@ -393,7 +397,8 @@ CASES: tuple[tuple[str, str, Callable[[], Outcome]], ...] = (
      _with_graph(planner_restart)),
     ('two walk_planners on the same topics', 'follow one, ignore the other; WARN',
      _with_graph(two_planners)),
-    ('leg_ik restarted mid-walk', 'stand, no jump into the stride; enter when it stands',
+    ('leg_ik restarted mid-walk', 'no jump into the stride; the planner starts over from a '
+     'stance, leg_ik enters it, walking goes on',
      _with_graph(leg_ik_restart)),
     ('plans stop mid-stride', 'land the step, close the stance, stand',
      _with_graph(plans_stop_mid_stride)),

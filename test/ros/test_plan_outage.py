@@ -1,0 +1,44 @@
+"""After a plan outage or a leg_ik restart mid-walk, walking resumes; the command walks on."""
+
+from mpc_walking.core.legs.supervisor import PlanDecision, ServoState
+from mpc_walking.core.walk_types import GaitMode
+from mpc_walking.harness.node_graph import Graph, twist
+
+
+def _resumed(graph, seconds=6.0):
+    graph.run(seconds, twist(0.1))
+    supervisor = graph.leg_ik.supervisor
+    return (supervisor.state is ServoState.TRACKING
+            and graph.planner.planner.state.mode is GaitMode.WALKING)
+
+
+def test_walking_resumes_after_a_plan_outage_longer_than_the_timeout():
+    graph = Graph(history=False)
+    try:
+        graph.run(3.0)
+        graph.run(5.0, twist(0.1))
+        assert graph.leg_ik.supervisor.state is ServoState.TRACKING
+        graph.ros.executor.remove_node(graph.planner)   # no plans for 1 s (timeout 0.5 s)
+        graph.run(1.0)
+        assert graph.leg_ik.supervisor.state is not ServoState.TRACKING
+        graph.ros.executor.add_node(graph.planner)
+        assert _resumed(graph)
+        assert graph.planner.counters.restands == 1
+        refused = graph.leg_ik.supervisor.decisions[PlanDecision.NOT_AT_STANCE]
+        assert 1 <= refused <= 2   # refused until the planner heard it, not for ever
+        assert graph.non_finite == graph.out_of_limits == 0
+    finally:
+        graph.close()
+
+
+def test_walking_resumes_after_leg_ik_restarts_mid_walk():
+    graph = Graph(history=False)
+    try:
+        graph.run(3.0)
+        graph.run(5.0, twist(0.1))
+        graph.start_leg_ik()   # a new leg_ik: it waits for a plan from a stance
+        assert _resumed(graph, 8.0)
+        assert graph.planner.counters.restands == 1
+        assert graph.non_finite == graph.out_of_limits == 0
+    finally:
+        graph.close()
