@@ -14,7 +14,7 @@ checked by building the typed configuration (:func:`walk_planner_config`,
 from __future__ import annotations
 
 import array
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 import math
 from typing import Any, Iterable, Mapping, TypeVar
 
@@ -493,13 +493,3 @@ def leg_ik_config(values: Mapping[str, ParameterValue]) -> LegIkConfig:
     return LegIkConfig(controller, node, build(RobotSettings, specs, values),
                        build(LifecycleSettings, specs, values))
 
-
-def configured_fields(owner: type) -> set[str]:
-    """
-    Return the fields of a configuration that some parameter sets (for the tests).
-
-    :param owner: the configuration dataclass.
-    :return: field names.
-    """
-    return {spec.field for spec in WALK_PLANNER_PARAMETERS + LEG_IK_PARAMETERS
-            if spec.owner is owner} & {f.name for f in fields(owner)}

@@ -70,9 +70,11 @@ def test_the_default_parameters_build_the_configurations_the_core_and_the_trials
 @pytest.mark.parametrize('spec', parameters.WALK_PLANNER_PARAMETERS
                          + parameters.LEG_IK_PARAMETERS, ids=lambda s: s.name)
 def test_every_parameter_sets_one_field_of_the_type_it_declares(spec):
+    import dataclasses
     import typing
 
-    assert spec.owner is not None and spec.field in parameters.configured_fields(spec.owner)
+    assert spec.owner is not None
+    assert spec.field in {field.name for field in dataclasses.fields(spec.owner)}
     hints = typing.get_type_hints(spec.owner)
     annotation = typing.get_origin(hints[spec.field]) or hints[spec.field]
     expected = {float: float, int: int, bool: bool, str: str, tuple: list}[annotation]
