@@ -492,4 +492,3 @@ def leg_ik_config(values: Mapping[str, ParameterValue]) -> LegIkConfig:
                        servo=servo, balance=balance)
     return LegIkConfig(controller, node, build(RobotSettings, specs, values),
                        build(LifecycleSettings, specs, values))
-
