@@ -106,7 +106,7 @@ class CpuLoad:
 
 
 def measure(seconds: float, servo_rate: float, odometry_rate: float = 100.0,
-            idle: bool = False) -> CpuLoad:
+            idle: bool = False, compensation: bool = False) -> CpuLoad:
     """
     Walk the two node processes and return their CPU loads.
 
@@ -115,6 +115,7 @@ def measure(seconds: float, servo_rate: float, odometry_rate: float = 100.0,
     :param odometry_rate: walk_planner's odometry rate (0: off) [Hz].
     :param idle: also run the two idle nodes (their timers at ``servo_rate``); they take
         CPU from the nodes on a small machine, so the nodes' figures come from other runs.
+    :param compensation: leg_ik's servo compensation on, as shipped (see below).
     :return: the loads and the run's health (from the nodes' last diagnostics).
     """
     domain = random.randint(1, 101)
@@ -122,11 +123,12 @@ def measure(seconds: float, servo_rate: float, odometry_rate: float = 100.0,
     planner = _start('mpc_walking.ros.walk_planner_node', domain, description,
                      f'odometry_rate:={odometry_rate}')
     # The kinematic robot's joints are where commanded: no servo sag to compensate. With
-    # the compensation on, its lead shows as a measured CoM centimetres off the plan, the
-    # planner's state feedback chases it and its plans diverge (2 runs in 3 did).
+    # the compensation on (--compensation), it reads the compensation back as joint
+    # motion, the planner's state feedback chases it and its plans fall back (every one of
+    # 5 runs, docs/timing.md).
     legs = _start('mpc_walking.ros.leg_ik_node', domain, description,
                   f'servo_rate_hz:={servo_rate}',
-                  'servo_compensation:=false')
+                  f'servo_compensation:={str(compensation).lower()}')
     idlers = {name: _start('mpc_walking.tools.cpu_bench', domain,
                            options=('--idle-node', name, '--idle-rate', str(servo_rate)))
               for name in (('nodes', 'rclpy') if idle else ())}
@@ -200,12 +202,15 @@ def main(argv: list[str] | None = None) -> int:
                         help='run as the idle node, spun by this executor (the bench does)')
     parser.add_argument('--idle-rate', type=float, default=200.0,
                         help="the idle node's timer rate [Hz]")
+    parser.add_argument('--compensation', action='store_true',
+                        help="leg_ik's servo compensation on, as shipped (the kinematic robot "
+                        'reads it back as joint motion)')
     args, ros_args = parser.parse_known_args(argv)
     if args.idle_node:
         _idle_node(args.idle_rate, args.idle_node, ros_args)
         return 0
     for rate, odometry in ((200.0, 100.0), (200.0, 0.0), (500.0, 100.0)):
-        load = measure(args.seconds, rate, odometry)
+        load = measure(args.seconds, rate, odometry, compensation=args.compensation)
         # A run where leg_ik stopped following the plans is not the nominal load: said.
         health = ('' if not (load.fallback_plans or load.plans_not_continuous) else
                   f' (not nominal: {load.fallback_plans} fallback plans, '
