@@ -492,3 +492,38 @@ def leg_ik_config(values: Mapping[str, ParameterValue]) -> LegIkConfig:
                        servo=servo, balance=balance)
     return LegIkConfig(controller, node, build(RobotSettings, specs, values),
                        build(LifecycleSettings, specs, values))
+
+
+NODE_PARAMETERS_BY_NAME = {'walk_planner': WALK_PLANNER_PARAMETERS, 'leg_ik': LEG_IK_PARAMETERS}
+"""The walking nodes' parameter tables, by node name."""
+
+
+def parse_override(text: str) -> tuple[str, str, ParameterValue]:
+    """
+    Read a ``NODE:NAME:=VALUE`` override (a tool's sweep), typed like the declared parameter.
+
+    :param text: e.g. ``leg_ik:com_gain:=0.1`` or ``walk_planner:state_feedback:=false``.
+    :return: node name, parameter name, value.
+    :raises ConfigError: for another node, a name neither node declares, a list parameter or
+        a value of another type.
+    """
+    node, _, assignment = text.partition(':')
+    name, equals, value = assignment.partition(':=')
+    specs = {spec.name: spec for spec in NODE_PARAMETERS_BY_NAME.get(node, ())}
+    if not equals or name not in specs:
+        raise ConfigError('override', text, 'walk_planner:NAME:=VALUE or leg_ik:NAME:=VALUE '
+                          'naming a declared parameter')
+    default = specs[name].default
+    try:
+        if isinstance(default, bool):
+            if value in ('true', 'false'):
+                return node, name, value == 'true'
+        elif isinstance(default, int):
+            return node, name, int(value)
+        elif isinstance(default, float):
+            return node, name, float(value)
+        elif isinstance(default, str):
+            return node, name, value
+    except ValueError:
+        pass
+    raise ConfigError(name, value, f'a {type(default).__name__} (its default is {default!r})')

@@ -28,7 +28,9 @@ import time
 from typing import Any
 
 from geometry_msgs.msg import Twist
+from mpc_walking.core.errors import ConfigError
 from mpc_walking.ros import qos
+from mpc_walking.ros.parameters import parse_override
 from mpc_walking.ros.robot_description import robot_description_path
 from mpc_walking.sim import robustness
 from mpc_walking.sim.config import SimConfig
@@ -194,11 +196,11 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     overrides: dict[str, list[str]] = {}
     for text in args.param:
-        node_name, _, assignment = text.partition(':')
-        if node_name not in ('walk_planner', 'leg_ik') or ':=' not in assignment:
-            parser.error(f'--param {text}: expected walk_planner:NAME:=VALUE or '
-                         'leg_ik:NAME:=VALUE')
-        overrides.setdefault(node_name, []).append(assignment)
+        try:
+            node_name, _, _ = parse_override(text)   # checked here, not in every run
+        except ConfigError as error:
+            parser.error(f'--param: {error}')
+        overrides.setdefault(node_name, []).append(text.partition(':')[2])
     home = tempfile.mkdtemp(prefix='process_trials_')
     env = dict(os.environ, ROS_HOME=home, ROS_LOG_DIR=os.path.join(home, 'log'),
                ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',

@@ -2,7 +2,7 @@
 The soak: the nodes for a long sim-time run under changing commands, watched over time.
 
 Usage: ``python -m mpc_walking.tools.soak [--duration 3600] [--report 60] [--seed N]
-[--compensation] [--planner NAME=VALUE ...] [--leg-ik NAME=VALUE ...]``. walk_planner,
+[--compensation] [--param NODE:NAME:=VALUE ...]``. walk_planner,
 leg_ik and the kinematic robot (``mpc_walking.harness.node_graph``) walk on sim time under
 random commands within the limits (4-8 s each, stops among them), with a clock jump back
 and a planner restart along the way. Every ``--report`` seconds of sim time it prints the
@@ -21,9 +21,12 @@ import argparse
 import random
 import sys
 import time
+from typing import Any
 
+from mpc_walking.core.errors import ConfigError
 from mpc_walking.core.legs.supervisor import PlanDecision, ServoState
 from mpc_walking.harness.node_graph import Graph, twist
+from mpc_walking.ros.parameters import ParameterValue, parse_override
 import numpy as np
 
 
@@ -37,8 +40,8 @@ def resident_memory() -> float:
 
 
 def soak(duration: float, report: float, seed: int = 0, compensation: bool = False,
-         planner_parameters: dict[str, float] | None = None,
-         leg_ik_parameters: dict[str, float] | None = None) -> bool:
+         planner_parameters: dict[str, ParameterValue] | None = None,
+         leg_ik_parameters: dict[str, ParameterValue] | None = None) -> bool:
     """
     Run the soak and print a row per report window.
 
@@ -51,8 +54,9 @@ def soak(duration: float, report: float, seed: int = 0, compensation: bool = Fal
     :return: True when no joint command was NaN or outside the limits and the nodes ran on.
     """
     rng = random.Random(seed)
+    overrides: dict[str, Any] = dict(planner_parameters or {})
     graph = Graph(history=False, compensation=compensation, leg_ik=leg_ik_parameters,
-                  **(planner_parameters or {}))
+                  **overrides)
     try:
         graph.run(2.0)
         print(f'{"sim [s]":>8s} {"wall [s]":>8s} {"RSS [MiB]":>9s} {"cycle p50":>9s} '
@@ -124,22 +128,23 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--compensation', action='store_true',
                         help="leg_ik's servo compensation on, as shipped (off: the kinematic "
                         'robot reads its lead back as joint positions)')
-    parser.add_argument('--planner', action='append', default=[], metavar='NAME=VALUE',
-                        type=_number_override, help='a walk_planner parameter (repeatable)')
-    parser.add_argument('--leg-ik', action='append', default=[], metavar='NAME=VALUE',
-                        type=_number_override, help='a leg_ik parameter (repeatable)')
+    parser.add_argument('--param', action='append', default=[], metavar='NODE:NAME:=VALUE',
+                        type=_override, help='a parameter of walk_planner or leg_ik, e.g. '
+                        'walk_planner:feedback_velocity_gain:=0.0 (repeatable)')
     args = parser.parse_args(argv)
-    ok = soak(args.duration, args.report, args.seed, args.compensation, dict(args.planner),
-              dict(args.leg_ik))
+    nodes: dict[str, dict[str, ParameterValue]] = {'walk_planner': {}, 'leg_ik': {}}
+    for node, name, value in args.param:
+        nodes[node][name] = value
+    ok = soak(args.duration, args.report, args.seed, args.compensation, nodes['walk_planner'],
+              nodes['leg_ik'])
     return 0 if ok else 1
 
 
-def _number_override(text: str) -> tuple[str, float]:
-    name, _, value = text.partition('=')
+def _override(text: str) -> tuple[str, str, ParameterValue]:
     try:
-        return name, float(value)
-    except ValueError as error:
-        raise argparse.ArgumentTypeError(f'{text}: expected NAME=NUMBER') from error
+        return parse_override(text)
+    except ConfigError as error:
+        raise argparse.ArgumentTypeError(str(error)) from error
 
 
 if __name__ == '__main__':

@@ -156,3 +156,18 @@ def test_a_horizon_this_machine_cannot_plan_in_time_is_refused():
     # A budget below the measured time stands in for a horizon too long for the machine.
     with pytest.raises(ConfigError, match='horizon_samples.*a cycle takes'):
         require_cycle_budget(ROBOT_GAIT, 0.1, budget=0.01 * median / ROBOT_GAIT.sample_period)
+
+
+def test_a_tools_override_is_typed_like_the_declared_parameter_or_refused():
+    from mpc_walking.core.errors import ConfigError
+
+    assert parameters.parse_override('leg_ik:com_gain:=0.1') == ('leg_ik', 'com_gain', 0.1)
+    assert parameters.parse_override('walk_planner:state_feedback:=false') == (
+        'walk_planner', 'state_feedback', False)
+    assert parameters.parse_override('walk_planner:horizon_samples:=40') == (
+        'walk_planner', 'horizon_samples', 40)
+    for text in ('leg_ik:com_gian:=0.1', 'mujoco_sim:friction:=0.5', 'leg_ik:com_gain=0.1',
+                 'walk_planner:state_feedback:=0.3', 'walk_planner:horizon_samples:=4.5',
+                 'leg_ik:joint_order:=a'):
+        with pytest.raises(ConfigError):
+            parameters.parse_override(text)
