@@ -18,6 +18,7 @@ from pathlib import Path
 import time
 
 from ament_index_python.packages import get_package_share_directory, PackageNotFoundError
+from mpc_walking.core.errors import ConfigError
 from mpc_walking.core.robot.robot_model import RobotModel
 from mpc_walking.ros import qos
 from mpc_walking.ros.node_settings import RobotSettings
@@ -26,6 +27,8 @@ from rclpy.node import Node
 from std_msgs.msg import String
 
 DEFAULT_URDF = 'op3_like.urdf'
+PACKAGE = 'mpc_walking'
+PACKAGE_URI = 'package://'
 TOPIC = 'robot_description'
 WAIT_LOG_PERIOD = 5.0
 """How often a node waiting for the robot description says so [s]."""
@@ -35,15 +38,25 @@ def robot_description_path(configured: str) -> Path:
     """
     Return the URDF to load: the configured file, else the package's default.
 
-    :param configured: a path, or '' for the default.
-    :return: the path (installed share directory first, then the source tree).
+    :param configured: a path, a ``package://PACKAGE/PATH`` in a package's share directory
+        (how a params file names a URDF it ships with), or '' for the default.
+    :return: the path (installed share directory first, then, for this package, the
+        source tree).
+    :raises ConfigError: naming a package that is not installed.
     """
-    if configured:
+    package, path = PACKAGE, f'urdf/{DEFAULT_URDF}'
+    if configured.startswith(PACKAGE_URI):
+        package, _, path = configured[len(PACKAGE_URI):].partition('/')
+    elif configured:
         return Path(configured).expanduser()
     try:
-        return Path(get_package_share_directory('mpc_walking')) / 'urdf' / DEFAULT_URDF
-    except (PackageNotFoundError, OSError):  # not installed, or no ament environment
-        return Path(__file__).resolve().parents[2] / 'urdf' / DEFAULT_URDF
+        return Path(get_package_share_directory(package)) / path
+    except (PackageNotFoundError, OSError) as error:  # not installed, or no ament index
+        if package != PACKAGE:
+            raise ConfigError('robot_description_file', configured,
+                              'a file, or package://PACKAGE/PATH of an installed package'
+                              ) from error
+        return Path(__file__).resolve().parents[2] / path
 
 
 def receive_robot_description(node: Node, wait: float,

@@ -15,19 +15,77 @@ from __future__ import annotations
 from dataclasses import dataclass
 import math
 from pathlib import Path
+from typing import Mapping
 
 from mpc_walking.sim.config import SimConfig
 import mujoco
 import numpy as np
 
-ROOT_BODY = 'body_link'
 IMU_SITE = 'imu'
-SOLE_SITES = {'l_sole': 'l_ank_roll_link', 'r_sole': 'r_ank_roll_link'}
-FOOT_BODIES = {'left': 'l_ank_roll_link', 'right': 'r_ank_roll_link'}
+DEFAULT_SOLES = {'left': 'l_sole', 'right': 'r_sole'}
+"""The OP3-like URDF's sole frames, by side."""
 _ROBOT_CONTACT = (1, 0)   # contype, conaffinity: robot geoms touch only the floor
 _FLOOR_CONTACT = (0, 1)
 BUMP_AREA = 2.0
 """Bumps are drawn within this distance of the start along x and y [m]."""
+
+
+@dataclass(frozen=True)
+class RobotLinks:
+    """
+    Where the simulator finds the robot's torso and feet, read from the URDF.
+
+    :param root: the root link (the torso, which gets the free joint and the IMU).
+    :param sole_sites: side -> the sole frame's name (a site in the compiled model).
+    :param foot_bodies: side -> the moving link that carries the sole (MuJoCo fuses links
+        attached by fixed joints into it).
+    :param sole_offset: side -> the sole frame's position in that link [m].
+    """
+
+    root: str
+    sole_sites: dict[str, str]
+    foot_bodies: dict[str, str]
+    sole_offset: dict[str, tuple[float, float, float]]
+
+
+def robot_links(urdf: str, sole_frames: Mapping[str, str] = DEFAULT_SOLES) -> RobotLinks:
+    """
+    Find the root link and each sole's carrying link and offset in a URDF.
+
+    :param urdf: the URDF text.
+    :param sole_frames: side -> sole frame (a link attached by fixed joints).
+    :return: the links.
+    :raises ValueError: when a sole frame is missing or rotated from its carrying link.
+    """
+    import xml.etree.ElementTree as ElementTree  # noqa: N813 (the stdlib's own name)
+
+    root = ElementTree.fromstring(urdf)
+    parent_joint = {}
+    for joint in root.iter('joint'):
+        child = joint.find('child')
+        if child is not None:
+            parent_joint[str(child.get('link'))] = joint
+    links = [str(link.get('name')) for link in root.iter('link')]
+    roots = [name for name in links if name not in parent_joint]
+    if len(roots) != 1:
+        raise ValueError(f'the URDF has {len(roots)} root links {roots}; one is expected')
+    bodies, offsets = {}, {}
+    for side, frame in sole_frames.items():
+        if frame not in links:
+            raise ValueError(f'the URDF has no sole frame {frame!r}')
+        link, offset = frame, np.zeros(3)
+        while link in parent_joint and parent_joint[link].get('type') == 'fixed':
+            joint = parent_joint[link]
+            origin = joint.find('origin')
+            if origin is not None:
+                if any(float(v) != 0.0 for v in str(origin.get('rpy', '0 0 0')).split()):
+                    raise ValueError(f'the fixed joint {joint.get("name")!r} to the sole '
+                                     f'frame {frame!r} is rotated')
+                offset += [float(v) for v in str(origin.get('xyz', '0 0 0')).split()]
+            link = str(parent_joint[link].find('parent').get('link'))  # type: ignore[union-attr]
+        bodies[side] = link
+        offsets[side] = (float(offset[0]), float(offset[1]), float(offset[2]))
+    return RobotLinks(roots[0], dict(sole_frames), bodies, offsets)
 
 
 @dataclass(frozen=True)
@@ -37,42 +95,26 @@ class SimModel:
 
     :param model: the MuJoCo model.
     :param joint_names: actuated joints, in actuator order.
-    :param sole_offset: the sole frame in its ankle roll link, from the URDF [m].
+    :param links: the torso and feet.
     """
 
     model: mujoco.MjModel
     joint_names: tuple[str, ...]
-    sole_offset: dict[str, tuple[float, float, float]]
+    links: RobotLinks
 
 
-def _sole_offsets(urdf: str) -> dict[str, tuple[float, float, float]]:
-    """Return each sole's fixed-joint offset in its parent link (MuJoCo fuses empty links)."""
-    import xml.etree.ElementTree as ElementTree  # noqa: N813 (the stdlib's own name)
-
-    root = ElementTree.fromstring(urdf)
-    offsets = {}
-    for joint in root.iter('joint'):
-        child = joint.find('child')
-        origin = joint.find('origin')
-        if child is None or child.get('link') not in SOLE_SITES or origin is None:
-            continue
-        xyz = tuple(float(v) for v in str(origin.get('xyz', '0 0 0')).split())
-        offsets[str(child.get('link'))] = (xyz[0], xyz[1], xyz[2])
-    missing = set(SOLE_SITES) - set(offsets)
-    if missing:
-        raise ValueError(f'the URDF has no sole frames {sorted(missing)}')
-    return offsets
-
-
-def build_model(urdf_path: Path, config: SimConfig) -> SimModel:
+def build_model(urdf_path: Path, config: SimConfig,
+                sole_frames: Mapping[str, str] = DEFAULT_SOLES) -> SimModel:
     """
     Compile the physics model of the robot.
 
     :param urdf_path: the robot's URDF (primitive collision shapes).
     :param config: physics, servo and floor settings.
+    :param sole_frames: side -> the URDF's sole frame.
     :return: the compiled model.
     """
     urdf = urdf_path.read_text()
+    links = robot_links(urdf, sole_frames)
     spec = mujoco.MjSpec.from_string(urdf)
     spec.option.timestep = config.timestep
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
@@ -88,7 +130,7 @@ def build_model(urdf_path: Path, config: SimConfig) -> SimModel:
                 factor = rng.uniform(1.0 - config.link_mass_spread, 1.0 + config.link_mass_spread)
                 body.mass *= factor
                 body.fullinertia = body.fullinertia * factor
-    root = spec.body(ROOT_BODY)
+    root = spec.body(links.root)
     root.ipos = root.ipos + np.asarray(config.torso_com_offset)
     root.add_freejoint(name='root')
     root.add_site(name=IMU_SITE, pos=[0.0, 0.0, 0.05])
@@ -97,9 +139,8 @@ def build_model(urdf_path: Path, config: SimConfig) -> SimModel:
                          ('orientation', mujoco.mjtSensor.mjSENS_FRAMEQUAT)):
         spec.add_sensor(name=sensor, type=kind, objtype=mujoco.mjtObj.mjOBJ_SITE,
                         objname=IMU_SITE)
-    offsets = _sole_offsets(urdf)
-    for site, body in SOLE_SITES.items():
-        spec.body(body).add_site(name=site, pos=list(offsets[site]))
+    for side, site in links.sole_sites.items():
+        spec.body(links.foot_bodies[side]).add_site(name=site, pos=list(links.sole_offset[side]))
     if config.payload_mass > 0.0:
         payload = root.add_body(name='payload', pos=[-0.01, 0.0, 0.14])
         payload.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.02, 0.03, 0.01],
@@ -135,7 +176,7 @@ def build_model(urdf_path: Path, config: SimConfig) -> SimModel:
         actuator.forcerange = [-config.servo_torque_limit, config.servo_torque_limit]
         actuator.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
         names.append(joint.name)
-    return SimModel(spec.compile(), tuple(names), offsets)
+    return SimModel(spec.compile(), tuple(names), links)
 
 
 def _set_contact(geom: mujoco.MjsGeom, config: SimConfig) -> None:

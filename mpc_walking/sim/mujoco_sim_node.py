@@ -25,12 +25,15 @@ from geometry_msgs.msg import Twist, Wrench
 from mpc_walking.core.errors import ConfigError
 from mpc_walking.core.legs.leg_controller import LEFT_LEG, RIGHT_LEG
 from mpc_walking.core.planning.config import ROBOT_GAIT
+from mpc_walking.core.robot.leg_chain import LegSpec
 from mpc_walking.ros import qos
 from mpc_walking.ros.conversions import contact_schedule_from_msg, PlanMessageError
+from mpc_walking.ros.node_settings import RobotSettings
 from mpc_walking.ros.parameters import build, declare, parameter
 from mpc_walking.ros.robot_description import robot_description_path
 from mpc_walking.ros.run import run_node
 from mpc_walking.sim.config import SimConfig
+from mpc_walking.sim.model import DEFAULT_SOLES
 from mpc_walking.sim.simulator import Simulator
 from mpc_walking.sim.video import planned_steps, VideoRecorder
 from nav_msgs.msg import Odometry
@@ -66,6 +69,11 @@ class SimNodeSettings:
     :param initial_pose: 'standing' (legs bent for the walking controller's CoM height) or
         'zero'.
     :param initial_com_height: CoM height of the standing initial pose [m].
+    :param initial_stance_width: distance between the soles in that pose [m].
+    :param left_leg_joints: the left leg's joints, hip yaw to ankle roll (the standing pose).
+    :param right_leg_joints: the same on the right.
+    :param left_sole_frame: URDF frame at the centre of the left sole.
+    :param right_sole_frame: URDF frame at the centre of the right sole.
     :param video_file: MP4 to render to (empty: none).
     :param video_fps: video frame rate [Hz].
     :raises ConfigError: when the initial pose is neither.
@@ -81,6 +89,11 @@ class SimNodeSettings:
     push_duration: float = 0.1
     initial_pose: str = INITIAL_POSES[0]
     initial_com_height: float = ROBOT_GAIT.com_height
+    initial_stance_width: float = ROBOT_GAIT.foot_separation
+    left_leg_joints: tuple[str, ...] = LEFT_LEG
+    right_leg_joints: tuple[str, ...] = RIGHT_LEG
+    left_sole_frame: str = DEFAULT_SOLES['left']
+    right_sole_frame: str = DEFAULT_SOLES['right']
     video_file: str = ''
     video_fps: float = 30.0
 
@@ -106,11 +119,20 @@ MUJOCO_SIM_PARAMETERS = (
     parameter(_NODE, 'initial_pose',
               "'standing' (legs bent for the walking controller's CoM height) or 'zero'"),
     parameter(_NODE, 'initial_com_height', 'CoM height of the standing initial pose [m]',
-              0.1, 0.3),
+              0.1, 1.0),
+    parameter(_NODE, 'initial_stance_width', 'distance between the soles in that pose [m]',
+              0.0, 1.0),
+    parameter(_NODE, 'left_leg_joints',
+              "the left leg's joints, hip yaw to ankle roll (the standing pose)"),
+    parameter(_NODE, 'right_leg_joints', "the right leg's joints, hip yaw to ankle roll"),
+    parameter(_NODE, 'left_sole_frame', 'URDF frame at the centre of the left sole'),
+    parameter(_NODE, 'right_sole_frame', 'URDF frame at the centre of the right sole'),
     parameter(_NODE, 'video_file', 'MP4 to render to (empty: none; needs MUJOCO_GL=egl)'),
     parameter(_NODE, 'video_fps', 'video frame rate [Hz]', 1.0, 120.0),
     parameter(_SIM, 'friction', 'floor friction coefficient [-]', 0.01, 5.0),
     parameter(_SIM, 'floor_tilt', 'floor slope about the world y axis [rad]', -0.3, 0.3),
+    parameter(_SIM, 'servo_kp', 'position servo stiffness [N m/rad]', 0.1, 1000.0),
+    parameter(_SIM, 'servo_damping', 'joint damping [N m s/rad]', 0.0, 100.0),
     parameter(_SIM, 'servo_gain_scale', 'factor on the servo stiffness [-]',
               0.1, 10.0),
     parameter(_SIM, 'servo_damping_scale', 'factor on the joint damping [-]',
@@ -160,21 +182,27 @@ MUJOCO_SIM_PARAMETERS = (
 )
 
 
-def standing_pose(urdf: str, com_height: float) -> dict[str, float]:
+def standing_pose(urdf: str, com_height: float, stance_width: float = 0.1,
+                  left: LegSpec = LegSpec(LEFT_LEG, DEFAULT_SOLES['left']),
+                  right: LegSpec = LegSpec(RIGHT_LEG, DEFAULT_SOLES['right'])
+                  ) -> dict[str, float]:
     """
-    Return the leg joints of the standing pose for a CoM height (feet 0.1 m apart).
+    Return the leg joints of the standing pose for a CoM height.
 
     :param urdf: the robot description.
     :param com_height: [m].
+    :param stance_width: distance between the soles [m].
+    :param left: the left leg's joints and sole frame.
+    :param right: the right leg's.
     :return: joint name -> position [rad].
     """
     from mpc_walking.core.legs.whole_body import JointSpacePose, standing_targets, WholeBodyIk
-    from mpc_walking.core.robot.leg_chain import LegSpec
     from mpc_walking.core.robot.robot_model import RobotModel
 
-    model = RobotModel(urdf, LegSpec(LEFT_LEG, 'l_sole'), LegSpec(RIGHT_LEG, 'r_sole'))
-    pose = JointSpacePose(WholeBodyIk(model, 20), LEFT_LEG + RIGHT_LEG)
-    return dict(zip(LEFT_LEG + RIGHT_LEG, pose(standing_targets(com_height, 0.1)).tolist()))
+    model = RobotModel(urdf, left, right)
+    joints = left.joints + right.joints
+    pose = JointSpacePose(WholeBodyIk(model, 20), joints)
+    return dict(zip(joints, pose(standing_targets(com_height, stance_width)).tolist()))
 
 
 class MujocoSimNode(Node):
@@ -190,8 +218,13 @@ class MujocoSimNode(Node):
         self.config = build(SimConfig, MUJOCO_SIM_PARAMETERS, values)
         settings = build(SimNodeSettings, MUJOCO_SIM_PARAMETERS, values)
         urdf = robot_description_path(settings.robot_description_file)
-        self.sim = Simulator(urdf, self.config)
-        initial = (standing_pose(str(urdf), settings.initial_com_height)
+        self.sim = Simulator(urdf, self.config, {'left': settings.left_sole_frame,
+                                                 'right': settings.right_sole_frame})
+        robot = RobotSettings(settings.left_leg_joints, settings.right_leg_joints,
+                              settings.left_sole_frame, settings.right_sole_frame)
+        legs = (robot.left, robot.right)
+        initial = (standing_pose(str(urdf), settings.initial_com_height,
+                                 settings.initial_stance_width, *legs)
                    if settings.initial_pose == 'standing' else {})
         self.sim.reset(initial)
         self._period = settings.step_period

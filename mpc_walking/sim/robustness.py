@@ -207,16 +207,18 @@ class Outcome:
     unsafe_commands: int
 
 
-def controller_setup(overrides: tuple[tuple[str, float], ...] = ()) -> ControllerSetup:
+def controller_setup(overrides: tuple[tuple[str, float], ...] = (),
+                     base: ControllerSetup | None = None) -> ControllerSetup:
     """
     Return the shipped controller with some fields changed (for a sweep).
 
     :param overrides: dotted field paths below the setup (``legs.com_gain``,
         ``legs.servo.tracking_gain``) and their values.
+    :param base: the controller to change (default: the shipped one for the OP3-like robot).
     :return: the setup.
     :raises ValueError: for a path that names no field.
     """
-    setup = ControllerSetup()
+    setup = base or ControllerSetup()
     for path, value in overrides:
         names = path.split('.')
         chain = [setup]

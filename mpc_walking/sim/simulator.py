@@ -18,9 +18,10 @@ from collections.abc import Callable
 from dataclasses import dataclass
 import math
 from pathlib import Path
+from typing import Mapping
 
 from mpc_walking.sim.config import SimConfig
-from mpc_walking.sim.model import build_model, FOOT_BODIES, ROOT_BODY
+from mpc_walking.sim.model import build_model, DEFAULT_SOLES
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
@@ -165,20 +166,24 @@ class Simulator:
 
     :param urdf_path: the robot's URDF.
     :param config: physics, servo, sensor and floor settings.
+    :param sole_frames: side ('left', 'right') -> the URDF's sole frame.
     """
 
-    def __init__(self, urdf_path: Path, config: SimConfig | None = None) -> None:
+    def __init__(self, urdf_path: Path, config: SimConfig | None = None,
+                 sole_frames: Mapping[str, str] = DEFAULT_SOLES) -> None:
         self.config = config or SimConfig()
-        built = build_model(urdf_path, self.config)
+        built = build_model(urdf_path, self.config, sole_frames)
+        self.links = built.links
         self.model = built.model
         self.data = mujoco.MjData(self.model)
         self.joint_names = built.joint_names
         self._qpos_address = np.array([self.model.joint(n).qposadr[0] for n in self.joint_names])
         self._dof_address = np.array([self.model.joint(n).dofadr[0] for n in self.joint_names])
-        self._root = self.model.body(ROOT_BODY).id
-        self._feet = {side: self.model.body(name).id for side, name in FOOT_BODIES.items()}
-        self._sole_sites = {'left': self.model.site('l_sole').id,
-                            'right': self.model.site('r_sole').id}
+        self._root = self.model.body(built.links.root).id
+        self._feet = {side: self.model.body(name).id
+                      for side, name in built.links.foot_bodies.items()}
+        self._sole_sites = {side: self.model.site(name).id
+                            for side, name in built.links.sole_sites.items()}
         self._floor = self.model.geom('floor').id
         self._ground = {self._floor} | {
             self.model.geom(f'bump{i}').id for i in range(self.config.bump_count)

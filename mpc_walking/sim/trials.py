@@ -23,10 +23,11 @@ import random
 import sys
 from typing import Any
 
+from mpc_walking.core.errors import ConfigError
 from mpc_walking.core.walk_types import VelocityCommand
-from mpc_walking.sim.config import SimConfig
 from mpc_walking.sim.metrics import evaluate, TrialResult
 from mpc_walking.sim.plots import summary_lines
+from mpc_walking.sim.robot_profile import load_robot
 from mpc_walking.sim.robustness import controller_setup, parse_overrides
 from mpc_walking.sim.schedule import constant, OMNIDIRECTIONAL, Schedule, Segment
 from mpc_walking.sim.walking_loop import WalkingLoop
@@ -97,17 +98,20 @@ HELD_OUT = (
 )
 
 
-def run_scenario(scenario: Scenario, overrides: tuple[tuple[str, float], ...] = ()
-                 ) -> TrialResult:
+def run_scenario(scenario: Scenario, overrides: tuple[tuple[str, float], ...] = (),
+                 robot: str | None = None) -> TrialResult:
     """
     Run one trial.
 
     :param scenario: the trial.
     :param overrides: controller fields changed from the shipped ones (a sweep; see
         :func:`mpc_walking.sim.robustness.controller_setup`).
+    :param robot: the robot's params file or name (None: the OP3-like robot as shipped).
     :return: its metrics.
     """
-    loop = WalkingLoop(controller_setup(overrides), SimConfig(**scenario.sim))
+    profile = load_robot(robot)
+    loop = WalkingLoop(controller_setup(overrides, profile.controller_setup()),
+                       profile.sim.with_changes(**scenario.sim), profile.urdf)
     return evaluate(loop.run(scenario.schedule), scenario.schedule)
 
 
@@ -146,18 +150,24 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--held-out', action='store_true',
                         help='also run the held-out schedules')
     parser.add_argument('--jobs', type=int, default=2, help='parallel processes')
+    parser.add_argument('--robot', default=None,
+                        help='a robot params file, or a name in config/robots (default: the '
+                             'OP3-like robot as shipped)')
     parser.add_argument('--set', action='append', default=[], metavar='FIELD=VALUE',
                         help='change a controller field, e.g. legs.com_gain=0.1 (a sweep)')
     args = parser.parse_args(argv)
     try:
         overrides = parse_overrides(args.set)
-    except ValueError as error:
+        robot = load_robot(args.robot)
+    except (ValueError, ConfigError) as error:
         parser.error(str(error))
+    print(f'robot: {robot.name} ({robot.urdf.name})')
     scenarios = list(SCENARIOS) + (list(HELD_OUT) if args.held_out else [])
     if args.only:
         scenarios = [s for s in scenarios if any(word in s.name for word in args.only)]
     with ProcessPoolExecutor(max(1, args.jobs)) as pool:
-        results = list(pool.map(partial(run_scenario, overrides=overrides), scenarios))
+        run = partial(run_scenario, overrides=overrides, robot=args.robot)
+        results = list(pool.map(run, scenarios))
     print(HEADER)
     for scenario, result in zip(scenarios, results):
         print(row(scenario.name, result))

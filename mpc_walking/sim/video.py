@@ -24,7 +24,6 @@ from typing import Sequence
 import imageio.v2 as imageio
 from mpc_walking.core.planning.config import ROBOT_GAIT
 from mpc_walking.core.walk_types import Footstep, Side
-from mpc_walking.sim.model import FOOT_BODIES
 from mpc_walking.sim.simulator import Simulator
 import mujoco
 import numpy as np
@@ -79,14 +78,14 @@ class VideoRecorder:
         model.vis.global_.offwidth = max(model.vis.global_.offwidth, width)
         model.vis.global_.offheight = max(model.vis.global_.offheight, height)
         for side, name in _SOLES.items():
-            body = model.body(FOOT_BODIES[name]).id
+            body = model.body(sim.links.foot_bodies[name]).id
             # Colour only: rgba takes no part in the physics.
             model.geom_rgba[model.geom_bodyid == body] = (*SIDE_COLOURS[side], 1.0)
         self._renderer = mujoco.Renderer(model, height, width)
         self._options = mujoco.MjvOption()
         self._camera = mujoco.MjvCamera()
         self._camera.type = mujoco.mjtCamera.mjCAMERA_TRACKING
-        self._camera.trackbodyid = model.body('body_link').id
+        self._camera.trackbodyid = model.body(sim.links.root).id
         self._camera.distance = 1.0
         self._camera.azimuth = 135.0
         self._camera.elevation = -20.0

@@ -86,6 +86,8 @@ class ControllerSetup:
     :param measurement_timeout: older measurements are not used [s].
     :param push_threshold: capture point error that starts a push recovery, or None [m].
     :param push_gain: the state feedback's blend gain when a push is detected [-].
+    :param left_leg: the left leg's joints and sole frame in the URDF.
+    :param right_leg: the right leg's.
     :param replan_period: how often a push is looked for between MPC samples (a re-plan at
         once when found), or None for only at the samples [s].
     """
@@ -102,6 +104,8 @@ class ControllerSetup:
     push_threshold: float | None = _FEEDBACK.push_threshold or None
     replan_period: float | None = None
     push_gain: float = _FEEDBACK.push_gain
+    left_leg: LegSpec = LegSpec(LEFT_LEG, 'l_sole')
+    right_leg: LegSpec = LegSpec(RIGHT_LEG, 'r_sole')
 
 
 @dataclass
@@ -173,8 +177,10 @@ class WalkingLoop:
     def __init__(self, setup: ControllerSetup | None = None,
                  sim_config: SimConfig | None = None, urdf: Path = DEFAULT_URDF) -> None:
         self.setup = setup or ControllerSetup()
-        self.sim = Simulator(urdf, sim_config)
-        model = RobotModel(str(urdf), LegSpec(LEFT_LEG, 'l_sole'), LegSpec(RIGHT_LEG, 'r_sole'))
+        setup = self.setup
+        self.sim = Simulator(urdf, sim_config, {'left': setup.left_leg.sole_frame,
+                                                'right': setup.right_leg.sole_frame})
+        model = RobotModel(str(urdf), setup.left_leg, setup.right_leg)
         self.model = model
         legs = self.setup.legs
         self.supervisor = build_leg_supervisor(model, legs)

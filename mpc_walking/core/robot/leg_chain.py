@@ -20,6 +20,7 @@ FloatArray = NDArray[np.float64]
 # Joint order of a leg and the axis of each in the reference (all-positive) convention.
 STANDARD_AXES = ((0, 0, 1), (1, 0, 0), (0, 1, 0), (0, 1, 0), (0, 1, 0), (1, 0, 0))
 REACH_MARGIN = 1e-9
+LEG_ROLES = ('hip yaw', 'hip roll', 'hip pitch', 'knee', 'ankle pitch', 'ankle roll')
 
 
 class ModelError(MpcWalkingError):

@@ -15,6 +15,7 @@ import math
 from mpc_walking.core.robot.leg_chain import (
     closest_point,
     IkStatus,
+    LEG_ROLES,
     LegGeometry,
     LegSpec,
     ModelError,
@@ -84,13 +85,11 @@ class RobotModel:
 
     def _leg_geometry(self, spec: LegSpec) -> LegGeometry:
         model, data = self.model, self.model.createData()
-        if len(spec.joints) != 6:
-            raise ModelError(f'a leg needs 6 joints, got {list(spec.joints)}')
-        for name in spec.joints:
-            if not model.existJointName(name):
-                raise ModelError(f'no joint {name!r}')
         if not model.existFrame(spec.sole_frame):
             raise ModelError(f'no frame {spec.sole_frame!r}')
+        self._check_chain(spec)   # names each joint that is not where a leg has it
+        if len(spec.joints) != 6:
+            raise ModelError(f'a leg needs 6 joints, got {list(spec.joints)}')
         q = pin.neutral(model)
         pin.computeJointJacobians(model, data, q)
         pin.updateFramePlacements(model, data)
@@ -101,10 +100,13 @@ class RobotModel:
             origins.append(data.oMi[joint_id].translation.copy())
             axes.append(jacobian[3:, model.joints[joint_id].idx_v].copy())
         signs = []
-        for axis, standard in zip(axes, STANDARD_AXES):
+        for name, role, axis, standard in zip(spec.joints, LEG_ROLES, axes, STANDARD_AXES):
             dot = float(axis @ np.array(standard))
             if abs(abs(dot) - 1.0) > 1e-9:
-                raise ModelError(f'joint axes {axes} do not match yaw-roll-pitch-pitch-pitch-roll')
+                raise ModelError(
+                    f'joint {name!r}, the {role} of its leg, turns about '
+                    f'{np.round(axis, 3).tolist()} in the base frame; a {role} joint turns '
+                    f'about {"xyz"[standard.index(1)]} (either sign)')
             signs.append(math.copysign(1.0, dot))
         hip, gap = closest_point(origins[0], axes[0], origins[2], axes[2])
         roll_hip, gap_roll = closest_point(origins[1], axes[1], origins[2], axes[2])
@@ -125,6 +127,22 @@ class RobotModel:
             lower=model.lowerPositionLimit[index].copy(),
             upper=model.upperPositionLimit[index].copy(),
             velocity=model.velocityLimit[v_index].copy())
+
+    def _check_chain(self, spec: LegSpec) -> None:
+        """Refuse leg joints that are not the sole's kinematic chain from the root link."""
+        model = self.model
+        parent = model.frames[model.getFrameId(spec.sole_frame)].parentJoint
+        # supports: the joints from the universe (0) and the free flyer (1) to this one.
+        chain = [str(model.names[j]) for j in model.supports[parent] if j > 1]
+        if len(chain) != 6:
+            raise ModelError(
+                f'the chain from the root link to {spec.sole_frame!r} has {len(chain)} '
+                f'moving joints {chain}; a leg needs 6 ({", ".join(LEG_ROLES)})')
+        for name, expected, role in zip(spec.joints, chain, LEG_ROLES):
+            if name != expected:
+                raise ModelError(
+                    f'joint {name!r} is given as the {role} of the leg to '
+                    f'{spec.sole_frame!r}, whose chain from the root link is {chain}')
 
     def leg_ik(self, side: Side, p_base_sole: FloatArray, R_base_sole: FloatArray  # noqa: N803
                ) -> tuple[FloatArray, IkStatus]:
