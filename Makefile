@@ -13,11 +13,15 @@ $(STAMP): requirements.txt constraints.txt
 	$(PY) -c 'import tf2_msgs.msg' 2>/dev/null || $(PY) interfaces/build_tf2_msgs.py
 	touch $(STAMP)
 
+# ROBOT: a params file, or a name in config/robots (default: the OP3-like robot as shipped).
+ROBOT ?=
+ROBOT_ARG := $(if $(ROBOT),--robot $(ROBOT))
+
 demo: $(STAMP)
-	$(PY) -m mpc_walking.sim.demo --out out
+	$(PY) -m mpc_walking.sim.demo --out out$(if $(ROBOT),/$(notdir $(basename $(ROBOT)))) $(ROBOT_ARG)
 
 trials: $(STAMP)
-	$(PY) -m mpc_walking.sim.trials --held-out
+	$(PY) -m mpc_walking.sim.trials --held-out $(ROBOT_ARG)
 
 push-trials: $(STAMP)
 	$(PY) -m mpc_walking.sim.push_trials --out out

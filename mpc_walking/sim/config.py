@@ -64,6 +64,8 @@ class SimConfig:
     :param contact_solimp: their impedance ``(d0, dwidth, width)`` (MuJoCo's solimp) [-, -, m].
     :param bump_height: bumps on the floor up to this high (0: none) [m].
     :param bump_count: how many, drawn over 4 m x 4 m about the start [-].
+    :param suspended: the torso held fixed in the air, the feet free (a servo
+        identification's set-up: no free joint).
     """
 
     timestep: float = 0.001
@@ -99,6 +101,7 @@ class SimConfig:
     contact_solimp: tuple[float, float, float] = (0.9, 0.95, 0.001)
     bump_height: float = 0.0
     bump_count: int = 40
+    suspended: bool = False
 
     def __post_init__(self) -> None:
         for name in ('timestep', 'friction', 'servo_kp', 'servo_gain_scale',

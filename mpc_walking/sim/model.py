@@ -27,6 +27,8 @@ DEFAULT_SOLES = {'left': 'l_sole', 'right': 'r_sole'}
 _ROBOT_CONTACT = (1, 0)   # contype, conaffinity: robot geoms touch only the floor
 _FLOOR_CONTACT = (0, 1)
 BUMP_AREA = 2.0
+SUSPENSION_HEIGHT = 1.5
+"""Height of a suspended robot's torso: every foot well off the floor [m]."""
 """Bumps are drawn within this distance of the start along x and y [m]."""
 
 
@@ -132,7 +134,12 @@ def build_model(urdf_path: Path, config: SimConfig,
                 body.fullinertia = body.fullinertia * factor
     root = spec.body(links.root)
     root.ipos = root.ipos + np.asarray(config.torso_com_offset)
-    root.add_freejoint(name='root')
+    if config.suspended:
+        # Welded to the world, feet in the air; kept a body of its own (not fused away).
+        spec.compiler.fusestatic = False
+        root.pos = [0.0, 0.0, SUSPENSION_HEIGHT]
+    else:
+        root.add_freejoint(name='root')
     root.add_site(name=IMU_SITE, pos=[0.0, 0.0, 0.05])
     for sensor, kind in (('accelerometer', mujoco.mjtSensor.mjSENS_ACCELEROMETER),
                          ('gyro', mujoco.mjtSensor.mjSENS_GYRO),

@@ -28,10 +28,18 @@ from typing import Any
 from mpc_walking.core.errors import ConfigError
 from mpc_walking.core.legs.balance import BalanceConfig
 from mpc_walking.core.planning.config import ROBOT_GAIT
+from mpc_walking.core.robot.robot_model import RobotModel
 from mpc_walking.core.walk_types import VelocityCommand
 from mpc_walking.sim.config import SimConfig
+from mpc_walking.sim.robot_profile import load_robot, RobotProfile
 from mpc_walking.sim.schedule import constant
-from mpc_walking.sim.walking_loop import ControllerSetup, Push, WalkingLoop, WalkLog
+from mpc_walking.sim.walking_loop import (
+    ControllerSetup,
+    DEFAULT_URDF,
+    Push,
+    WalkingLoop,
+    WalkLog,
+)
 import numpy as np
 
 PUSH_DURATION = 0.1
@@ -127,15 +135,20 @@ class PushCase:
     :param phase: one of :data:`PHASES`.
     :param controller: the controller variant.
     :param sim: the simulated robot (a variation: weaker servos, latency, friction).
+    :param urdf: the robot's description.
+    :param max_impulse: the bisection's upper end [N s].
     """
 
     direction: str
     phase: str
     controller: Controller = FREE
     sim: SimConfig = field(default_factory=SimConfig)
+    urdf: Path = DEFAULT_URDF
+    max_impulse: float = MAX_IMPULSE
 
 
-def push_time(phase: str, setup: ControllerSetup, sim: SimConfig | None = None) -> float:
+def push_time(phase: str, setup: ControllerSetup, sim: SimConfig | None = None,
+              urdf: Path = DEFAULT_URDF) -> float:
     """
     Return when to push for a gait phase [s].
 
@@ -146,11 +159,12 @@ def push_time(phase: str, setup: ControllerSetup, sim: SimConfig | None = None) 
     :param phase: one of :data:`PHASES`.
     :param setup: the controller (its step timing).
     :param sim: the simulated robot (default: nominal).
+    :param urdf: the robot's description.
     :return: the time.
     """
     if phase == 'standing':
         return SETTLE
-    loop = WalkingLoop(setup, sim or SimConfig())
+    loop = WalkingLoop(setup, sim or SimConfig(), urdf)
     log = loop.run(constant(VelocityCommand(WALK_SPEED, 0.0, 0.0),
                             SETTLE + WALK_BEFORE_PUSH + 1.0, settle=SETTLE))
     touchdown = next(t for t, _ in log.footsteps if t >= SETTLE + WALK_BEFORE_PUSH)
@@ -195,7 +209,7 @@ def push_run(case: PushCase, impulse: float, at: float) -> tuple[bool, WalkLog]:
     force = impulse / PUSH_DURATION * np.array([math.cos(angle), math.sin(angle), 0.0])
     standing = case.phase == 'standing'
     command = VelocityCommand() if standing else VelocityCommand(WALK_SPEED, 0.0, 0.0)
-    loop = WalkingLoop(case.controller.setup, case.sim)
+    loop = WalkingLoop(case.controller.setup, case.sim, case.urdf)
     log = loop.run(constant(command, at + AFTER_PUSH, settle=SETTLE),
                    pushes=[Push(at, force, PUSH_DURATION)])
     return recovered(log, at, standing), log
@@ -209,8 +223,8 @@ def largest_recovered(case: PushCase) -> tuple[PushCase, float, int]:
     :return: the case, the largest impulse recovered [N s], and the runs with a NaN or an
         out-of-limit joint command (must be 0).
     """
-    at = push_time(case.phase, case.controller.setup, case.sim)
-    low, high, faults = 0.0, MAX_IMPULSE, 0
+    at = push_time(case.phase, case.controller.setup, case.sim, case.urdf)
+    low, high, faults = 0.0, case.max_impulse, 0
     ok, log = push_run(case, high, at)
     faults += log.non_finite_commands + log.out_of_limit_commands
     if ok:
@@ -347,8 +361,8 @@ def _parse_case(text: str) -> tuple[str, str]:
     return direction, phases[0]
 
 
-def _parse_sim(text: str) -> SimConfig:
-    """Return the SimConfig of ``name=value,...`` (numeric fields)."""
+def _parse_sim(text: str) -> dict[str, float | int]:
+    """Return the SimConfig changes of ``name=value,...`` (numeric fields)."""
     nominal = SimConfig()
     known = {f.name for f in fields(SimConfig)}
     values: dict[str, float | int] = {}
@@ -363,9 +377,36 @@ def _parse_sim(text: str) -> SimConfig:
             raise argparse.ArgumentTypeError(f'{item}: expected NAME=NUMBER') from error
     try:
         changes: dict[str, Any] = values
-        return replace(nominal, **changes)
+        replace(nominal, **changes)
     except ConfigError as error:
         raise argparse.ArgumentTypeError(str(error)) from error
+    return values
+
+
+def robot_variant(profile: RobotProfile) -> Controller:
+    """
+    Return :data:`FREE` for another robot: its own controller with the trials' push settings.
+
+    :param profile: the robot.
+    :return: the variant.
+    """
+    setup = profile.controller_setup()
+    legs = replace(setup.legs, balance=replace(setup.legs.balance or BalanceConfig(),
+                                               swing_ramp=SWING_RAMP))
+    return Controller(FREE.name, replace(setup, push_threshold=PUSH_THRESHOLD, legs=legs))
+
+
+def capturability_scale(profile: RobotProfile) -> float:
+    """
+    Return m sqrt(g h): the impulse that gives the CoM one unit of LIPM capture distance.
+
+    :param profile: the robot.
+    :return: [N s]; an impulse divided by it is the robot-independent push size.
+    """
+    mpc = profile.planner.mpc
+    urdf = str(profile.urdf)
+    mass = RobotModel(urdf, profile.legs.robot.left, profile.legs.robot.right).total_mass
+    return mass * math.sqrt(mpc.gravity * mpc.com_height)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -393,7 +434,11 @@ def main(argv: list[str] | None = None) -> int:
                         'bisection)')
     parser.add_argument('--picture', action='store_true',
                         help='only plot one recovered push (push_recovery.png)')
-    parser.add_argument('--sim', type=_parse_sim, default=SimConfig(), metavar='NAME=VALUE,...',
+    parser.add_argument('--robot', default=None,
+                        help='another robot (a params file or a name in config/robots): the '
+                        'package only, standing and walking, impulses also as a share of '
+                        'm sqrt(g h)')
+    parser.add_argument('--sim', type=_parse_sim, default={}, metavar='NAME=VALUE,...',
                         help='a variation of the simulated robot, SimConfig fields (e.g. '
                         'servo_gain_scale=0.8,command_latency=0.01)')
     args = parser.parse_args(argv)
@@ -409,7 +454,21 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     directions = MAIN_DIRECTIONS if args.quick else tuple(DIRECTIONS)
     variants = (BETWEEN_SAMPLES, FIXED, STABILISER, WHOLE_STEPS)
-    cases = [PushCase(d, p, sim=args.sim) for d in directions for p in PHASES]
+    try:
+        profile = load_robot(args.robot)
+    except ConfigError as error:
+        parser.error(str(error))
+    scale = capturability_scale(profile)
+    nominal = profile.sim
+    args.sim = nominal.with_changes(**args.sim)
+    if args.robot is not None:
+        # The same pushes relative to the robot's size: the bisection range scaled.
+        top = MAX_IMPULSE * scale / capturability_scale(load_robot(None))
+        cases = [PushCase(d, p, robot_variant(profile), args.sim, profile.urdf, top)
+                 for d in directions for p in PHASES]
+        args.only, args.quick, args.free_only = None, False, True
+    else:
+        cases = [PushCase(d, p, sim=args.sim) for d in directions for p in PHASES]
     compare = not (args.quick or args.free_only)
     if compare:
         # Step timing acts on the steps from standing only: the whole steps stand.
@@ -424,9 +483,10 @@ def main(argv: list[str] | None = None) -> int:
         rows = list(pool.map(largest_recovered, cases))
     results = {(c.controller.name, c.direction, c.phase): j for c, j, _ in rows}
     faults = sum(f for _, _, f in rows)
-    print(f'largest recovered impulse [N s] (0.1 s pushes; walking at {WALK_SPEED} m/s; '
-          f'bisection to {MAX_IMPULSE / 2 ** BISECTIONS:.3f} N s)')
-    if args.sim != SimConfig():
+    print(f'robot {profile.name}: largest recovered impulse [N s] (0.1 s pushes; walking at '
+          f'{WALK_SPEED} m/s; bisection to {cases[0].max_impulse / 2 ** BISECTIONS:.3f} N s); '
+          f'm sqrt(g h) = {scale:.2f} N s')
+    if args.sim != nominal:
         print(f'simulated robot: {args.sim}')
     controllers = [FREE] + (list(variants) if compare else [])
     for controller in controllers:
@@ -438,8 +498,13 @@ def main(argv: list[str] | None = None) -> int:
             if all(v is None for v in values):
                 continue
             cells = ''.join(f'{"-" if v is None else f"{v:.2f}":>16s}' for v in values)
-            reference = LIPM_ANKLE.get(d)
+            reference = LIPM_ANKLE.get(d) if args.robot is None else None
             print(f'{d:16s}{cells}{"" if reference is None else f"{reference:.1f}":>13s}')
+    print('\nas a share of m sqrt(g h) (robot-independent), footsteps free:')
+    for d in directions:
+        values = [results.get((FREE.name, d, p)) for p in PHASES]
+        print(f'{d:16s}' + ''.join(f'{"-" if v is None else f"{v / scale:.3f}":>16s}'
+                                   for v in values))
     print(f'\nruns with a NaN or out-of-limit joint command: {faults}')
     args.out.mkdir(parents=True, exist_ok=True)
     polar_plot(results, args.out / 'push_polar.png')

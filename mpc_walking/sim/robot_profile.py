@@ -83,19 +83,26 @@ class RobotProfile:
 
     def node_parameters(self, node: str) -> dict[str, ParameterValue]:
         """
-        Return what the params file sets for a node (to pass to it), URDF resolved.
+        Return the parameters to start a node of this robot with (the URDF resolved).
 
         :param node: 'walk_planner', 'leg_ik' or 'mujoco_sim'.
-        :return: name -> value.
+        :return: name -> value: what the params file sets, and for mujoco_sim the standing
+            pose and legs of leg_ik's.
         """
-        values = dict(_section(self._document(), node))
+        values: dict[str, ParameterValue] = dict(_section(self._document(), node))
         values['robot_description_file'] = str(self.urdf)
+        if node == 'mujoco_sim':
+            legs, robot = self.legs.controller, self.legs.robot
+            values.update(
+                initial_com_height=legs.com_height, initial_stance_width=legs.stance_width,
+                joint_order=list(legs.joint_order),
+                left_leg_joints=list(robot.left_leg_joints),
+                right_leg_joints=list(robot.right_leg_joints),
+                left_sole_frame=robot.left_sole_frame, right_sole_frame=robot.right_sole_frame)
         return values
 
     def _document(self) -> Mapping[str, Any]:
-        if self.params_file is None:
-            return {}
-        return _read(self.params_file)
+        return {} if self.params_file is None else _read(self.params_file)
 
 
 def robot_file(robot: str) -> Path:

@@ -221,9 +221,10 @@ class Simulator:
         self.data.ctrl[:] = target
         self._target = target.copy()
         self._last_release = -math.inf
-        mujoco.mj_kinematics(self.model, self.data)
-        lowest = min(self.data.site_xpos[s][2] for s in self._sole_sites.values())
-        self.data.qpos[2] -= lowest - 0.0005
+        if not self.config.suspended:
+            mujoco.mj_kinematics(self.model, self.data)
+            lowest = min(self.data.site_xpos[s][2] for s in self._sole_sites.values())
+            self.data.qpos[2] -= lowest - 0.0005   # the free joint's z
         mujoco.mj_forward(self.model, self.data)
         self._pending.clear()
         self._yaw_error = 0.0

@@ -31,7 +31,7 @@ def test_a_sideways_push_in_single_support_is_detected_and_recovered():
 
 def test_the_simulated_robot_variation_is_parsed_and_checked():
     sim = _parse_sim('servo_gain_scale=0.8,command_latency=0.01,seed=3')
-    assert (sim.servo_gain_scale, sim.command_latency, sim.seed) == (0.8, 0.01, 3)
+    assert sim == {'servo_gain_scale': 0.8, 'command_latency': 0.01, 'seed': 3}
     for bad in ('servo_gain=0.8', 'friction=high', 'floor_tilt=1.0'):
         with pytest.raises(argparse.ArgumentTypeError):
             _parse_sim(bad)
