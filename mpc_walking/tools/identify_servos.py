@@ -10,15 +10,16 @@ the links (mass matrix M(q), weight G(q)) obeys, about its joint j,
     k (q_cmd(t - d) - q_j) - b dq_j/dt - J d2q_j/dt2 - f sgn(dq_j/dt) = [M(q) q'' + G(q)]_j
 
 with the right-hand side known from the URDF and every measured joint (the held ones move
-a little too): linear in the servo's stiffness k, damping b, rotor
-inertia J and dry friction f, so a least-squares fit over every step gives them, and then
-the delay d (command latency plus measurement age, 0 to 40 ms) that best explains the
-steps' arrival (the first 0.1 s after each step is left out of the first fit: the torque
-jumps there faster than the derivative filter resolves). The knee moves the foot and shank, the hip pitch the whole leg: two loads, which is what
-separates J from the links' own inertia. Derivatives come from a Savitzky-Golay filter
-(7 samples, quadratic). This runs the procedure in the simulator (``SimConfig.suspended``),
-prints the fit beside the simulated servo's figures, and prints the ``configure_robot``
-options to write. On a real robot, record the same steps with the robot hung (any logger
+a little too): linear in the servo's stiffness k, damping b, rotor inertia J and dry
+friction f, so a least-squares fit over every step gives them, and then the delay d
+(command latency plus measurement age, 0 to 40 ms) that best explains the steps' arrival
+(the first 0.1 s after each step is left out of the first fit: the torque jumps there
+faster than the derivative filter resolves). The knee moves the foot and shank, the hip
+pitch the whole leg: two loads, which is what separates J from the links' own inertia.
+Derivatives come from a Savitzky-Golay filter (7 samples, quadratic). This runs the
+procedure in the simulator (``SimConfig.suspended``), prints the fit beside the simulated
+servo's figures, and prints the ``configure_robot`` options to write. On a real robot,
+record the same steps with the robot hung (any logger
 of ``joint_states`` and the commands) and pass the arrays to :func:`fit_servo`.
 """
 
