@@ -103,3 +103,20 @@ def test_the_second_robot_stands_and_walks_in_the_simulator():
     travelled = log.true_com[-1][0] - log.true_com[0][0]
     assert 0.2 < travelled < 0.7, travelled
     assert result.clipped_share < 0.01
+
+
+def test_the_nodes_get_the_files_parameters_and_the_simulator_the_robots_legs():
+    from mpc_walking.ros.parameters import build
+    from mpc_walking.sim.config import SimConfig
+    from mpc_walking.sim.mujoco_sim_node import MUJOCO_SIM_PARAMETERS, SimNodeSettings
+
+    robot = load_robot('tall_kid')
+    planner = robot.node_parameters('walk_planner')
+    assert planner['robot_description_file'] == str(ROOT / 'urdf' / 'tall_kid.urdf')
+    assert planner['com_height'] == 0.27
+    values = {spec.name: spec.default for spec in MUJOCO_SIM_PARAMETERS}
+    values.update(robot.node_parameters('mujoco_sim'))
+    settings = build(SimNodeSettings, MUJOCO_SIM_PARAMETERS, values)
+    assert settings.left_sole_frame == 'left_foot_sole'
+    assert settings.initial_com_height == 0.27 and settings.initial_stance_width == 0.115
+    assert build(SimConfig, MUJOCO_SIM_PARAMETERS, values).servo_kp == 40.0
