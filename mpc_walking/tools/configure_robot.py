@@ -19,7 +19,10 @@ gait it ships, which was measured on it; docs/your_robot.md has the table):
   touch), rounded up to 5 mm;
 - step span, step heights and command limits: the OP3's, scaled by leg length (thigh plus
   shank: the same gait, geometrically similar, at the same cadence);
-- the base frame (the root link), the joint order and, for the simulator, the stance.
+- the base frame (the root link), the joint order and, for the simulator, the stance;
+- ``servo_tracking_gain``: the OP3's outer servo loop adds 0.6 x 21.1 N m/rad of
+  stiffness; a stiffer servo gets the gain that adds as much (at most 0.6): more, with a
+  command latency, is a delayed stiff loop that falls.
 
 Not derived: the servos (stiffness, damping, armature, dry friction, torque limit). The
 URDF's ``<dynamics>`` damping and friction and ``<limit effort>`` are used when present;
@@ -55,6 +58,13 @@ ZMP_SHARE = (0.7, 0.65)
 """Share of the sole's length and width the MPC's ZMP rectangle uses [-]."""
 FOOT_GAP = 0.02
 """Least gap between the soles standing [m]."""
+OP3_ADDED_STIFFNESS = 0.6 * 21.1
+"""What leg_ik's servo tracking loop adds to the OP3's servos, tracking gain x stiffness
+[N m/rad]: more, with 10 ms of command latency, made the second robot fall (the sweep in
+docs/your_robot.md)."""
+MEASURED = ('servo_stiffness', 'servo_damping', 'servo_armature', 'servo_frictionloss',
+            'servo_torque_limit')
+"""The servo figures that must be measured on the robot (or read from its URDF)."""
 OP3_SERVO = {'servo_stiffness': 21.1, 'servo_damping': 1.084, 'servo_armature': 0.045,
              'servo_frictionloss': 0.03, 'servo_torque_limit': 5.0}
 
@@ -208,7 +218,9 @@ def derive(urdf_path: Path, left_sole: str | None = None, right_sole: str | None
         'joint_order': joints, 'left_leg_joints': list(legs[0].joints),
         'right_leg_joints': list(legs[1].joints), 'left_sole_frame': left_sole,
         'right_sole_frame': right_sole, 'com_height': com_height, 'stance_width': separation,
-        **{k: v for k, v in servos.items() if k != 'servo_frictionloss'}}
+        **{k: v for k, v in servos.items() if k != 'servo_frictionloss'},
+        'servo_tracking_gain': min(0.6, _round(OP3_ADDED_STIFFNESS / servos['servo_stiffness'],
+                                               0.05))}
     for (node, name), value in SCALED.items():
         (planner if node == 'walk_planner' else leg_ik)[name] = _round(value * scale)
     sim: dict[str, object] = {
@@ -272,7 +284,7 @@ def params_file(parameters: dict[str, dict[str, object]], urdf: str,
         for name, value in values.items():
             servo = sim_names.get(name, name) if node == 'mujoco_sim' else name
             note = ("  # NOT MEASURED: the OP3's; see tools/identify_servos"
-                    if servo.startswith('servo_') and servo not in measured else '')
+                    if servo in MEASURED and servo not in measured else '')
             lines.append(f'    {name}: {_yaml(value)}{note}')
     return '\n'.join(lines) + '\n'
 
