@@ -95,3 +95,13 @@ def test_an_unreadable_file_is_a_clear_error(context):
     with pytest.raises(ValueError, match='robot_description_file'):
         RobotDescriptionPublisherNode(context=context, parameter_overrides=_overrides(
             robot_description_file='/nonexistent/robot.urdf'))
+
+
+def test_a_package_uri_names_a_file_in_the_packages_share_directory():
+    from mpc_walking.core.errors import ConfigError
+    import pytest
+
+    path = robot_description_path('package://mpc_walking/urdf/tall_kid.urdf')
+    assert path.name == 'tall_kid.urdf' and path.is_file()
+    with pytest.raises(ConfigError, match='installed package'):
+        robot_description_path('package://no_such_package/urdf/x.urdf')
