@@ -43,7 +43,6 @@ from rclpy.subscription import Subscription
 from rclpy.timer import Timer
 from rclpy.utilities import timeout_sec_to_nsec
 
-
 WRITTEN_FOR_RCLPY = '7.1'
 """The rclpy release (major.minor) whose internals this executor was written against."""
 

@@ -182,9 +182,11 @@ MUJOCO_SIM_PARAMETERS = (
 )
 
 
+_OP3_LEGS = (LegSpec(LEFT_LEG, DEFAULT_SOLES['left']), LegSpec(RIGHT_LEG, DEFAULT_SOLES['right']))
+
+
 def standing_pose(urdf: str, com_height: float, stance_width: float = 0.1,
-                  left: LegSpec = LegSpec(LEFT_LEG, DEFAULT_SOLES['left']),
-                  right: LegSpec = LegSpec(RIGHT_LEG, DEFAULT_SOLES['right'])
+                  left: LegSpec = _OP3_LEGS[0], right: LegSpec = _OP3_LEGS[1]
                   ) -> dict[str, float]:
     """
     Return the leg joints of the standing pose for a CoM height.

@@ -62,8 +62,12 @@ def latency(trials: int) -> list[float]:
         executor.add_node(node)
         executor.add_node(helper)
         arrivals: list[tuple[float, MultiDOFJointTrajectory]] = []
-        helper.create_subscription(MultiDOFJointTrajectory, 'walk/footsteps',
-                                   lambda m: arrivals.append((time.perf_counter(), m)),
+
+        def arrived(msg: MultiDOFJointTrajectory,
+                    into: list[tuple[float, MultiDOFJointTrajectory]] = arrivals) -> None:
+            into.append((time.perf_counter(), msg))
+
+        helper.create_subscription(MultiDOFJointTrajectory, 'walk/footsteps', arrived,
                                    qos.PLAN)
         publisher = helper.create_publisher(Twist, 'cmd_vel', qos.COMMAND)
         end = time.perf_counter() + 0.5 + random.random() * 0.1
