@@ -22,7 +22,6 @@ import math
 from typing import Sequence
 
 import imageio.v2 as imageio
-from mpc_walking.core.planning.config import ROBOT_GAIT
 from mpc_walking.core.walk_types import Footstep, Side
 from mpc_walking.sim.simulator import Simulator
 import mujoco
@@ -54,6 +53,16 @@ class PlannedSteps:
     targets: tuple[Footstep, ...]
 
 
+def _sole_box(model: mujoco.MjModel, body: int) -> tuple[float, float]:
+    """Return the length and width of a foot's largest box (its sole) [m]."""
+    boxes = [model.geom_size[g] for g in range(model.ngeom)
+             if model.geom_bodyid[g] == body and model.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX]
+    if not boxes:
+        return 0.1, 0.06   # no box: a kid-size sole, for the drawing only
+    size = max(boxes, key=lambda half: float(half[0] * half[1]))
+    return 2.0 * float(size[0]), 2.0 * float(size[1])
+
+
 class VideoRecorder:
     """
     Capture frames of a simulation at a fixed rate of simulated time.
@@ -63,18 +72,18 @@ class VideoRecorder:
     :param fps: frames per simulated second [Hz].
     :param width: [px].
     :param height: [px].
-    :param footprint: length and width of a drawn footstep (the support rectangle) [m].
+    :param footprint: length and width of a drawn footstep [m] (default: the robot's sole,
+        its foot's largest collision box).
     """
 
     def __init__(self, sim: Simulator, path: str, fps: float = 30.0, width: int = 640,
-                 height: int = 480,
-                 footprint: tuple[float, float] = (ROBOT_GAIT.foot_length,
-                                                   ROBOT_GAIT.foot_width)) -> None:
+                 height: int = 480, footprint: tuple[float, float] | None = None) -> None:
         self.sim = sim
         self.path = path
         self.period = 1.0 / fps
-        self.footprint = footprint
         model = sim.model
+        foot = model.body(sim.links.foot_bodies['left']).id
+        self.footprint = footprint or _sole_box(model, foot)
         model.vis.global_.offwidth = max(model.vis.global_.offwidth, width)
         model.vis.global_.offheight = max(model.vis.global_.offheight, height)
         for side, name in _SOLES.items():
