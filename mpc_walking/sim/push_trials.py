@@ -137,6 +137,7 @@ class PushCase:
     :param sim: the simulated robot (a variation: weaker servos, latency, friction).
     :param urdf: the robot's description.
     :param max_impulse: the bisection's upper end [N s].
+    :param at_com: push through the whole robot's CoM, not at the torso's.
     """
 
     direction: str
@@ -145,6 +146,7 @@ class PushCase:
     sim: SimConfig = field(default_factory=SimConfig)
     urdf: Path = DEFAULT_URDF
     max_impulse: float = MAX_IMPULSE
+    at_com: bool = False
 
 
 def push_time(phase: str, setup: ControllerSetup, sim: SimConfig | None = None,
@@ -211,7 +213,7 @@ def push_run(case: PushCase, impulse: float, at: float) -> tuple[bool, WalkLog]:
     command = VelocityCommand() if standing else VelocityCommand(WALK_SPEED, 0.0, 0.0)
     loop = WalkingLoop(case.controller.setup, case.sim, case.urdf)
     log = loop.run(constant(command, at + AFTER_PUSH, settle=SETTLE),
-                   pushes=[Push(at, force, PUSH_DURATION)])
+                   pushes=[Push(at, force, PUSH_DURATION, case.at_com)])
     return recovered(log, at, standing), log
 
 
@@ -438,6 +440,9 @@ def main(argv: list[str] | None = None) -> int:
                         help='another robot (a params file or a name in config/robots): the '
                         'package only, standing and walking, impulses also as a share of '
                         'm sqrt(g h)')
+    parser.add_argument('--at-com', action='store_true',
+                        help="push through the whole robot's CoM (no moment about it), not at "
+                        "the torso's: the LIPM's push, comparable between robots")
     parser.add_argument('--sim', type=_parse_sim, default={}, metavar='NAME=VALUE,...',
                         help='a variation of the simulated robot, SimConfig fields (e.g. '
                         'servo_gain_scale=0.8,command_latency=0.01)')
@@ -464,18 +469,20 @@ def main(argv: list[str] | None = None) -> int:
     if args.robot is not None:
         # The same pushes relative to the robot's size: the bisection range scaled.
         top = MAX_IMPULSE * scale / capturability_scale(load_robot(None))
-        cases = [PushCase(d, p, robot_variant(profile), args.sim, profile.urdf, top)
-                 for d in directions for p in PHASES]
+        cases = [PushCase(d, p, robot_variant(profile), args.sim, profile.urdf, top,
+                          args.at_com) for d in directions for p in PHASES]
         args.only, args.quick, args.free_only = None, False, True
     else:
-        cases = [PushCase(d, p, sim=args.sim) for d in directions for p in PHASES]
+        cases = [PushCase(d, p, sim=args.sim, at_com=args.at_com) for d in directions
+                 for p in PHASES]
     compare = not (args.quick or args.free_only)
     if compare:
         # Step timing acts on the steps from standing only: the whole steps stand.
-        cases += [PushCase(d, p, c, args.sim) for c in variants for d in MAIN_DIRECTIONS
+        cases += [PushCase(d, p, c, args.sim, at_com=args.at_com) for c in variants
+                  for d in MAIN_DIRECTIONS
                   for p in PHASES if c is not WHOLE_STEPS or p == 'standing']
     if args.only:
-        cases = [PushCase(d, p, c, args.sim) for d, p in args.only
+        cases = [PushCase(d, p, c, args.sim, at_com=args.at_com) for d, p in args.only
                  for c in (FREE,) + variants]
         directions = tuple(dict.fromkeys(c.direction for c in cases))
         compare = True
@@ -483,7 +490,9 @@ def main(argv: list[str] | None = None) -> int:
         rows = list(pool.map(largest_recovered, cases))
     results = {(c.controller.name, c.direction, c.phase): j for c, j, _ in rows}
     faults = sum(f for _, _, f in rows)
-    print(f'robot {profile.name}: largest recovered impulse [N s] (0.1 s pushes; walking at '
+    where = "through the robot's CoM" if args.at_com else "at the torso's CoM"
+    print(f'robot {profile.name}: largest recovered impulse [N s] (0.1 s pushes {where}; '
+          f'walking at '
           f'{WALK_SPEED} m/s; bisection to {cases[0].max_impulse / 2 ** BISECTIONS:.3f} N s); '
           f'm sqrt(g h) = {scale:.2f} N s')
     if args.sim != nominal:

@@ -193,6 +193,7 @@ class Simulator:
         self._rng = np.random.default_rng(self.config.seed)
         self._pending: deque[tuple[float, FloatArray]] = deque()
         self._push_until = -math.inf
+        self._push_at_com = False
         self._yaw_error = 0.0
         self._index = {name: i for i, name in enumerate(self.joint_names)}
         self._target = np.zeros(len(self.joint_names))
@@ -255,15 +256,29 @@ class Simulator:
         self._last_release = release
         self._pending.append((release, ctrl))
 
-    def push(self, force: FloatArray, duration: float) -> None:
+    def push(self, force: FloatArray, duration: float, at_com: bool = False) -> None:
         """
-        Push the torso at its centre of mass with a constant world force.
+        Push the torso with a constant world force.
 
         :param force: world force [N].
         :param duration: how long [s].
+        :param at_com: through the whole robot's CoM (no moment about it: the LIPM's push,
+            the same disturbance for robots built differently) rather than at the torso's
+            own centre of mass.
         """
         self.data.xfrc_applied[self._root, :3] = force
         self._push_until = self.time + duration
+        self._push_at_com = at_com
+        self._push_moment()
+
+    def _push_moment(self) -> None:
+        """Add the moment that moves the push's line of action through the robot's CoM."""
+        data = self.data
+        if self._push_at_com:
+            lever = data.subtree_com[self._root] - data.xipos[self._root]
+            data.xfrc_applied[self._root, 3:] = np.cross(lever, data.xfrc_applied[self._root, :3])
+        else:
+            data.xfrc_applied[self._root, 3:] = 0.0
 
     def step(self, duration: float) -> None:
         """
@@ -286,7 +301,9 @@ class Simulator:
             else:
                 self.data.ctrl[:] = self._target
             if self.time >= self._push_until - 1e-9:
-                self.data.xfrc_applied[self._root, :3] = 0.0
+                self.data.xfrc_applied[self._root, :] = 0.0
+            elif self._push_at_com:
+                self._push_moment()   # the CoM moves under the push
             mujoco.mj_step(self.model, self.data)
             yaw_rate_error = cfg.gyro_bias
             if cfg.gyro_noise > 0.0:

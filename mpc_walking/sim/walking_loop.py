@@ -51,16 +51,18 @@ DEFAULT_URDF = Path(__file__).resolve().parents[2] / 'urdf' / 'op3_like.urdf'
 @dataclass(frozen=True)
 class Push:
     """
-    A force on the torso (at its centre of mass) for a while.
+    A force on the torso (at its centre of mass, or through the robot's) for a while.
 
     :param time: when it starts [s].
     :param force: world force [N].
     :param duration: how long it acts [s].
+    :param at_com: through the whole robot's CoM instead (no moment about it).
     """
 
     time: float
     force: FloatArray
     duration: float = 0.1
+    at_com: bool = False
 
     @property
     def impulse(self) -> float:
@@ -229,7 +231,7 @@ class WalkingLoop:
             now = k * servo_period
             while pending and pending[0].time <= now + 1e-9:
                 push = pending.pop(0)
-                sim.push(push.force, push.duration)
+                sim.push(push.force, push.duration, push.at_com)
             reading = sim.sensors()
             if on_tick is not None:
                 on_tick(now, reading)

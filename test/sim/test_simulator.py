@@ -130,3 +130,20 @@ def test_a_robot_on_the_floor_has_fallen(pose):
     sim.data.qpos[3:7] = [math.cos(0.6), math.sin(0.6), 0.0, 0.0]   # rolled 69 deg
     sim.step(0.001)
     assert sim.fallen()
+
+
+def test_a_push_through_the_com_turns_nothing_a_push_at_the_torso_does(pose):
+    import mujoco
+
+    spins = []
+    for at_com in (True, False):
+        sim = Simulator(DEFAULT_URDF, SimConfig())
+        sim.reset(pose, settle=0.0)
+        sim.model.opt.gravity[:] = 0.0
+        sim.data.qpos[2] += 1.0   # in the air: only the push acts
+        mujoco.mj_forward(sim.model, sim.data)
+        sim.push(np.array([0.0, 20.0, 0.0]), 0.05, at_com=at_com)
+        sim.step(0.05)
+        mujoco.mj_subtreeVel(sim.model, sim.data)
+        spins.append(float(np.linalg.norm(sim.data.subtree_angmom[1])))
+    assert spins[1] > 0.01 and spins[0] < 0.02 * spins[1], spins
