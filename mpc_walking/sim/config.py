@@ -159,3 +159,29 @@ class SimConfig:
             if name not in known:
                 raise ConfigError(name, value, f'one of {sorted(known)}')
         return replace(self, **changes)
+
+
+def parse_sim_changes(text: str) -> dict[str, float | int]:
+    """
+    Read a tool's ``NAME=VALUE,...`` variation of the simulated robot (numeric fields).
+
+    :param text: e.g. ``servo_gain_scale=0.8,command_latency=0.01,seed=3``.
+    :return: field -> value, typed like the field (an integer field stays an integer).
+    :raises ConfigError: for an unknown field, a value that is not a number of the
+        field's type, or a value the configuration refuses.
+    """
+    nominal = SimConfig()
+    known = {f.name for f in fields(SimConfig)}
+    values: dict[str, float | int] = {}
+    for item in filter(None, text.split(',')):
+        name, _, value = item.partition('=')
+        current = getattr(nominal, name, None)
+        if name not in known or isinstance(current, (bool, tuple)):
+            raise ConfigError(name, value, f'a numeric SimConfig field ({sorted(known)})')
+        try:
+            values[name] = int(value) if isinstance(current, int) else float(value)
+        except ValueError as error:
+            raise ConfigError(name, value, 'NAME=NUMBER') from error
+    nominal.with_changes(**values)   # refused here, not when a run starts
+    return values
+

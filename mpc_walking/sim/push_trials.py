@@ -19,18 +19,17 @@ from __future__ import annotations
 
 import argparse
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, replace
 import math
 from pathlib import Path
 import sys
-from typing import Any
 
 from mpc_walking.core.errors import ConfigError
 from mpc_walking.core.legs.balance import BalanceConfig
 from mpc_walking.core.planning.config import ROBOT_GAIT
 from mpc_walking.core.robot.robot_model import RobotModel
 from mpc_walking.core.walk_types import VelocityCommand
-from mpc_walking.sim.config import SimConfig
+from mpc_walking.sim.config import parse_sim_changes, SimConfig
 from mpc_walking.sim.robot_profile import load_robot, RobotProfile
 from mpc_walking.sim.schedule import constant
 from mpc_walking.sim.walking_loop import (
@@ -364,25 +363,11 @@ def _parse_case(text: str) -> tuple[str, str]:
 
 
 def _parse_sim(text: str) -> dict[str, float | int]:
-    """Return the SimConfig changes of ``name=value,...`` (numeric fields)."""
-    nominal = SimConfig()
-    known = {f.name for f in fields(SimConfig)}
-    values: dict[str, float | int] = {}
-    for item in filter(None, text.split(',')):
-        name, _, value = item.partition('=')
-        if name not in known:
-            raise argparse.ArgumentTypeError(f'{name}: not a SimConfig field ({sorted(known)})')
-        kind = int if isinstance(getattr(nominal, name), int) else float
-        try:
-            values[name] = kind(value)
-        except ValueError as error:
-            raise argparse.ArgumentTypeError(f'{item}: expected NAME=NUMBER') from error
+    """Return the SimConfig changes of ``name=value,...`` (an argparse type)."""
     try:
-        changes: dict[str, Any] = values
-        replace(nominal, **changes)
+        return parse_sim_changes(text)
     except ConfigError as error:
         raise argparse.ArgumentTypeError(str(error)) from error
-    return values
 
 
 def robot_variant(profile: RobotProfile) -> Controller:

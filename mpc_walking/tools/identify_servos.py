@@ -31,6 +31,7 @@ import sys
 
 from mpc_walking.core.errors import ConfigError
 from mpc_walking.core.robot.robot_model import RobotModel
+from mpc_walking.sim.config import parse_sim_changes
 from mpc_walking.sim.robot_profile import load_robot, RobotProfile
 from mpc_walking.sim.simulator import Simulator
 import numpy as np
@@ -159,7 +160,7 @@ def fit_servo(records: list[StepRecord], delays: FloatArray = DELAYS) -> ServoFi
                     float(solution[3]), float(delays[int(np.argmin(errors))]), residual)
 
 
-def record_in_simulator(profile: RobotProfile, changes: dict[str, float] | None = None
+def record_in_simulator(profile: RobotProfile, changes: dict[str, float | int] | None = None
                         ) -> list[StepRecord]:
     """
     Run the step sequence on the suspended simulated robot and record it.
@@ -264,10 +265,9 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         profile = load_robot(args.robot)
-        changes = {name: float(value) for name, _, value in
-                   (item.partition('=') for item in filter(None, args.sim.split(',')))}
+        changes = parse_sim_changes(args.sim)
         truth = profile.sim.with_changes(**changes)
-    except (ConfigError, ValueError, TypeError) as error:
+    except ConfigError as error:
         parser.error(str(error))
     fit = fit_servo(record_in_simulator(profile, changes))
     print(f'robot {profile.name}, hung, knee and hip pitch stepped by {STEPS} rad:')
