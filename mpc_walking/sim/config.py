@@ -184,4 +184,3 @@ def parse_sim_changes(text: str) -> dict[str, float | int]:
             raise ConfigError(name, value, 'NAME=NUMBER') from error
     nominal.with_changes(**values)   # refused here, not when a run starts
     return values
-
