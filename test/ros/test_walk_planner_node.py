@@ -295,7 +295,10 @@ def test_a_second_plan_publisher_and_a_mistyped_cmd_vel_are_reported(ros):
     try:
         teleop = rclpy.create_node('teleop', context=other)
         teleop.create_publisher(TwistStamped, 'cmd_vel', qos.COMMAND)
-        ros.spin_for(0.5)
+        # Discovery across processes takes its time on a loaded machine: wait for it.
+        assert ros.spin_until(lambda: any(
+            info.node_name == 'teleop'
+            for info in ros.node.get_publishers_info_by_topic('/cmd_vel')), timeout=20.0)
         ros.tick(12)   # the graph is checked once per second
         message = _status(ros).message
         assert _status(ros).level == DiagnosticStatus.WARN
