@@ -1,13 +1,15 @@
 """
 The walking odometry against the simulator's ground truth.
 
-Usage: ``python -m mpc_walking.sim.odometry_trials [--jobs N]``. Runs the 60 s
+Usage: ``python -m mpc_walking.sim.odometry_trials [--jobs N] [--bias-seeds SEED...]``.
+Runs the 60 s
 omnidirectional schedule and 5 minutes of random commands (also with a gyro bias) on the
 simulated robot, feeds
 :class:`~mpc_walking.core.estimation.leg_odometry.LegOdometry` (with and without the IMU
 yaw) the state estimate every servo period, and prints the final drift: position error
 per metre walked and heading error per radian turned, against the torso's true pose in
-the same start frame.
+the same start frame. ``--bias-seeds`` instead walks the 300 s random schedule of each
+seed with a gyro bias of +2 and -2 mrad/s and prints whether and when it fell.
 """
 
 from __future__ import annotations
@@ -108,6 +110,23 @@ def drift_over(schedule: Schedule, sim: SimConfig | None = None
     return result, log.fell_at is not None, slips
 
 
+GYRO_BIAS = 0.002
+"""The calibrated MEMS gyro's residual bias of the bias rows [rad/s]."""
+
+
+def walk_with_bias(job: tuple[int, float]) -> tuple[int, float, float | None]:
+    """
+    Walk one seed's 300 s random schedule with a gyro bias.
+
+    :param job: the schedule's seed and the bias [rad/s].
+    :return: the seed, the bias and when the robot fell (None: it did not).
+    """
+    seed, bias = job
+    log = WalkingLoop(ControllerSetup(), SimConfig(gyro_bias=bias)).run(
+        random_schedule(seed, 300.0))
+    return seed, bias, log.fell_at
+
+
 def main(argv: list[str] | None = None) -> int:
     """
     Run the schedules and print the drift table.
@@ -117,7 +136,19 @@ def main(argv: list[str] | None = None) -> int:
     """
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--jobs', type=int, default=2, help='parallel processes')
+    parser.add_argument('--bias-seeds', type=int, nargs='+', metavar='SEED',
+                        help="only walk these seeds' 300 s random schedules with a gyro bias "
+                        f'of +-{GYRO_BIAS} rad/s')
     args = parser.parse_args(argv)
+    if args.bias_seeds:
+        jobs = [(seed, sign * GYRO_BIAS) for seed in args.bias_seeds for sign in (1.0, -1.0)]
+        with ProcessPoolExecutor(max(1, args.jobs)) as pool:
+            walks = list(pool.map(walk_with_bias, jobs))
+        print('300 s random schedules with a gyro bias (x, y and z) [rad/s]')
+        for seed, bias, fell_at in walks:
+            outcome = 'walks' if fell_at is None else f'falls at {fell_at:.1f} s'
+            print(f'seed {seed:4d}  bias {bias:+.3f}  {outcome}')
+        return 0 if all(fell_at is None for _, _, fell_at in walks) else 1
     with ProcessPoolExecutor(max(1, args.jobs)) as pool:
         rows = list(pool.map(run, SCHEDULES))
     print(f'{"schedule":26s} {"yaw from":>9s} {"walked":>7s} {"pos err":>8s} {"drift":>7s} '
