@@ -27,9 +27,9 @@ DEFAULT_SOLES = {'left': 'l_sole', 'right': 'r_sole'}
 _ROBOT_CONTACT = (1, 0)   # contype, conaffinity: robot geoms touch only the floor
 _FLOOR_CONTACT = (0, 1)
 BUMP_AREA = 2.0
+"""Bumps are drawn within this distance of the start along x and y [m]."""
 SUSPENSION_HEIGHT = 1.5
 """Height of a suspended robot's torso: every foot well off the floor [m]."""
-"""Bumps are drawn within this distance of the start along x and y [m]."""
 
 
 @dataclass(frozen=True)

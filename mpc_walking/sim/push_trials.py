@@ -88,11 +88,22 @@ SWING_RAMP = 0.2
 """The swing foot placed from the torso's measured tilt over the stance sole, in every
 variant (``BalanceConfig.swing_ramp``, off in the nodes' defaults like the push detection)
 [s]."""
-_DEFAULT_LEGS = ControllerSetup().legs
-PUSH_LEGS = replace(_DEFAULT_LEGS, balance=replace(_DEFAULT_LEGS.balance or BalanceConfig(),
-                                                   swing_ramp=SWING_RAMP))
-FREE = Controller('footsteps free', ControllerSetup(push_threshold=PUSH_THRESHOLD,
-                                                    legs=PUSH_LEGS))
+
+
+def with_push_settings(setup: ControllerSetup) -> ControllerSetup:
+    """
+    Return a controller with the trials' push detection and swing placement on.
+
+    :param setup: the controller (a robot's, as its nodes would run).
+    :return: the same with :data:`PUSH_THRESHOLD` and :data:`SWING_RAMP`.
+    """
+    legs = replace(setup.legs, balance=replace(setup.legs.balance or BalanceConfig(),
+                                               swing_ramp=SWING_RAMP))
+    return replace(setup, push_threshold=PUSH_THRESHOLD, legs=legs)
+
+
+FREE = Controller('footsteps free', with_push_settings(ControllerSetup()))
+PUSH_LEGS = FREE.setup.legs
 BETWEEN_SAMPLES = Controller('re-planning at 50 Hz', ControllerSetup(
     push_threshold=PUSH_THRESHOLD, replan_period=REPLAN_PERIOD, legs=PUSH_LEGS))
 """The package, a push also looked for (and re-planned for) between the 10 Hz samples."""
@@ -377,10 +388,7 @@ def robot_variant(profile: RobotProfile) -> Controller:
     :param profile: the robot.
     :return: the variant.
     """
-    setup = profile.controller_setup()
-    legs = replace(setup.legs, balance=replace(setup.legs.balance or BalanceConfig(),
-                                               swing_ramp=SWING_RAMP))
-    return Controller(FREE.name, replace(setup, push_threshold=PUSH_THRESHOLD, legs=legs))
+    return Controller(FREE.name, with_push_settings(profile.controller_setup()))
 
 
 def capturability_scale(profile: RobotProfile) -> float:

@@ -40,8 +40,9 @@ import xml.etree.ElementTree as ElementTree  # noqa: N813 (the stdlib's own name
 
 from mpc_walking.core.legs.whole_body import JointSpacePose, standing_targets, WholeBodyIk
 from mpc_walking.core.robot.leg_chain import LegSpec, ModelError
-from mpc_walking.core.robot.robot_model import RobotModel
+from mpc_walking.core.robot.robot_model import moving_chain, RobotModel
 from mpc_walking.core.walk_types import Side
+from mpc_walking.sim.model import robot_links
 import numpy as np
 import pinocchio as pin
 
@@ -77,21 +78,6 @@ def _ceil(value: float, step: float = 0.005) -> float:
     return round(math.ceil(value / step - 1e-9) * step, 6)
 
 
-def leg_chain(model: pin.Model, sole_frame: str) -> tuple[str, ...]:
-    """
-    Return the moving joints from the root link to a frame.
-
-    :param model: a Pinocchio model with a free-flyer root.
-    :param sole_frame: the frame.
-    :return: joint names, root first.
-    :raises ModelError: when there is no such frame.
-    """
-    if not model.existFrame(sole_frame):
-        raise ModelError(f'no frame {sole_frame!r}')
-    parent = model.frames[model.getFrameId(sole_frame)].parentJoint
-    return tuple(str(model.names[j]) for j in model.supports[parent] if j > 1)
-
-
 def find_soles(model: pin.Model) -> tuple[str, str]:
     """
     Return the left and right sole frames: the frames whose names say 'sole'.
@@ -115,21 +101,17 @@ def sole_box(urdf: str, sole_frame: str) -> tuple[float, float]:
     Return the length and width of the collision box the sole frame lies on the bottom of.
 
     :param urdf: the URDF text.
-    :param sole_frame: the sole frame (a link attached by a fixed joint).
+    :param sole_frame: the sole frame (a link attached by fixed joints).
     :return: (length, width) [m].
     :raises ModelError: when no box of the sole's link has its bottom face at the frame.
     """
-    root = ElementTree.fromstring(urdf)
-    joint = next((j for j in root.iter('joint')
-                  if j.find('child') is not None
-                  and j.find('child').get('link') == sole_frame), None)  # type: ignore[union-attr]
-    if joint is None or joint.find('parent') is None:
-        raise ModelError(f'the sole frame {sole_frame!r} is not a link on a fixed joint')
-    foot = joint.find('parent').get('link')  # type: ignore[union-attr]
-    origin = joint.find('origin')
-    sole = [float(v) for v in (origin.get('xyz', '0 0 0') if origin is not None
-                               else '0 0 0').split()]
-    link = next(link for link in root.iter('link') if link.get('name') == foot)
+    try:
+        links = robot_links(urdf, {'sole': sole_frame})
+    except ValueError as error:
+        raise ModelError(str(error)) from error
+    foot, sole_z = links.foot_bodies['sole'], links.sole_offset['sole'][2]
+    link = next(link for link in ElementTree.fromstring(urdf).iter('link')
+                if link.get('name') == foot)
     for collision in link.iter('collision'):
         box = collision.find('geometry/box')
         if box is None:
@@ -138,7 +120,7 @@ def sole_box(urdf: str, sole_frame: str) -> tuple[float, float]:
         place = collision.find('origin')
         centre = [float(v) for v in (place.get('xyz', '0 0 0') if place is not None
                                      else '0 0 0').split()]
-        if abs(centre[2] - size[2] / 2.0 - sole[2]) < 1e-3:
+        if abs(centre[2] - size[2] / 2.0 - sole_z) < 1e-3:
             return size[0], size[1]
     raise ModelError(f'no collision box of {foot!r} has its bottom face at {sole_frame!r}: '
                      'give the sole size with --sole-size')
@@ -196,7 +178,7 @@ def derive(urdf_path: Path, left_sole: str | None = None, right_sole: str | None
     model = pin.buildModelFromXML(urdf, pin.JointModelFreeFlyer())
     if left_sole is None or right_sole is None:
         left_sole, right_sole = find_soles(model)
-    legs = [LegSpec(leg_chain(model, sole), sole)  # type: ignore[arg-type]
+    legs = [LegSpec(moving_chain(model, sole), sole)  # type: ignore[arg-type]
             for sole in (left_sole, right_sole)]
     robot = RobotModel(urdf, *legs)   # checks the chains as the nodes will
     length, width = sole_size or sole_box(urdf, left_sole)

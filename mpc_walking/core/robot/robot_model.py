@@ -30,6 +30,22 @@ import pinocchio as pin
 FloatArray = NDArray[np.float64]
 
 
+def moving_chain(model: pin.Model, frame: str) -> tuple[str, ...]:
+    """
+    Return the moving joints from the root link to a frame, root first.
+
+    :param model: a model with a free-flyer root.
+    :param frame: the frame (a sole's).
+    :return: joint names (the free flyer not among them).
+    :raises ModelError: when there is no such frame.
+    """
+    if not model.existFrame(frame):
+        raise ModelError(f'no frame {frame!r}')
+    parent = model.frames[model.getFrameId(frame)].parentJoint
+    # supports: the joints from the universe (0) and the free flyer (1) to this one.
+    return tuple(str(model.names[j]) for j in model.supports[parent] if j > 1)
+
+
 class RobotModel:
     """
     A humanoid's kinematics: forward kinematics, CoM and analytic leg IK.
@@ -130,10 +146,7 @@ class RobotModel:
 
     def _check_chain(self, spec: LegSpec) -> None:
         """Refuse leg joints that are not the sole's kinematic chain from the root link."""
-        model = self.model
-        parent = model.frames[model.getFrameId(spec.sole_frame)].parentJoint
-        # supports: the joints from the universe (0) and the free flyer (1) to this one.
-        chain = [str(model.names[j]) for j in model.supports[parent] if j > 1]
+        chain = list(moving_chain(self.model, spec.sole_frame))
         if len(chain) != 6:
             raise ModelError(
                 f'the chain from the root link to {spec.sole_frame!r} has {len(chain)} '
