@@ -121,8 +121,8 @@ class RobotModel:
             if abs(abs(dot) - 1.0) > 1e-9:
                 raise ModelError(
                     f'joint {name!r}, the {role} of its leg, turns about '
-                    f'{np.round(axis, 3).tolist()} in the base frame; a {role} joint turns '
-                    f'about {"xyz"[standard.index(1)]} (either sign)')
+                    f'{np.round(axis, 3).tolist()} in the base frame; the {role} turns about '
+                    f'{"xyz"[standard.index(1)]} (either sign)')
             signs.append(math.copysign(1.0, dot))
         hip, gap = closest_point(origins[0], axes[0], origins[2], axes[2])
         roll_hip, gap_roll = closest_point(origins[1], axes[1], origins[2], axes[2])
