@@ -12,7 +12,7 @@ use, so a file that a node would refuse is refused here with the same error. No 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
@@ -50,6 +50,7 @@ class RobotProfile:
     :param legs: leg_ik's configuration.
     :param sim: the nominal simulated robot (its servo figures; no variation).
     :param params_file: the file read, or None for the defaults.
+    :param document: what the file holds, by node (read once, at loading).
     """
 
     name: str
@@ -58,6 +59,7 @@ class RobotProfile:
     legs: LegIkConfig
     sim: SimConfig
     params_file: Path | None = None
+    document: Mapping[str, Any] = field(default_factory=dict)
 
     @property
     def sole_frames(self) -> dict[str, str]:
@@ -89,7 +91,7 @@ class RobotProfile:
         :return: name -> value: what the params file sets, and for mujoco_sim the standing
             pose and legs of leg_ik's.
         """
-        values: dict[str, ParameterValue] = dict(_section(self._document(), node))
+        values: dict[str, ParameterValue] = dict(_section(self.document, node))
         values['robot_description_file'] = str(self.urdf)
         if node == 'mujoco_sim':
             legs, robot = self.legs.controller, self.legs.robot
@@ -100,9 +102,6 @@ class RobotProfile:
                 right_leg_joints=list(robot.right_leg_joints),
                 left_sole_frame=robot.left_sole_frame, right_sole_frame=robot.right_sole_frame)
         return values
-
-    def _document(self) -> Mapping[str, Any]:
-        return {} if self.params_file is None else _read(self.params_file)
 
 
 def robot_file(robot: str) -> Path:
@@ -155,7 +154,7 @@ def load_robot(robot: str | Path | None = None) -> RobotProfile:
         raise ConfigError('mujoco_sim', sorted(extra), f'only {sorted(_SIM_FIELDS)}')
     urdf = robot_description_path(legs.robot.robot_description_file)
     return RobotProfile(path.stem if path else urdf.stem, urdf, planner, legs,
-                        SimConfig(**sim), path)
+                        SimConfig(**sim), path, document)
 
 
 def _read(path: Path) -> Mapping[str, Any]:
