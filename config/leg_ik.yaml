@@ -34,7 +34,7 @@ leg_ik:
     # balance feedback from imu/data
     balance_feedback: true
     balance_tilt_gain: 1.0
-    balance_com_gain: 1.0
+    balance_com_gain: 0.5
     balance_rate_time: 0.05
     balance_max_tilt: 0.3
     balance_swing_ramp: 0.0

@@ -35,7 +35,10 @@ class BalanceConfig:
     Gains and bounds of the balance feedback.
 
     :param tilt_gain: torso counter-rotation per radian of tilt error [-].
-    :param com_gain: CoM target shift per CoM-height-times-tilt-error [-].
+    :param com_gain: CoM target shift per CoM-height-times-tilt-error [-]. 0.5 from a sweep
+        over the randomized robots: at 1 the ankles' added stiffness made a 3-4 Hz lean
+        mode that the servos' lag and the measurements' age left undamped (35 falls of 40
+        draws at 1, 17 at 0.5, 20 at 0.25; ``docs/robustness.md``).
     :param rate_time: weight of the tilt rate in the error, a derivative time [s].
     :param max_tilt: bound on the tilt error used [rad].
     :param swing_ramp: a foot in the air is placed from the stance sole through the
@@ -50,7 +53,7 @@ class BalanceConfig:
     """
 
     tilt_gain: float = 1.0
-    com_gain: float = 1.0
+    com_gain: float = 0.5
     rate_time: float = 0.05
     max_tilt: float = 0.3
     swing_ramp: float = 0.0
