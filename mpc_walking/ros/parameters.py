@@ -256,6 +256,14 @@ NODE_PARAMETERS = (
     parameter(_FEEDBACK, 'push_gain',
               'blend gain of the measured CoM state when a push is detected, if higher than '
               'the gains above [-]', 0.0, 1.0, read_only=False),
+    parameter(_FEEDBACK, 'bias_time',
+              'time constant of the estimate of the persistent disagreement between the '
+              'measured and the predicted CoM state (servo sag, a lead read back), which is '
+              'not blended into the plan (0: all of it is) [s]', 0.0, 100.0,
+              name='feedback_bias_time'),
+    parameter(_FEEDBACK, 'innovation_bound',
+              'the largest measured-minus-predicted capture point blended into the plan in '
+              'one cycle outside a push (0: no bound) [m]', 0.0, 1.0),
     parameter(_PLANNER, 'replan_rate',
               'how often between the MPC samples a push is looked for, re-planning at once '
               'with the first interval shortened; a multiple of 1 / sample_period (0: only at '

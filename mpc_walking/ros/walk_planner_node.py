@@ -112,7 +112,8 @@ class WalkPlannerNode(ManagedNode):
         self._imu: ImuMeasurement | None = None
         model = self.robot_model = robot_model(settings.robot, self)
         self._leg_joints = tuple(n for spec in model.legs.values() for n in spec.joints)
-        self._feedback = (StateFeedback.from_config(StateEstimator(model), settings.feedback)
+        self._feedback = (StateFeedback.from_config(StateEstimator(model), settings.feedback,
+                                                    config.omega)
                           if node.state_feedback else None)
         self._feedback_status = FeedbackStatus.OFF
         self.add_on_set_parameters_callback(self._on_set_parameters)
@@ -414,10 +415,20 @@ class WalkPlannerNode(ManagedNode):
                 'recovering': str(self.planner.recovering).lower(),
                 'pushes_detected': str(0 if self._feedback is None else self._feedback.pushes),
                 'capture_error_mm': ('n/a' if self._feedback is None
-                                     else f'{1e3 * self._feedback.capture_error:.1f}')})
+                                     else f'{1e3 * self._feedback.capture_error:.1f}'),
+                **self._gate_values()})
         # As bytes, like the plans: 24 key-value objects a cycle cost more than the MPC's setup.
         self._diagnostics_pub.publish(status_array_bytes(
             stamp, self.get_fully_qualified_name(), 'MPC', level, message, values))
+
+    def _gate_values(self) -> dict[str, str]:
+        """Return the innovation gate's diagnostics: the bias it holds, how often it bounded."""
+        gate = None if self._feedback is None else self._feedback.gate
+        if gate is None or self._feedback is None:
+            return {}
+        support = self._feedback.support
+        return {'feedback_bias_mm': f'{1e3 * gate.bias_capture(support):.1f}',
+                'innovations_bounded': str(gate.bounded)}
 
 
 def main(args: list[str] | None = None) -> None:

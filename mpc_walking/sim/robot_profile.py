@@ -80,7 +80,8 @@ class RobotProfile:
             push_threshold=feedback.push_threshold or None,
             replan_period=(1.0 / planner.node.replan_rate if planner.node.replan_rate > 0.0
                            else None),
-            push_gain=feedback.push_gain,
+            push_gain=feedback.push_gain, feedback_bias_time=feedback.bias_time,
+            innovation_bound=feedback.innovation_bound,
             left_leg=legs.robot.left, right_leg=legs.robot.right)
 
     def node_parameters(self, node: str) -> dict[str, ParameterValue]:

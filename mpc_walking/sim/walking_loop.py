@@ -16,6 +16,7 @@ import math
 from pathlib import Path
 from typing import Callable, Sequence
 
+from mpc_walking.core.estimation.innovation_gate import innovation_gate
 from mpc_walking.core.estimation.state_estimator import Contact, StateEstimate, StateEstimator
 from mpc_walking.core.estimation.state_feedback import (
     ImuMeasurement,
@@ -88,6 +89,10 @@ class ControllerSetup:
     :param measurement_timeout: older measurements are not used [s].
     :param push_threshold: capture point error that starts a push recovery, or None [m].
     :param push_gain: the state feedback's blend gain when a push is detected [-].
+    :param feedback_bias_time: time constant of the innovation's bias estimate, not blended
+        in (0: none) [s].
+    :param innovation_bound: the largest capture-point innovation blended in (0: no
+        bound) [m].
     :param left_leg: the left leg's joints and sole frame in the URDF.
     :param right_leg: the right leg's.
     :param replan_period: how often a push is looked for between MPC samples (a re-plan at
@@ -106,6 +111,8 @@ class ControllerSetup:
     push_threshold: float | None = _FEEDBACK.push_threshold or None
     replan_period: float | None = None
     push_gain: float = _FEEDBACK.push_gain
+    feedback_bias_time: float = _FEEDBACK.bias_time
+    innovation_bound: float = _FEEDBACK.innovation_bound
     left_leg: LegSpec = LegSpec(LEFT_LEG, 'l_sole')
     right_leg: LegSpec = LegSpec(RIGHT_LEG, 'r_sole')
 
@@ -192,11 +199,14 @@ class WalkingLoop:
                                    Footstep(0.0, -half, 0.0, Side.RIGHT))
         self.command_filter = CommandFilter(self.setup.limits)
         self.feedback = None
-        if self.setup.feedback_gain is not None:
-            self.feedback = StateFeedback(StateEstimator(model), self.setup.feedback_gain,
-                                          self.setup.measurement_timeout,
-                                          self.setup.feedback_velocity_gain,
-                                          self.setup.push_threshold, self.setup.push_gain)
+        setup = self.setup
+        if setup.feedback_gain is not None:
+            gate = innovation_gate(setup.feedback_bias_time, setup.innovation_bound,
+                                   setup.mpc.omega)
+            self.feedback = StateFeedback(StateEstimator(model), setup.feedback_gain,
+                                          setup.measurement_timeout,
+                                          setup.feedback_velocity_gain,
+                                          setup.push_threshold, setup.push_gain, gate)
         self.sim.reset(dict(zip(self.joint_order, self.supervisor.standing)))
         self._sim_index = [self.sim.joint_names.index(n) for n in self.joint_order]
 

@@ -98,16 +98,11 @@ def test_replayed_plans_keep_every_invariant(replays, name):
     result = summary(replays[name])
     assert result['max_zmp_violation_m'] <= 1e-6
     assert result['max_lipm_residual_m'] <= 1e-9
-    if name == 'bad_input':
-        # Its joints hold the standing pose while the plan walks: the state feedback pulls
-        # the plan into states that need steps wider than max_step_width, and the plan
-        # softens its footstep rows; the feet come closer than y_sep by no more than the
-        # stiffer separation slack lets them (0.1 mm).
-        assert result['fallback_plans'] <= 15
-        assert result['min_separation_margin_m'] >= -1e-4
-    else:
-        assert result['fallback_plans'] == 0
-        assert result['min_separation_margin_m'] >= -1e-6
+    # bad_input's joints hold the standing pose while the plan walks: without the state
+    # feedback's innovation gate that persistent disagreement pulled the plan 0.44 m
+    # sideways into steps wider than max_step_width (6 softened plans).
+    assert result['fallback_plans'] == 0
+    assert result['min_separation_margin_m'] >= -1e-6
     for msg in replays[name].outputs['walk/com_trajectory']:
         com = com_samples_from_msg(msg)
         assert np.all(np.isfinite(com.data))

@@ -5,8 +5,10 @@ The measurement is :class:`~mpc_walking.core.estimation.state_estimator.StateEst
 the CoM position and velocity relative to the sole that really supports the robot, from
 the latest joint state (positions, velocities) and IMU (orientation, gyro). It is put in
 the plan's world at the plan's pose of that foot (so the plan's own footsteps anchor it)
-and blended into the predicted state with fixed gains. Stale, missing or invalid
-measurements leave the prediction alone, and the status says why.
+and blended into the predicted state with fixed gains, through an
+:class:`~mpc_walking.core.estimation.innovation_gate.InnovationGate` (a persistent bias
+taken out, the rest bounded). Stale, missing or invalid measurements leave the prediction
+alone, and the status says why.
 """
 
 from __future__ import annotations
@@ -16,11 +18,13 @@ import enum
 import math
 
 from mpc_walking.core.errors import ConfigError
+from mpc_walking.core.estimation.innovation_gate import innovation_gate, InnovationGate
 from mpc_walking.core.estimation.state_estimator import Contact, StateEstimate, StateEstimator
 from mpc_walking.core.geometry import rotate_planar
 from mpc_walking.core.planning.planner import WalkPlanner
 from mpc_walking.core.timing import is_fresh
 from mpc_walking.core.validation import require_non_negative, require_positive
+from mpc_walking.core.walk_types import Side
 import numpy as np
 from numpy.typing import NDArray
 
@@ -86,6 +90,14 @@ class StateFeedbackConfig:
         push, and the planner recovers (0: never) [m].
     :param push_gain: the blend gain (position and velocity) while a push is detected, if
         higher than the others [-].
+    :param bias_time: time constant of the innovation's bias estimate, which is not blended
+        in (0: none) [s]. 0.3 s, with the bound, from the kinematic soak with leg_ik's
+        servo compensation on (fallback plans in its first 41 s: 155 without the gate, 58
+        at 1 s, 3 at 0.3 s with a 10 mm bound, 0 with 5 mm); the walking trials and the
+        randomized robots (10-17 falls in 40 for every setting tried, also without any
+        feedback) do not tell them apart (``docs/robustness.md``).
+    :param innovation_bound: the largest capture-point innovation blended in (0: no bound)
+        [m].
     :raises ConfigError: when a gain is outside [0, 1] or the timeout is not positive.
     """
 
@@ -94,6 +106,8 @@ class StateFeedbackConfig:
     timeout: float = 0.2
     push_threshold: float = 0.0
     push_gain: float = 0.0
+    bias_time: float = 0.3
+    innovation_bound: float = 0.005
 
     def __post_init__(self) -> None:
         for name in ('gain', 'velocity_gain', 'push_gain'):
@@ -101,7 +115,8 @@ class StateFeedbackConfig:
             if not 0.0 <= value <= 1.0:
                 raise ConfigError(name, value, 'within [0, 1]')
         require_positive('timeout', self.timeout)
-        require_non_negative('push_threshold', self.push_threshold)
+        for name in ('push_threshold', 'bias_time', 'innovation_bound'):
+            require_non_negative(name, getattr(self, name))
 
 
 def fresh_estimate(estimator: StateEstimator, now: float, timeout: float,
@@ -139,14 +154,16 @@ class StateFeedback:
         Walking undisturbed on the simulated robot it stays under 21 mm.
     :param push_gain: the blend gain (position and velocity) when a push is detected, if
         higher than the others, in [0, 1] [-].
+    :param gate: what of the innovation is blended in outside a push (default: all of it).
     """
 
     def __init__(self, estimator: StateEstimator, gain: float, timeout: float,
                  velocity_gain: float = 0.0, push_threshold: float | None = None,
-                 push_gain: float = 0.0) -> None:
+                 push_gain: float = 0.0, gate: InnovationGate | None = None) -> None:
         require_positive('measurement_timeout', timeout)
         if push_threshold is not None:
             require_positive('push_threshold', push_threshold)
+        self.gate = gate
         self.estimator = estimator
         self.gain = gain
         self.velocity_gain = velocity_gain
@@ -164,19 +181,24 @@ class StateFeedback:
         """Re-plans between samples (:meth:`check`)."""
         self.contact: Contact | None = None
         self.estimate: StateEstimate | None = None
+        self._frame = (Side.LEFT, 0.0)
+        """The last measurement's support foot and its heading in the plan [rad]."""
 
     @classmethod
-    def from_config(cls, estimator: StateEstimator, config: StateFeedbackConfig
-                    ) -> StateFeedback:
+    def from_config(cls, estimator: StateEstimator, config: StateFeedbackConfig,
+                    omega: float) -> StateFeedback:
         """
         Return the state feedback a configuration describes.
 
         :param estimator: the state estimator.
-        :param config: gains, timeout and push detection.
+        :param config: gains, timeout, push detection and the innovation gate.
+        :param omega: the LIPM's natural frequency sqrt(g / h) (the gate's capture point)
+            [1/s].
         :return: the feedback.
         """
         return cls(estimator, config.gain, config.timeout, config.velocity_gain,
-                   config.push_threshold or None, config.push_gain)
+                   config.push_threshold or None, config.push_gain,
+                   innovation_gate(config.bias_time, config.innovation_bound, omega))
 
     def set_gains(self, config: StateFeedbackConfig) -> None:
         """
@@ -227,9 +249,17 @@ class StateFeedback:
                     # about the measured CoM, which the legs will take.
                     planner.correct_com(position, 1.0, velocity, 1.0)
                     planner.stand_again()
+                    if self.gate is not None:
+                        self.gate.reset()
                     self.restarts += 1
                     self._pushed_cycles = 0.0
                     return status
+        if self.gate is not None:
+            predicted = planner.com_state
+            admitted = self.gate.admit(position - predicted[0], velocity - predicted[1],
+                                       planner.config.sample_period, *self._frame)
+            position = predicted[0] + admitted.position
+            velocity = predicted[1] + admitted.velocity
         self._blend(planner, position, velocity, pushed=False)
         return status
 
@@ -267,6 +297,11 @@ class StateFeedback:
         planner.begin_recovery(error, (position, velocity))
         return True
 
+    @property
+    def support(self) -> Side:
+        """Return the foot the last measurement was taken from (in the plan's terms)."""
+        return self._frame[0]
+
     def _blend(self, planner: WalkPlanner, position: FloatArray, velocity: FloatArray,
                pushed: bool) -> None:
         """Move the planner's state towards the measured one (more when pushed)."""
@@ -294,6 +329,7 @@ class StateFeedback:
             com_velocity = rotate_planar(turn, com_velocity)
             side = side.other
         foot = planner.state.planned_foot(side)
+        self._frame = (side, foot.yaw)
         position = foot.position + rotate_planar(foot.yaw, com)
         velocity = rotate_planar(foot.yaw, com_velocity)
         return position, velocity
