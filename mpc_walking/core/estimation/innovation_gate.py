@@ -18,8 +18,9 @@ plan, the measurement would still disagree by as much, and the plan would walk a
 - what the plan cannot absorb in one cycle: the innovation's capture point is bounded to
   ``bound`` (the velocity and position scaled together, so its direction is kept).
 
-A push is the other thing: the caller does not feed the gate while one is detected (the
-push's own path takes the measurement), so a push does not enter the bias.
+A push is the other thing: the caller does not feed the gate while one is detected or
+recovered from (the push's own path takes the whole measurement), so a push does not enter
+the bias.
 """
 
 from __future__ import annotations

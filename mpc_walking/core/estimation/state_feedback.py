@@ -254,7 +254,8 @@ class StateFeedback:
                     self.restarts += 1
                     self._pushed_cycles = 0.0
                     return status
-        if self.gate is not None:
+        if self.gate is not None and not planner.recovering:
+            # In a push's recovery the plan needs the robot's real state, all of it.
             predicted = planner.com_state
             admitted = self.gate.admit(position - predicted[0], velocity - predicted[1],
                                        planner.config.sample_period, *self._frame)
