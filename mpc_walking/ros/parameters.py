@@ -263,7 +263,7 @@ NODE_PARAMETERS = (
               name='feedback_bias_time'),
     parameter(_FEEDBACK, 'innovation_bound',
               'the largest measured-minus-predicted capture point blended into the plan in '
-              'one cycle outside a push (0: no bound) [m]', 0.0, 1.0),
+              'one cycle outside a push recovery (0: no bound) [m]', 0.0, 1.0),
     parameter(_PLANNER, 'replan_rate',
               'how often between the MPC samples a push is looked for, re-planning at once '
               'with the first interval shortened; a multiple of 1 / sample_period (0: only at '

@@ -423,12 +423,11 @@ class WalkPlannerNode(ManagedNode):
 
     def _gate_values(self) -> dict[str, str]:
         """Return the innovation gate's diagnostics: the bias it holds, how often it bounded."""
-        gate = None if self._feedback is None else self._feedback.gate
-        if gate is None or self._feedback is None:
+        feedback = self._feedback
+        if feedback is None or feedback.gate is None:
             return {}
-        support = self._feedback.support
-        return {'feedback_bias_mm': f'{1e3 * gate.bias_capture(support):.1f}',
-                'innovations_bounded': str(gate.bounded)}
+        return {'feedback_bias_mm': f'{1e3 * feedback.gate.bias_capture(feedback.support):.1f}',
+                'innovations_bounded': str(feedback.gate.bounded)}
 
 
 def main(args: list[str] | None = None) -> None:
