@@ -107,7 +107,7 @@ def test_attitude_from_the_imu_and_the_feedback_signs():
     assert pitched.pitch == pytest.approx(0.1) and abs(pitched.roll) < 1e-12
     assert TorsoAttitude.from_imu(np.array([np.nan, 0, 0, 1.0]), np.zeros(3)) is None
     assert TorsoAttitude.from_imu(np.zeros(4), np.zeros(3)) is None
-    feedback = BalanceFeedback(BalanceConfig(rate_time=0.0), com_height=0.22)
+    feedback = BalanceFeedback(BalanceConfig(rate_time=0.0, com_gain=1.0), com_height=0.22)
     targets = standing_targets(0.22, 0.1)
     corrected, torso = feedback.correct(targets, pitched)
     # Leaning forward: the CoM target goes back, the torso is commanded back.
