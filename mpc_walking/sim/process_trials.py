@@ -87,10 +87,35 @@ def sim_arguments(sim: SimConfig) -> list[str]:
     return arguments
 
 
-def _tilt(orientation: Any) -> float:
+def tilt_of(orientation: Any) -> float:
     """Return the angle between the torso's z axis and the world's [rad]."""
     x, y = orientation.x, orientation.y
     return math.acos(max(-1.0, min(1.0, 1.0 - 2.0 * (x * x + y * y))))
+
+
+def node_commands(sim: SimConfig, overrides: dict[str, list[str]] | None = None
+                  ) -> dict[str, list[str]]:
+    """
+    Return each node's module and ROS arguments: the shipped files, sim time.
+
+    :param sim: the simulated robot (mujoco_sim's parameters).
+    :param overrides: node name -> ``name:=value`` parameters given after its shipped
+        file (a sweep through the processes).
+    :return: node name -> [module, arguments after ``--ros-args``].
+    """
+    urdf = f'robot_description_file:={robot_description_path("")}'
+    common = ['-p', 'use_sim_time:=true', '-p', urdf]
+    commands = {
+        'mujoco_sim': ['mpc_walking.sim.mujoco_sim_node', '-p', urdf, *sim_arguments(sim)],
+        'walk_planner': ['mpc_walking.ros.walk_planner_node', '--params-file',
+                         str(CONFIG / 'walk_planner.yaml'), *common],
+        'leg_ik': ['mpc_walking.ros.leg_ik_node', '--params-file', str(CONFIG / 'leg_ik.yaml'),
+                   *common],
+    }
+    for name, assignments in (overrides or {}).items():
+        for assignment in assignments:
+            commands[name] += ['-p', assignment]
+    return commands
 
 
 def run_trial(trial: robustness.Draw, env: dict[str, str], wall_limit: float,
@@ -105,20 +130,7 @@ def run_trial(trial: robustness.Draw, env: dict[str, str], wall_limit: float,
         file (a sweep through the processes).
     :return: what happened.
     """
-    overrides = overrides or {}
-    urdf = f'robot_description_file:={robot_description_path("")}'
-    common = ['-p', 'use_sim_time:=true', '-p', urdf]
-    commands = {
-        'mujoco_sim': ['mpc_walking.sim.mujoco_sim_node', '-p', urdf,
-                       *sim_arguments(trial.sim)],
-        'walk_planner': ['mpc_walking.ros.walk_planner_node', '--params-file',
-                         str(CONFIG / 'walk_planner.yaml'), *common],
-        'leg_ik': ['mpc_walking.ros.leg_ik_node', '--params-file', str(CONFIG / 'leg_ik.yaml'),
-                   *common],
-    }
-    for name, assignments in overrides.items():
-        for assignment in assignments:
-            commands[name] += ['-p', assignment]
+    commands = node_commands(trial.sim, overrides)
     start = time.monotonic()
     processes = {name: subprocess.Popen([sys.executable, '-m', module, '--ros-args', *args],
                                         env=env, stdout=subprocess.DEVNULL,
@@ -149,7 +161,7 @@ def run_trial(trial: robustness.Draw, env: dict[str, str], wall_limit: float,
         pose = msg.pose.pose
         stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
         if state['fell'] is None and stamp > 1.0 and (
-                pose.position.z < FALL_HEIGHT or _tilt(pose.orientation) > FALL_TILT):
+                pose.position.z < FALL_HEIGHT or tilt_of(pose.orientation) > FALL_TILT):
             state['fell'] = stamp
 
     node.create_subscription(Clock, '/clock', on_clock, 10)

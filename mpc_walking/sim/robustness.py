@@ -2,7 +2,8 @@
 Randomized-model trials: fall rates over robots and schedules the controller was not tuned on.
 
 Usage: ``python -m mpc_walking.sim.robustness [--count N] [--first SEED] [--held-out]
-[--extremes] [--nominal] [--duration S] [--jobs N] [--out DIR] [--set FIELD=VALUE]``
+[--extremes] [--nominal] [--duration S] [--jobs N] [--out DIR] [--set FIELD=VALUE]
+[--nominal-params NAME ...]``
 (``make robustness``).
 
 Each trial draws a simulated robot from :data:`RANGES` (servos, gearbox, encoders, latency,
@@ -16,6 +17,8 @@ runs each parameter alone at both ends of its range instead. The trial seeds are
 :data:`TRIAL_SEEDS`; :data:`HELD_OUT_SEEDS` are kept aside and run only with
 ``--held-out``. ``--nominal`` runs the nominal robot on the same schedules (what the
 schedules alone do), and every fall is named by the command transition it came after.
+``--nominal-params`` puts some drawn parameters (or a group of them, :data:`GROUPS`) back to
+nominal in every draw: which ones the falls need.
 """
 
 from __future__ import annotations
@@ -72,6 +75,19 @@ CHOICES: dict[str, tuple[Any, ...]] = {
 """The discrete parameters drawn, each choice equally likely."""
 TRIAL_SEEDS = tuple(range(1000, 1200))
 """The seeds of the randomized set (every figure reproducible from them)."""
+GROUPS: dict[str, tuple[str, ...]] = {
+    'servo': ('servo_gain_scale', 'servo_damping_scale', 'armature', 'frictionloss',
+              'servo_torque_limit', 'backlash', 'encoder_ticks'),
+    'timing': ('command_latency', 'latency_jitter', 'joint_state_period', 'joint_state_delay',
+               'imu_period', 'imu_delay'),
+    'latency': ('command_latency', 'latency_jitter'),
+    'sensor_timing': ('joint_state_period', 'joint_state_delay', 'imu_period', 'imu_delay'),
+    'noise_and_mass': ('gyro_noise', 'gyro_bias', 'accel_noise', 'link_mass_spread',
+                       'torso_com_x', 'torso_com_y'),
+    'floor': ('friction', 'pyramidal_cone', 'contact_condim', 'contact_timeconst', 'solimp_d0',
+              'floor_tilt', 'bump_height'),
+}
+"""Named groups of drawn parameters, for putting a whole group back to nominal."""
 HELD_OUT_SEEDS = tuple(range(9000, 9040))
 """Seeds kept aside from all tuning: run only with ``--held-out``."""
 KINDS = ('forward', 'backward', 'sideways', 'turn in place', 'diagonal', 'walk and turn',
@@ -163,6 +179,41 @@ def draw(seed: int, duration: float = 60.0) -> Draw:
     values: dict[str, Any] = {name: rng.uniform(*bounds) for name, bounds in RANGES.items()}
     values.update({name: rng.choice(options) for name, options in CHOICES.items()})
     return Draw(seed, values, sim_config(values, seed), transition_schedule(seed, duration))
+
+
+def nominal_names(names: list[str]) -> tuple[str, ...]:
+    """
+    Return drawn parameter names, with group names (:data:`GROUPS`) expanded.
+
+    :param names: parameter or group names.
+    :return: the parameter names, each once.
+    :raises ValueError: for a name that is neither.
+    """
+    expanded: list[str] = []
+    for name in names:
+        members = GROUPS.get(name, (name,))
+        for member in members:
+            if member not in RANGES and member not in CHOICES:
+                raise ValueError(f'{name} is neither a drawn parameter nor a group '
+                                 f'({", ".join(GROUPS)})')
+            if member not in expanded:
+                expanded.append(member)
+    return tuple(expanded)
+
+
+def with_nominal(trial: Draw, names: tuple[str, ...]) -> Draw:
+    """
+    Return a draw with some of its parameters back at their nominal values.
+
+    Which parameter makes the randomized robots fall, by removing it: a fall rate by range
+    bin cannot say where falls need two parameters off at once.
+
+    :param trial: the draw.
+    :param names: the parameters put back (:func:`nominal_names`).
+    :return: the same seed and schedule, the robot without those variations.
+    """
+    values = {k: v for k, v in trial.values.items() if k not in names}
+    return Draw(trial.seed, values, sim_config(values, trial.seed), trial.schedule)
 
 
 def extremes(duration: float = 60.0, schedule_seeds: tuple[int, ...] = (1, 2)
@@ -435,11 +486,18 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--out', type=Path, default=None, help='folder for the plot')
     parser.add_argument('--set', action='append', default=[], metavar='FIELD=VALUE',
                         help='change a controller field, e.g. legs.com_gain=0.1 (a sweep)')
+    parser.add_argument('--nominal-params', nargs='+', default=[], metavar='NAME',
+                        help='drawn parameters or groups (' + ', '.join(GROUPS) + ') put '
+                        'back to nominal in every draw (which ones make it fall)')
     args = parser.parse_args(argv)
     try:
         overrides = parse_overrides(args.set)
+        kept_nominal = nominal_names(args.nominal_params)
     except ValueError as error:
         parser.error(str(error))
+    if kept_nominal and (args.extremes or args.nominal):
+        parser.error('--nominal-params changes the randomized draws: not with --extremes or '
+                     '--nominal')
     pool_of_seeds = HELD_OUT_SEEDS if args.held_out else TRIAL_SEEDS
     seeds = pool_of_seeds[args.first:args.first + args.count]
     if args.extremes:
@@ -448,7 +506,7 @@ def main(argv: list[str] | None = None) -> int:
         trials = [Draw(s, {}, SimConfig(seed=s), transition_schedule(s, args.duration))
                   for s in seeds]
     else:
-        trials = [draw(s, args.duration) for s in seeds]
+        trials = [with_nominal(draw(s, args.duration), kept_nominal) for s in seeds]
     print(f'{"seed":>6s} {"fell":>6s} {"v err":>7s} {"tilt":>6s} {"slip":>6s} {"clip":>6s} '
           f'{"push":>6s}\n{"":6s} {"[s]":>6s} {"[%]":>7s} {"[deg]":>6s} {"[mm]":>6s} '
           f'{"[%]":>6s}', flush=True)

@@ -2,7 +2,7 @@
 The soak: the nodes for a long sim-time run under changing commands, watched over time.
 
 Usage: ``python -m mpc_walking.tools.soak [--duration 3600] [--report 60] [--seed N]
-[--compensation] [--param NODE:NAME:=VALUE ...]``. walk_planner,
+[--compensation] [--param NODE:NAME:=VALUE ...] [--physics]``. walk_planner,
 leg_ik and the kinematic robot (``mpc_walking.harness.node_graph``) walk on sim time under
 random commands within the limits (4-8 s each, stops among them), with a clock jump back
 and a planner restart along the way. Every ``--report`` seconds of sim time it prints the
@@ -12,7 +12,8 @@ one, not starting from the stance), the planner's fallback plans since it (re)st
 mode, and the joint commands that were NaN or outside the limits. leg_ik runs without its
 servo compensation unless ``--compensation`` (the kinematic robot's joints are where
 commanded: it reads the compensation back as joint motion).
-The physical simulator has no part here: its pushes belong to the push-recovery trials.
+``--physics`` runs the physics soak instead (:mod:`mpc_walking.sim.physics_soak`:
+mujoco_sim and the node processes, restarts, a plan outage, pushes).
 """
 
 from __future__ import annotations
@@ -131,7 +132,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--param', action='append', default=[], metavar='NODE:NAME:=VALUE',
                         type=_override, help='a parameter of walk_planner or leg_ik, e.g. '
                         'walk_planner:feedback_velocity_gain:=0.0 (repeatable)')
+    parser.add_argument('--physics', action='store_true',
+                        help='mujoco_sim and the nodes as processes with their shipped files '
+                        '(mpc_walking.sim.physics_soak: restarts, an outage, pushes)')
     args = parser.parse_args(argv)
+    if args.physics:
+        if args.param or args.compensation:
+            parser.error('--physics runs the shipped parameter files: no --param or '
+                         '--compensation')
+        from mpc_walking.sim import physics_soak  # (the simulator only for this run)
+        return physics_soak.main(['--duration', str(args.duration), '--report',
+                                  str(args.report), '--seed', str(args.seed)])
     nodes: dict[str, dict[str, ParameterValue]] = {'walk_planner': {}, 'leg_ik': {}}
     for node, name, value in args.param:
         nodes[node][name] = value

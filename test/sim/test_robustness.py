@@ -50,6 +50,22 @@ def test_the_extremes_set_each_parameter_alone_to_each_end():
     assert len(ends) == 2 * len(varied)
 
 
+def test_parameters_put_back_to_nominal_leave_the_rest_of_the_draw():
+    trial = robustness.draw(1007)
+    names = robustness.nominal_names(['servo', 'gyro_bias'])
+    assert names == (*robustness.GROUPS['servo'], 'gyro_bias')
+    kept = robustness.with_nominal(trial, names)
+    nominal = SimConfig()
+    assert kept.schedule == trial.schedule and kept.seed == trial.seed
+    assert kept.sim.servo_gain_scale == nominal.servo_gain_scale
+    assert kept.sim.encoder_ticks == nominal.encoder_ticks
+    assert kept.sim.gyro_bias == nominal.gyro_bias
+    assert kept.sim.command_latency == trial.sim.command_latency != nominal.command_latency
+    assert set(trial.values) - set(kept.values) == set(names)
+    with pytest.raises(ValueError, match='neither a drawn parameter nor a group'):
+        robustness.nominal_names(['servo_gain'])
+
+
 def test_the_wilson_interval_brackets_the_rate():
     low, high = robustness.wilson_interval(2, 200)
     assert low < 0.01 < high < 0.04
