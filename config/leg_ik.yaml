@@ -20,7 +20,7 @@ leg_ik:
     quick_swing_duration: 0.35
     blend_time: 0.1
     com_iterations: 1
-    plan_timeout: 0.5
+    plan_timeout: 1.5
     startup_ramp_time: 2.0
     startup_wait: 0.5
     # servo model: commands lead the servos' lag and hold against gravity

@@ -39,6 +39,8 @@ class PlannerCounters:
     commands_received: int = 0
     measurements_received: int = 0
     deadline_misses: int = 0
+    caught_up_samples: int = 0
+    """MPC samples planned without publishing after a stall, to be where the legs are."""
     fallback_plans: int = 0
     rejected_commands: int = 0
     clamped_commands: int = 0
@@ -245,6 +247,7 @@ def planner_status(plan: WalkPlan, counters: PlannerCounters, requested: Velocit
         'deadline_misses': str(counters.deadline_misses),
         'fallback_plans': str(counters.fallback_plans),
         'restands': str(counters.restands),
+        'caught_up_samples': str(counters.caught_up_samples),
         'commanded_velocity': _command(requested),
         'achievable_velocity': _command(achievable),
         'reference_velocity': _command(reference),

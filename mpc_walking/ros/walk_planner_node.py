@@ -8,6 +8,7 @@ throttled warning and counted in /diagnostics; a failed QP still yields a finite
 
 from __future__ import annotations
 
+import math
 import time
 from typing import Any
 
@@ -57,6 +58,7 @@ from nav_msgs.msg import Odometry
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.parameter import Parameter
+from rclpy.time import Time
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import String
 from std_srvs.srv import SetBool, Trigger
@@ -153,7 +155,8 @@ class WalkPlannerNode(ManagedNode):
         self.create_service(Trigger, 'walk/stop', self._on_stop)
         # Every tick between two samples only looks for a push (and re-plans if found).
         self._ticks_per_sample = max(1, round(node.replan_rate * config.sample_period))
-        self._tick = self._ticks_per_sample - 1
+        self._tick = 0
+        """Ticks since the last sample (a re-plan between samples starts that far in)."""
         self._reference = VelocityCommand()
         self._timer = self.create_timer(config.sample_period / self._ticks_per_sample,
                                         self._on_timer)
@@ -189,7 +192,6 @@ class WalkPlannerNode(ManagedNode):
     def resume(self) -> None:
         """Start the MPC cycle afresh: the time inactive is no missed deadline."""
         self._last_cycle = None
-        self._tick = self._ticks_per_sample - 1
 
     # Callbacks: convert and store.
     def _on_cmd_vel(self, msg: Twist | TwistStamped) -> None:
@@ -294,21 +296,35 @@ class WalkPlannerNode(ManagedNode):
         if now is None:
             return
         self.counters.ticks += 1
-        self._tick = (self._tick + 1) % self._ticks_per_sample
-        if self._tick:
-            self._look_for_push(now)
-            return
         period = self.planner.config.sample_period
-        if self._last_cycle is not None and now - self._last_cycle > 1.5 * period:
-            self.counters.deadline_misses += 1
-        dt = period if self._last_cycle is None else min(now - self._last_cycle, 2 * period)
-        self._last_cycle = now
+        tick = period / self._ticks_per_sample
+        # Samples are instants of a grid (the first cycle's time plus whole periods), not
+        # counted ticks: after a stall the first tick comes late, off the grid.
+        missed, at = 0, now
+        if self._last_cycle is not None:
+            elapsed = now - self._last_cycle
+            if elapsed < period - tick / 2.0:
+                self._tick = max(1, round(elapsed / tick))
+                self._look_for_push(now)
+                return
+            samples = max(1, math.floor((elapsed + tick / 2.0) / period))
+            at = self._last_cycle + samples * period
+            missed = samples - 1
+            if elapsed > 1.5 * period:
+                self.counters.deadline_misses += 1
+        self._tick = 0
+        dt = period if self._last_cycle is None else min(at - self._last_cycle, 2 * period)
+        self._last_cycle = at
         self._apply_pending_parameters()
         if self._gate_changed and not self._gate.passes:
             # At once, not at the next cmd_vel: the reference ramps down to zero.
             self._filter.receive(VelocityCommand(), now)
         self._gate_changed = False
         reference = self._reference = self._filter.update(now, dt)
+        if missed:
+            # The process stalled: the legs kept tracking the last plan, which walked on.
+            self.counters.fallback_plans += self.planner.catch_up(reference, missed)
+            self.counters.caught_up_samples += missed
         if self._legs_refuse:
             self._legs_refuse = False
             if self.planner.state.mode is not GaitMode.STANDING:
@@ -330,7 +346,7 @@ class WalkPlannerNode(ManagedNode):
             self.counters.fallback_plans += 1
             self._log.warning('fallback', f'plan {plan.status.value}, not the optimum of the '
                               f'QP (solver: {plan.solve_status.value})')
-        self._publish(plan, now)
+        self._publish(plan, now, at)
         self._publish_state(reference)
         elapsed = time.perf_counter() - start
         if elapsed > period:
@@ -384,12 +400,15 @@ class WalkPlannerNode(ManagedNode):
             self.counters.fallback_plans += 1
         self._publish(plan, now)
 
-    def _publish(self, plan: WalkPlan, now: float) -> None:
+    def _publish(self, plan: WalkPlan, now: float, at: float | None = None) -> None:
+        """Publish a plan that starts at ``at`` (default: now), on the node's timeline [s]."""
         if not plan.is_finite:
             # Never reached by construction; guards the motors if it ever is.
             self._log.error('non-finite', 'non-finite plan not published')
             return
-        stamp = self.get_clock().now().to_msg()
+        clock = self.get_clock().now().nanoseconds
+        lead = 0 if at is None else round((now - at) * 1e9)
+        stamp = Time(nanoseconds=clock - lead).to_msg()
         config = self.planner.config
         # Written as CDR bytes: the same messages at a tenth of the cost of message objects.
         self._com_pub.publish(com_trajectory_bytes(plan.trajectory, stamp, self._frame))

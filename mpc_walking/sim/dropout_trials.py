@@ -1,24 +1,27 @@
 """
 The plans stop mid-walk (a planner that died): leg_ik lands the step, closes its stance.
 
-Usage: ``python -m mpc_walking.sim.dropout_trials``. Walks on the simulated robot under a
-few commands, the plans stop reaching the legs at several phases of the gait, and for each
-run prints whether it fell, how far the final stance is from the standing one (the feet's
-placement relative to each other), the largest foot slip and the time until standing.
+Usage: ``python -m mpc_walking.sim.dropout_trials [--set FIELD=VALUE]``. Walks on the
+simulated robot under a few commands, the plans stop reaching the legs at several phases of
+the gait, and for each run prints whether it fell, how far the final stance is from the
+standing one (the feet's placement relative to each other), the largest foot slip and the
+time until standing.
 """
 
 from __future__ import annotations
 
 import argparse
 from concurrent.futures import ProcessPoolExecutor
+from functools import partial
 import sys
 
 from mpc_walking.core.geometry import rotate_planar, wrap_angle
 from mpc_walking.core.walk_types import VelocityCommand
 from mpc_walking.sim.config import SimConfig
 from mpc_walking.sim.metrics import max_slip
+from mpc_walking.sim.robustness import controller_setup, parse_overrides
 from mpc_walking.sim.schedule import constant
-from mpc_walking.sim.walking_loop import ControllerSetup, WalkingLoop
+from mpc_walking.sim.walking_loop import WalkingLoop
 import numpy as np
 
 COMMANDS = {
@@ -30,18 +33,20 @@ COMMANDS = {
 }
 DROPOUTS = (6.0, 6.13, 6.27, 6.41)
 """Times the plans stop [s]: spread over one step of the shipped gait."""
-RUN_TIME = 11.0
+RUN_TIME = 13.0
 
 
-def run_dropout(case: tuple[str, float]) -> tuple[str, float, float | None, float, float, float]:
+def run_dropout(case: tuple[str, float], overrides: tuple[tuple[str, float], ...] = ()
+                ) -> tuple[str, float, float | None, float, float, float]:
     """
     Walk, stop the plans, and measure the return to standing.
 
     :param case: command name, dropout time [s].
+    :param overrides: controller fields changed from the shipped ones (a sweep).
     :return: (command, dropout, fell at, stance error [m], max slip [m], standing after [s]).
     """
     name, dropout = case
-    loop = WalkingLoop(ControllerSetup(), SimConfig())
+    loop = WalkingLoop(controller_setup(overrides), SimConfig())
     schedule = constant(COMMANDS[name], RUN_TIME, settle=3.0)
     log = loop.run(schedule, plans_until=dropout)
     truth = loop.sim.ground_truth()
@@ -65,10 +70,16 @@ def main(argv: list[str] | None = None) -> int:
     """
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--jobs', type=int, default=2, help='parallel processes')
+    parser.add_argument('--set', action='append', default=[], metavar='FIELD=VALUE',
+                        help='change a controller field, e.g. legs.supervisor.plan_timeout=1.5')
     args = parser.parse_args(argv)
+    try:
+        overrides = parse_overrides(args.set)
+    except ValueError as wrong:
+        parser.error(str(wrong))
     cases = [(name, t) for name in COMMANDS for t in DROPOUTS]
     with ProcessPoolExecutor(max(1, args.jobs)) as pool:
-        results = list(pool.map(run_dropout, cases))
+        results = list(pool.map(partial(run_dropout, overrides=overrides), cases))
     print(f'{"command":16s} {"plans stop":>10s} {"fell":>6s} {"stance err":>10s} '
           f'{"slip":>6s} {"standing":>9s}')
     print(f'{"":16s} {"[s]":>10s} {"[s]":>6s} {"[mm]":>10s} {"[mm]":>6s} {"after [s]":>9s}')

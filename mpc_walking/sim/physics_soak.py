@@ -16,7 +16,8 @@ within the hold that the torso's forward speed over one step (``sim/ground_truth
 was below half the held speed. Every ``--report`` seconds of sim time it prints a row: the
 wall time, each process's resident memory, falls (``sim/ground_truth``: torso below 0.15 m
 or tilted beyond 50 deg), joint commands NaN or outside the URDF's limits, the planner's fallback
-plans and re-stands, leg_ik's refused plans, pushes detected. The sim owns the clock here:
+plans and re-stands, leg_ik's refused plans (not continuing the tracked one / not from its
+stance / while it closes its stance), pushes detected. The sim owns the clock here:
 the kinematic soak (``python -m mpc_walking.tools.soak``) is where the clock jumps.
 """
 
@@ -117,10 +118,13 @@ def _rss(pid: int) -> float:
     return float('nan')
 
 
-def refused_plans(legs: dict[str, str]) -> int:
-    """Return leg_ik's refused plans from its diagnostics' values (0 before any)."""
-    return sum(int(legs.get(f'plans_{name}', '0'))
-               for name in ('not_continuous', 'not_at_stance', 'closing_stance'))
+REFUSALS = ('not_continuous', 'not_at_stance', 'closing_stance')
+"""leg_ik's plan decisions that refuse a plan, as its diagnostics name them."""
+
+
+def refused_plans(legs: dict[str, str]) -> str:
+    """Return leg_ik's refused plans by kind, ``REFUSALS`` in order (0 before any)."""
+    return '/'.join(legs.get(f'plans_{name}', '0') for name in REFUSALS)
 
 
 class PhysicsSoak:
@@ -214,7 +218,7 @@ class PhysicsSoak:
         memory = ' '.join(f'{_rss(p.pid):6.1f}' for p in self.processes.values())
         return (f'{w.now:7.0f} {wall:6.0f} {memory} {len(w.falls):5d} {w.commands:8d} '
                 f'{w.unsafe_commands:6d} {planner.get("fallback_plans", "-"):>8s} '
-                f'{planner.get("restands", "-"):>8s} {refused_plans(legs):7d} '
+                f'{planner.get("restands", "-"):>8s} {refused_plans(legs):>8s} '
                 f'{planner.get("pushes_detected", "-"):>6s} {legs.get("state", "-"):>14s}')
 
 
@@ -261,7 +265,7 @@ def run(duration: float, report: float, seed: int = 0) -> bool:
     node.create_subscription(DiagnosticArray, '/diagnostics', soak.on_diagnostics,
                              qos.DIAGNOSTICS)
     print(f'{"sim":>7s} {"wall":>6s} {"RSS sim / planner / leg_ik [MiB]":>20s} {"falls":>5s} '
-          f'{"commands":>8s} {"unsafe":>6s} {"fallback":>8s} {"restands":>8s} {"refused":>7s} '
+          f'{"commands":>8s} {"unsafe":>6s} {"fallback":>8s} {"restands":>8s} {"refused":>8s} '
           f'{"pushes":>6s} {"leg_ik":>14s}', flush=True)
     start = time.monotonic()
     next_row = report

@@ -192,7 +192,7 @@ def plans_stop_mid_stride(graph: Graph) -> Outcome:
     graph.run(4.23, twist(0.15, 0.05, 0.2))
     graph.stop_planner(graph.planner)
     states = []
-    for _ in range(80):
+    for _ in range(120):   # plan_timeout, the step's end and the closing step: 4.2 s
         graph.run(0.05)
         states.append(graph.leg_ik.supervisor.state.value)
     order = list(dict.fromkeys(states))

@@ -12,14 +12,33 @@ def _resumed(graph, seconds=6.0):
             and graph.planner.planner.state.mode is GaitMode.WALKING)
 
 
+def test_a_planner_stalled_for_a_second_is_continued_without_a_stop():
+    graph = Graph(history=False)
+    try:
+        graph.run(3.0)
+        graph.run(5.0, twist(0.1))
+        graph.ros.executor.remove_node(graph.planner)   # no plans for 1 s (timeout 1.5 s)
+        graph.run(1.0)
+        assert graph.leg_ik.supervisor.state is ServoState.TRACKING   # on the last plan
+        graph.ros.executor.add_node(graph.planner)
+        graph.run(0.2, twist(0.1))
+        decisions = graph.leg_ik.supervisor.decisions
+        assert graph.planner.counters.caught_up_samples >= 8
+        assert graph.leg_ik.supervisor.plan_decision is PlanDecision.ACCEPTED
+        assert sum(decisions.values()) == decisions[PlanDecision.ACCEPTED]   # none refused
+        assert _resumed(graph, 2.0) and graph.planner.counters.restands == 0
+    finally:
+        graph.close()
+
+
 def test_walking_resumes_after_a_plan_outage_longer_than_the_timeout():
     graph = Graph(history=False)
     try:
         graph.run(3.0)
         graph.run(5.0, twist(0.1))
         assert graph.leg_ik.supervisor.state is ServoState.TRACKING
-        graph.ros.executor.remove_node(graph.planner)   # no plans for 1 s (timeout 0.5 s)
-        graph.run(1.0)
+        graph.ros.executor.remove_node(graph.planner)   # no plans for 2 s (timeout 1.5 s)
+        graph.run(2.0)
         assert graph.leg_ik.supervisor.state is not ServoState.TRACKING
         graph.ros.executor.add_node(graph.planner)
         assert _resumed(graph)

@@ -63,7 +63,8 @@ def test_a_robot_that_never_slows_down_walked_on_at_once():
     assert watch.not_walking('plan outage') == 0.0
 
 
-def test_refused_plans_add_up_leg_ik_refusals_from_its_diagnostics():
-    assert refused_plans({}) == 0
+def test_refused_plans_are_leg_ik_refusals_by_kind_from_its_diagnostics():
+    assert refused_plans({}) == '0/0/0'
     assert refused_plans({'plans_accepted': '90', 'plans_not_continuous': '3',
-                          'plans_not_at_stance': '2', 'plans_closing_stance': '4'}) == 9
+                          'plans_not_at_stance': '2', 'plans_closing_stance': '4'}) == '3/2/4'
+

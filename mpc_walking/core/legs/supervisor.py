@@ -35,6 +35,11 @@ MAX_PENDING = 4
 """Plans kept between two ticks (more only arrive when the servo loop stalls)."""
 COMMAND_RATE_FACTOR = 2.0
 """With the servo compensation, a command moves at most this many joint speed limits."""
+SILENT_PLANNER = 0.3
+"""A tracked plan not renewed for this long while plans that do not continue it arrive:
+its planner is gone (a planner sends one every 0.1 s), and another speaks, a restarted one.
+The tracked plan is then over, as after ``plan_timeout``: the step ends, the stance closes
+[s]."""
 
 
 class PoseSolver(Protocol):
@@ -89,14 +94,18 @@ class SupervisorConfig:
     Timing of the supervisor.
 
     :param period: servo period [s].
-    :param plan_timeout: a trajectory older than this is stale [s].
+    :param plan_timeout: a trajectory older than this is stale [s]. 1.5 s, half the
+        plan's horizon: a planner stalled for up to about a second (a 1 s outage) is
+        tracked on its last plan and continued by its next one, without closing the
+        stance; at 0.5 s such an outage stopped the walk for 2.3 s (the closing step and
+        a start from standing; ``docs/faults.md``).
     :param startup_ramp_time: duration of the start-up ramp to standing [s].
     :param startup_wait: how long to wait for a joint state before starting from the
         standing pose itself [s].
     """
 
     period: float = 0.005
-    plan_timeout: float = 0.5
+    plan_timeout: float = 1.5
     startup_ramp_time: float = 2.0
     startup_wait: float = 0.5
 
@@ -352,6 +361,9 @@ class LegSupervisor:
         tracked = self.sampler.trajectory
         if self._received_at is not None and tracked is not None:
             if not continues(tracked, plan, now):
+                if now - self._received_at > SILENT_PLANNER:
+                    self._received_at = min(self._received_at,
+                                            now - self.config.plan_timeout)
                 return PlanDecision.NOT_CONTINUOUS
             self.sampler.set_trajectory(plan, now)
         else:

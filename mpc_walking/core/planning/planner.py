@@ -34,7 +34,7 @@ from mpc_walking.core.planning.recovery_policy import RecoveryPolicy, StepChoice
 from mpc_walking.core.planning.replan_timing import ReplanTiming
 from mpc_walking.core.planning.solve_ladder import CORRECTION_SHARES, SolveLadder
 from mpc_walking.core.planning.standing_cycle import StandingCycle
-from mpc_walking.core.planning.walk_plan import WalkPlan
+from mpc_walking.core.planning.walk_plan import PlanStatus, WalkPlan
 from mpc_walking.core.planning.walking_cycle import WalkingCycle
 from mpc_walking.core.planning.walking_qp import MpcInputs, WalkingQp, WalkingQpBuilder
 from mpc_walking.core.walk_types import Footstep, GaitMode, VelocityCommand
@@ -285,6 +285,25 @@ class WalkPlanner:
         self._uncorrected = None
         self._timing.planned(before, plan.jerks[0])
         return plan
+
+    def catch_up(self, command: VelocityCommand, samples: int) -> int:
+        """
+        Advance the plan over samples whose cycles did not run (a stalled process).
+
+        Each plan is published from the time of its cycle: after a stall, the state must be
+        where the plan that the legs kept tracking has it now, or the next plan does not
+        continue that one. Beyond the horizon that plan has ended: start over standing.
+
+        :param command: the velocity reference the missed cycles would have followed.
+        :param samples: how many sample cycles were missed.
+        :return: how many of the catch-up plans were not the optimum of their QP.
+        """
+        if samples <= 0:
+            return 0
+        if samples >= self.config.horizon_samples:
+            self.stand_again()
+            return 0
+        return sum(self.step(command).status is not PlanStatus.OPTIMAL for _ in range(samples))
 
     def _plan_cycle(self, command: VelocityCommand) -> WalkPlan:
         # This cycle's measured state after a push, if any; used once, standing only.

@@ -178,3 +178,22 @@ def test_standing_only_a_plan_that_starts_from_the_stance_is_entered():
     assert pose.restarts == restarts + 1
     assert commands[-1].state is ServoState.TRACKING
     np.testing.assert_allclose([c.positions for c in commands], 0.0, atol=1e-6)
+
+
+def test_plans_from_another_planner_once_the_tracked_one_fell_silent_end_the_tracked_plan():
+    supervisor = _supervisor(startup_wait=0.0, startup_ramp_time=0.0, plan_timeout=1.5)
+    config = MpcConfig()
+    planner = WalkPlanner(config, *standing_feet(config))
+    _tracking(supervisor, planner, 6)
+    left, right = standing_feet(config)
+    restarted = WalkPlanner(config, replace(left, x=4.4), replace(right, x=4.4),
+                            start_time=planner.state.time)
+    t = planner.state.time
+    states = []
+    for k in range(6):   # the tracked planner silent, the restarted one speaking
+        supervisor.receive(restarted.step(VelocityCommand()).trajectory)
+        states += [c.state for c in _run(supervisor, t + 0.1 * k, 0.1)]
+    assert supervisor.decisions[PlanDecision.NOT_CONTINUOUS] >= 3
+    # Within 0.3 s of silence still tracked; then over, well before plan_timeout.
+    assert states[0] is ServoState.TRACKING
+    assert states[-1] in (ServoState.FINISHING_STEP, ServoState.RETURNING)

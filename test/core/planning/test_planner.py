@@ -154,3 +154,29 @@ def test_the_step_in_progress_lands_where_its_own_command_puts_it():
     after = planner.step(VelocityCommand())
     assert planner.state.step_command == VelocityCommand()
     assert abs(after.footsteps[0].y - planner.state.support.y) == pytest.approx(0.1, abs=0.02)
+
+
+def test_catching_up_after_a_stall_lands_where_the_uninterrupted_plan_is():
+    def walked(stall):
+        planner = WalkPlanner(ROBOT_GAIT, *standing_feet(ROBOT_GAIT))
+        command = VelocityCommand(0.1, 0.0, 0.0)
+        for _ in range(20):
+            planner.step(command)
+        assert planner.catch_up(command, stall) == 0   # every catch-up plan optimal
+        for _ in range(8 - stall):
+            planner.step(command)
+        return planner
+
+    steady, stalled = walked(0), walked(8)
+    assert stalled.state.time == pytest.approx(steady.state.time)
+    assert stalled.state.mode is steady.state.mode is GaitMode.WALKING
+    assert np.allclose(stalled.com_state, steady.com_state, atol=1e-9)
+
+
+def test_a_stall_beyond_the_horizon_starts_over_standing():
+    planner = WalkPlanner(ROBOT_GAIT, *standing_feet(ROBOT_GAIT))
+    for _ in range(20):
+        planner.step(VelocityCommand(0.1, 0.0, 0.0))
+    assert planner.state.mode is GaitMode.WALKING
+    planner.catch_up(VelocityCommand(0.1, 0.0, 0.0), ROBOT_GAIT.horizon_samples)
+    assert planner.state.mode is GaitMode.STANDING
