@@ -110,6 +110,7 @@ class WalkPlannerNode(ManagedNode):
         self._time = NodeTime(self, config.sample_period)
         self.counters = PlannerCounters()
         self._last_cycle: float | None = None
+        self._clock_jumps = 0
         self._joints: JointMeasurement | None = None
         self._imu: ImuMeasurement | None = None
         model = self.robot_model = robot_model(settings.robot, self)
@@ -301,6 +302,11 @@ class WalkPlannerNode(ManagedNode):
         # Samples are instants of a grid (the first cycle's time plus whole periods), not
         # counted ticks: after a stall the first tick comes late, off the grid.
         missed, at = 0, now
+        if self._time.timeline.jumps != self._clock_jumps:
+            # The clock jumped back: the timeline credited a step, not the tick's time, so
+            # the grid starts again from this tick (plans stamped at the clock's time).
+            self._clock_jumps = self._time.timeline.jumps
+            self._last_cycle = None
         if self._last_cycle is not None:
             elapsed = now - self._last_cycle
             if elapsed < period - tick / 2.0:
@@ -346,7 +352,7 @@ class WalkPlannerNode(ManagedNode):
             self.counters.fallback_plans += 1
             self._log.warning('fallback', f'plan {plan.status.value}, not the optimum of the '
                               f'QP (solver: {plan.solve_status.value})')
-        self._publish(plan, now, at)
+        self._publish(plan, now, min(at, now))   # (a tick early by jitter: never ahead)
         self._publish_state(reference)
         elapsed = time.perf_counter() - start
         if elapsed > period:

@@ -207,6 +207,7 @@ class PhysicsSoak:
         down = pose.position.z < FALL_HEIGHT or tilt_of(pose.orientation) > FALL_TILT
         if down and not self.watch.fallen and stamp > 1.0:
             self.watch.falls.append(stamp)
+            print(f'fell at {stamp:.1f} s (command {self.command_at(stamp)})', flush=True)
         self.watch.fallen = down
         q, v = pose.orientation, msg.twist.twist.linear
         yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))

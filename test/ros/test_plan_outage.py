@@ -61,3 +61,19 @@ def test_walking_resumes_after_leg_ik_restarts_mid_walk():
         assert graph.non_finite == graph.out_of_limits == 0
     finally:
         graph.close()
+
+
+def test_after_the_clock_jumps_back_every_plan_continues_the_tracked_one():
+    graph = Graph(history=False, compensation=True)
+    try:
+        graph.run(3.0)
+        graph.run(4.0, twist(0.1, 0.0, 0.2))
+        graph.run(3.0)
+        graph.jump_clock(-30.0)   # the planner's timeline credits a whole sample across it
+        graph.run(2.0)
+        graph.run(6.0, twist(0.1, 0.0, 0.2))
+        decisions = graph.leg_ik.supervisor.decisions
+        assert decisions[PlanDecision.ACCEPTED] > 150
+        assert sum(decisions.values()) == decisions[PlanDecision.ACCEPTED]
+    finally:
+        graph.close()
