@@ -43,7 +43,7 @@ from mpc_walking.core.walk_types import VelocityCommand
 from mpc_walking.ros import qos
 from mpc_walking.ros.robot_description import robot_description_path
 from mpc_walking.sim.config import SimConfig
-from mpc_walking.sim.process_trials import node_commands, tilt_of
+from mpc_walking.sim.process_trials import node_commands, stop_process, tilt_of
 from mpc_walking.sim.robustness import transition_schedule
 from mpc_walking.sim.simulator import FALL_HEIGHT, FALL_TILT
 from nav_msgs.msg import Odometry
@@ -164,13 +164,7 @@ class PhysicsSoak:
 
     def restart(self, name: str) -> None:
         """Stop a node's process (SIGINT) and start it again."""
-        process = self.processes[name]
-        process.send_signal(signal.SIGINT)
-        try:
-            process.wait(timeout=10.0)
-        except subprocess.TimeoutExpired:
-            process.kill()
-            process.wait()
+        stop_process(self.processes[name])
         self.processes[name] = self._start(name)
 
     def command_at(self, now: float) -> VelocityCommand:
@@ -301,14 +295,7 @@ def run(duration: float, report: float, seed: int = 0) -> bool:
         executor.remove_node(node)
         node.destroy_node()   # type: ignore[no-untyped-call]
         try_shutdown(context=context)
-        codes: dict[str, int | None] = {}
-        for name, process in soak.processes.items():
-            process.send_signal(signal.SIGINT)
-            try:
-                codes[name] = process.wait(timeout=10.0)
-            except subprocess.TimeoutExpired:
-                process.kill()
-                codes[name] = None
+        codes = {name: stop_process(process) for name, process in soak.processes.items()}
     print(soak.row(time.monotonic() - start))
     resumed = True
     for name, at in soak.faults:

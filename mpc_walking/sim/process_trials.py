@@ -118,6 +118,24 @@ def node_commands(sim: SimConfig, overrides: dict[str, list[str]] | None = None
     return commands
 
 
+def stop_process(process: subprocess.Popen[bytes], timeout: float = 10.0) -> int | None:
+    """
+    Stop a node's process as a user does (SIGINT), killing it if it does not exit.
+
+    :param process: the process.
+    :param timeout: how long it may take to exit [s].
+    :return: its exit code, or None when it had to be killed.
+    """
+    if process.poll() is None:
+        process.send_signal(signal.SIGINT)
+    try:
+        return process.wait(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        process.wait()
+        return None
+
+
 def run_trial(trial: robustness.Draw, env: dict[str, str], wall_limit: float,
               overrides: dict[str, list[str]] | None = None) -> ProcessRun:
     """
@@ -175,15 +193,7 @@ def run_trial(trial: robustness.Draw, env: dict[str, str], wall_limit: float,
         executor.remove_node(node)
         node.destroy_node()
         try_shutdown(context=context)
-        codes: dict[str, int | None] = {}
-        for name, process in processes.items():
-            if process.poll() is None:
-                process.send_signal(signal.SIGINT)
-            try:
-                codes[name] = process.wait(timeout=10.0)
-            except subprocess.TimeoutExpired:
-                process.kill()
-                codes[name] = None
+        codes = {name: stop_process(process) for name, process in processes.items()}
     return ProcessRun(trial.seed, state['fell'], float(state['now'] or 0.0), codes,
                       time.monotonic() - start)
 

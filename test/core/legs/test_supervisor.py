@@ -133,15 +133,20 @@ def _tracking(supervisor, planner, cycles, command=WALK):
     return commands
 
 
+def _planner_elsewhere(config, planner):
+    """Return a planner standing in a world 4.4 m from ``planner``'s, at its time."""
+    left, right = standing_feet(config)
+    return WalkPlanner(config, replace(left, x=4.4), replace(right, x=4.4),
+                       start_time=planner.state.time)
+
+
 def test_a_plan_that_does_not_continue_the_tracked_one_is_refused():
     supervisor = _supervisor(startup_wait=0.0, startup_ramp_time=0.0)
     config = MpcConfig()
     planner = WalkPlanner(config, *standing_feet(config))
     _tracking(supervisor, planner, 6)
     # A second planner on the same topics, its world 4.4 m away, interleaved with the first.
-    left, right = standing_feet(config)
-    other = WalkPlanner(config, replace(left, x=4.4), replace(right, x=4.4),
-                        start_time=planner.state.time)
+    other = _planner_elsewhere(config, planner)
     commands = []
     for _ in range(6):
         supervisor.receive(other.step(VelocityCommand(0.1)).trajectory)
@@ -185,9 +190,7 @@ def test_plans_from_another_planner_once_the_tracked_one_fell_silent_end_the_tra
     config = MpcConfig()
     planner = WalkPlanner(config, *standing_feet(config))
     _tracking(supervisor, planner, 6)
-    left, right = standing_feet(config)
-    restarted = WalkPlanner(config, replace(left, x=4.4), replace(right, x=4.4),
-                            start_time=planner.state.time)
+    restarted = _planner_elsewhere(config, planner)
     t = planner.state.time
     states = []
     for k in range(6):   # the tracked planner silent, the restarted one speaking
