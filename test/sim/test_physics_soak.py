@@ -67,4 +67,3 @@ def test_refused_plans_are_leg_ik_refusals_by_kind_from_its_diagnostics():
     assert refused_plans({}) == '0/0/0'
     assert refused_plans({'plans_accepted': '90', 'plans_not_continuous': '3',
                           'plans_not_at_stance': '2', 'plans_closing_stance': '4'}) == '3/2/4'
-

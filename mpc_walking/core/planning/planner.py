@@ -290,9 +290,9 @@ class WalkPlanner:
         """
         Advance the plan over samples whose cycles did not run (a stalled process).
 
-        Each plan is published from the time of its cycle: after a stall, the state must be
-        where the plan that the legs kept tracking has it now, or the next plan does not
-        continue that one. Beyond the horizon that plan has ended: start over standing.
+        Each plan starts at its sample's time: after a stall, the state must be where the
+        plan that the legs kept tracking has it at the next sample, or the next plan does
+        not continue that one. Beyond the horizon that plan has ended: start over standing.
 
         :param command: the velocity reference the missed cycles would have followed.
         :param samples: how many sample cycles were missed.
