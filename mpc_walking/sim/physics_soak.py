@@ -46,6 +46,7 @@ from mpc_walking.sim.config import SimConfig
 from mpc_walking.sim.process_trials import node_commands, stop_process, tilt_of
 from mpc_walking.sim.robustness import transition_schedule
 from mpc_walking.sim.simulator import FALL_HEIGHT, FALL_TILT
+from mpc_walking.sim.walking_loop import rpy_of
 from nav_msgs.msg import Odometry
 import numpy as np
 import rclpy
@@ -204,7 +205,7 @@ class PhysicsSoak:
             print(f'fell at {stamp:.1f} s (command {self.command_at(stamp)})', flush=True)
         self.watch.fallen = down
         q, v = pose.orientation, msg.twist.twist.linear
-        yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+        yaw = float(rpy_of(np.array([q.x, q.y, q.z, q.w]))[2])
         self.watch.record_speed(stamp, v.x * math.cos(yaw) + v.y * math.sin(yaw))
 
     def row(self, wall: float) -> str:
