@@ -22,7 +22,7 @@ walk_planner:
     mean_velocity_window: 0.0
     instant_velocity_weight: 0.0
     footstep_weight: 1000.0
-    recovery_footstep_weight: 10.0
+    recovery_footstep_weight: 2.0
     recovery_time: 1.0
     recovery_step_timings: 4
     solver_method: active_set

@@ -227,7 +227,7 @@ class MpcConfig:
 
 ROBOT_GAIT = MpcConfig(com_height=0.22, double_support_ratio=0.1, foot_length=0.09,
                        foot_width=0.05, zmp_weight=10.0, footstep_weight=1000.0,
-                       recovery_footstep_weight=10.0, max_step_length=0.2,
+                       recovery_footstep_weight=2.0, max_step_length=0.2,
                        max_step_width=0.25)
 """
 The gait the package ships (the nodes' defaults), for a kid-size robot on 5 rad/s servos.
@@ -250,5 +250,10 @@ It differs from the paper's settings (``MpcConfig()``) where a physical robot ne
   hip at this height); without them a pushed plan asked for 0.27 m wide steps the legs
   did not take, and a state past recovery was "solved" with footsteps metres away;
 - ``zmp_weight`` 10: the ZMP stays near the sole centres (the paper's experiment 2) rather
-  than on the rectangle's edges, which leaves the stabiliser room on the real foot.
+  than on the rectangle's edges, which leaves the stabiliser room on the real foot;
+- ``recovery_footstep_weight`` 2 while recovering from a push: at 10 the first step after a
+  backward push landed short of the capture point (logged: 0.10 m back with the capture
+  point 0.16 m back at its touchdown, the heel's CoP saturated, the next steps longer each);
+  on a grid of pushes (``push_shares``) 2 recovers more than 10 on both robots, no case
+  fewer (``docs/push_recovery.md``).
 """

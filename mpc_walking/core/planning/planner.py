@@ -307,8 +307,8 @@ class WalkPlanner:
 
     def _plan_cycle(self, command: VelocityCommand) -> WalkPlan:
         # This cycle's measured state after a push, if any; used once, standing only.
-        pushed = self._recovery.take_pushed_state()
         state, interval = self._state, self._timing.interval
+        pushed = self._recovery.take_pushed_state(state.heading)
         if state.mode is GaitMode.STANDING:
             if (command.is_zero and pushed is not None
                     and not self._standing.holds(state, pushed, interval)):

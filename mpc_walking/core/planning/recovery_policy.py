@@ -2,10 +2,18 @@
 What the planner does after a push: how long it plans a recovery, and which step it takes.
 
 A push is reported from outside (``WalkPlanner.begin_recovery``): where it sends the CoM and
-the measured state. Standing, the planner steps only when the ankles cannot hold that
-state. The step is taken with the foot on the side the push sends the CoM to (a mostly
-forward or backward push: either foot), at one of a few step timings (the current step
-entered some samples in: a quicker step), whichever QP costs least.
+the measured state. Standing, a mostly forward or backward push steps at once when the
+ankles cannot hold that measured state; a push with a sideways part steps only when the
+blended state cannot be held. The step is taken with the foot on the side the push sends
+the CoM to (a mostly forward or backward push: either foot), at one of a few step timings
+(the current step entered some samples in: a quicker step), whichever QP costs least.
+
+Why the sideways push waits: it loads the very foot that must step, the CoP on that
+sole's outer edge and the other foot lifting as the body rolls over it; a step at once
+from the measured state planned the weight onto the lifted foot within a sample, which the
+robot cannot do, and tipped it over that edge (``docs/push_recovery.md``: on a grid of
+pushes standing, both robots recovered more sideways and diagonally without it, fewer
+forward and backward).
 """
 
 from __future__ import annotations
@@ -72,10 +80,24 @@ class RecoveryPolicy:
         """
         return now < self._recover_until
 
-    def take_pushed_state(self) -> FloatArray | None:
-        """Return the measured state of the last push, once (then None)."""
+    def take_pushed_state(self, heading: float) -> FloatArray | None:
+        """
+        Return the measured state of the last push to step from, once (then None).
+
+        :param heading: the planner's heading [rad].
+        :return: the state (``[x, y]`` rows: position, velocity, the planner's
+            acceleration), or None: no push since, or one with a sideways part (module
+            docstring: the foot it loads must step).
+        """
         pushed, self._pushed_state = self._pushed_state, None
-        return pushed
+        return pushed if self._either_foot(heading) else None
+
+    def _either_foot(self, heading: float) -> bool:
+        # A push mostly forward or backward loads neither foot more: either may step.
+        if self._push_toward is None:
+            return True
+        forward, lateral = rotate_planar(-heading, self._push_toward)
+        return bool(abs(lateral) < SAGITTAL_PUSH * abs(forward))
 
     def candidates(self, heading: float, recovering: bool, default: Side
                    ) -> list[StepChoice]:
@@ -91,10 +113,10 @@ class RecoveryPolicy:
         timings = (min(self.config.recovery_step_timings, self.config.samples_per_step)
                    if recovering else 1)
         if recovering and self._push_toward is not None:
-            forward, lateral = rotate_planar(-heading, self._push_toward)
+            lateral = rotate_planar(-heading, self._push_toward)[1]
             if lateral != 0.0:
                 sides = [Side.LEFT if lateral > 0.0 else Side.RIGHT]
-            if timings > 1 and abs(lateral) < SAGITTAL_PUSH * abs(forward):
+            if timings > 1 and self._either_foot(heading):
                 # Mostly forward or backward: either foot may step (the cheaper QP).
                 sides = [Side.LEFT, Side.RIGHT]
         return [(side, into) for side in sides for into in range(timings)]

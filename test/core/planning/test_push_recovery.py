@@ -10,6 +10,7 @@ from mpc_walking.core.estimation.state_feedback import (
     JointMeasurement,
     StateFeedback,
 )
+from mpc_walking.core.geometry import rotate_planar
 from mpc_walking.core.planning.config import ROBOT_GAIT
 from mpc_walking.core.planning.planner import WalkPlanner
 from mpc_walking.core.planning.walk_plan import PlanStatus
@@ -117,13 +118,15 @@ class _StandingRobot:
         self.planner = planner
 
     def estimate(self, positions, velocities, orientation, angular_velocity):
-        support = Side.LEFT
-        foot = self.planner.state.planned_foot(support)
-        com = np.array([-0.08, 0.0]) - foot.position
-        # The legs stand: the right sole 0.1 m right of the left one.
-        return SimpleNamespace(contact=None, support=support, com=np.array([*com, 0.22]),
-                               com_velocity=np.zeros(3), other_sole=np.array([0.0, -0.1, 0.0]),
-                               other_yaw=0.0)
+        # Loaded, the foot the plan supports on; the CoM from it, in its frame, where the
+        # standing robot's CoM is whatever the plan does (the plan's foot moves, the CoM not).
+        support = self.planner.state.support
+        other = self.planner.state.planned_foot(support.side.other)
+        com = rotate_planar(-support.yaw, np.array([-0.08, 0.0]) - support.position)
+        other_sole = rotate_planar(-support.yaw, other.position - support.position)
+        return SimpleNamespace(contact=None, support=support.side, com=np.array([*com, 0.22]),
+                               com_velocity=np.zeros(3), other_sole=np.array([*other_sole, 0.0]),
+                               other_yaw=other.yaw - support.yaw)
 
 
 def test_an_error_that_outlasts_a_push_is_a_robot_not_following_the_plan():
@@ -198,6 +201,25 @@ def test_a_standing_robot_steps_on_the_measured_state_not_on_the_blend():
     assert blended.state.mode is GaitMode.STANDING
     assert measured.state.mode is GaitMode.WALKING
     np.testing.assert_allclose(measured.com_state[1], velocity, atol=0.1)
+
+
+def test_a_sideways_push_steps_on_the_blend_not_at_once_on_the_measured_state():
+    # The same measured speed the ankles cannot hold: forward, the robot steps at once;
+    # sideways, the foot that must step is the one the push loads, so the blended state
+    # (which they still hold) decides, and the robot keeps standing this cycle.
+    outcomes = {}
+    for name, velocity in (('forward', np.array([0.45, 0.0])),
+                           ('sideways', np.array([0.0, 0.45])),
+                           ('diagonal', np.array([0.32, -0.32]))):
+        planner = WalkPlanner(ROBOT_GAIT, LEFT, RIGHT)
+        planner.step(VelocityCommand())
+        state = planner.com_state
+        planner.correct_com(state[0], 0.3, velocity, 0.3)
+        planner.begin_recovery(velocity / 10.0, (state[0], velocity))
+        planner.step(VelocityCommand())
+        outcomes[name] = planner.state.mode
+    assert outcomes == {'forward': GaitMode.WALKING, 'sideways': GaitMode.STANDING,
+                        'diagonal': GaitMode.STANDING}
 
 
 def test_a_measured_state_the_ankles_hold_keeps_the_robot_standing():
