@@ -7,8 +7,8 @@ walk_planner:
     com_height: 0.27
     foot_length: 0.11
     foot_width: 0.06
-    foot_separation: 0.115
-    stance_width: 0.115
+    foot_separation: 0.13
+    stance_width: 0.13
     base_frame: 'torso'
     left_leg_joints: ['left_hip_yaw_joint', 'left_hip_roll_joint', 'left_hip_pitch_joint', 'left_knee_joint', 'left_ankle_pitch_joint', 'left_ankle_roll_joint']
     right_leg_joints: ['right_hip_yaw_joint', 'right_hip_roll_joint', 'right_hip_pitch_joint', 'right_knee_joint', 'right_ankle_pitch_joint', 'right_ankle_roll_joint']
@@ -28,7 +28,7 @@ leg_ik:
     left_sole_frame: 'left_foot_sole'
     right_sole_frame: 'right_foot_sole'
     com_height: 0.27
-    stance_width: 0.115
+    stance_width: 0.13
     servo_stiffness: 40.0
     servo_damping: 1.6
     servo_armature: 0.08

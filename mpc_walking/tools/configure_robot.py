@@ -16,7 +16,10 @@ gait it ships, which was measured on it; docs/your_robot.md has the table):
   70 % of its length and 65 % of its width, rounded to 5 mm;
 - ``foot_separation`` and the stance width: the natural distance between the soles at the
   zero configuration, or the sole's width plus 2 cm if that is more (the feet must not
-  touch), rounded up to 5 mm;
+  touch), or the OP3's 0.1 m scaled by leg length if that is more (a robot standing
+  narrower for its size meets a sideways push with less support: the second robot at its
+  hips' 0.115 m recovered 10 and 11 of 16 sideways pushes, at 0.125 m 12 and 12, the OP3
+  13 and 13; docs/your_robot.md), rounded up to 5 mm;
 - step span, step heights and command limits: the OP3's, scaled by leg length (thigh plus
   shank: the same gait, geometrically similar, at the same cadence);
 - the base frame (the root link), the joint order and, for the simulator, the stance;
@@ -50,6 +53,8 @@ OP3_LEG_LENGTH = 0.22015
 """Thigh plus shank of op3_like.urdf [m]: the reference of the scaled figures."""
 OP3_KNEE_BEND = 1.6141
 """The knee angle of op3_like.urdf standing at its shipped CoM height 0.22 m [rad]."""
+OP3_STANCE = 0.1
+"""The OP3's shipped stance width and foot separation [m]: the least, scaled by leg length."""
 SCALED = {   # the OP3's shipped figures that scale with leg length
     ('walk_planner', 'max_step_length'): 0.2, ('walk_planner', 'max_step_width'): 0.25,
     ('walk_planner', 'max_forward'): 0.2, ('walk_planner', 'max_lateral'): 0.1,
@@ -184,10 +189,10 @@ def derive(urdf_path: Path, left_sole: str | None = None, right_sole: str | None
     length, width = sole_size or sole_box(urdf, left_sole)
     soles = robot.soles_in_base((), np.zeros(0))
     natural = abs(float(soles[Side.LEFT][0][1] - soles[Side.RIGHT][0][1]))
-    separation = _ceil(max(natural, width + FOOT_GAP))
-    com_height = _round(com_height_at_knee(robot, OP3_KNEE_BEND, separation))
     geometry = robot.geometry[Side.LEFT]
     scale = (geometry.thigh + geometry.shank) / OP3_LEG_LENGTH
+    separation = _ceil(max(natural, width + FOOT_GAP, OP3_STANCE * scale))
+    com_height = _round(com_height_at_knee(robot, OP3_KNEE_BEND, separation))
     joints = [*legs[0].joints, *legs[1].joints]
     servos = {**OP3_SERVO, **_urdf_servo(urdf, legs[0].joints[3]), **(servo or {})}
     planner: dict[str, object] = {

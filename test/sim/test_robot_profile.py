@@ -118,5 +118,5 @@ def test_the_nodes_get_the_files_parameters_and_the_simulator_the_robots_legs():
     values.update(robot.node_parameters('mujoco_sim'))
     settings = build(SimNodeSettings, MUJOCO_SIM_PARAMETERS, values)
     assert settings.left_sole_frame == 'left_foot_sole'
-    assert settings.initial_com_height == 0.27 and settings.initial_stance_width == 0.115
+    assert settings.initial_com_height == 0.27 and settings.initial_stance_width == 0.13
     assert build(SimConfig, MUJOCO_SIM_PARAMETERS, values).servo_kp == 40.0
