@@ -18,8 +18,8 @@ gait it ships, which was measured on it; docs/your_robot.md has the table):
   zero configuration, or the sole's width plus 2 cm if that is more (the feet must not
   touch), or the OP3's 0.1 m scaled by leg length if that is more (a robot standing
   narrower for its size meets a sideways push with less support: the second robot at its
-  hips' 0.115 m recovered 10 and 11 of 16 sideways pushes, at 0.125 m 12 and 12, the OP3
-  13 and 13; docs/your_robot.md), rounded up to 5 mm;
+  hips' 0.115 m recovered 10 and 11 of 16 sideways pushes standing, at 0.13 m 13 and 13 as
+  the OP3; docs/your_robot.md), rounded up to 5 mm;
 - step span, step heights and command limits: the OP3's, scaled by leg length (thigh plus
   shank: the same gait, geometrically similar, at the same cadence);
 - the base frame (the root link), the joint order and, for the simulator, the stance;
