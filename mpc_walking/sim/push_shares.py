@@ -90,17 +90,13 @@ def share_grid(profile: RobotProfile, controller: Controller, directions: tuple[
     :return: one run per push, in the order direction, phase, share.
     """
     scale = capturability_scale(profile)
-    work = []
-    for phase in phases:
-        at = push_time(phase, controller.setup, profile.sim, profile.urdf)
-        for direction in directions:
-            case = PushCase(direction, phase, controller, profile.sim, profile.urdf,
-                            at_com=at_com)
-            work += [_Job(case, share, share * scale, at) for share in shares]
+    at = {phase: push_time(phase, controller.setup, profile.sim, profile.urdf)
+          for phase in phases}
+    work = [_Job(PushCase(direction, phase, controller, profile.sim, profile.urdf,
+                          at_com=at_com), share, share * scale, at[phase])
+            for direction in directions for phase in phases for share in shares]
     with ProcessPoolExecutor(max(1, jobs)) as pool:
-        runs = list(pool.map(_run, work))
-    order = {(d, p): k for k, (d, p) in enumerate((d, p) for d in directions for p in phases)}
-    return sorted(runs, key=lambda r: (order[(r.direction, r.phase)], r.share))
+        return list(pool.map(_run, work))
 
 
 def report(runs: list[ShareRun], directions: tuple[str, ...],
