@@ -336,6 +336,9 @@ LEG_IK_PARAMETERS = (
     parameter(_SERVO, 'tracking_filter_time',
               'time constant of the low-pass on that tracking error (0: none) [s]', 0.0, 5.0,
               name='servo_tracking_filter_time'),
+    parameter(_SERVO, 'tracking_lag',
+              'lag of the measured joints behind their targets the tracking error is taken '
+              'at (at least one period) [s]', 0.0, 0.5, name='servo_tracking_lag'),
     parameter(_LEG_IK, 'balance_feedback',
               'correct the torso attitude from imu/data (hip and ankle strategies)'),
     parameter(_BALANCE, 'tilt_gain', 'torso counter-rotation per radian of tilt error [-]',

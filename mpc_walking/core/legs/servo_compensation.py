@@ -17,6 +17,7 @@ the target plus at most ``torque_limit / k`` (0.24 rad here).
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass
 
 from mpc_walking.core.robot.robot_model import RobotModel
@@ -42,6 +43,9 @@ class ServoModel:
         measured joint) added to the command: an outer loop that makes the servo stiffer
         than the model assumes, and corrects a stiffness the model gets wrong [-].
     :param tracking_filter_time: time constant of the low-pass on that error (0: none) [s].
+    :param tracking_lag: how long the measured joints are taken to lag behind their
+        targets (command latency, sensor age, the servo's own lag): the tracking error
+        compares them with the target of that long ago, at least the last one [s].
     """
 
     stiffness: float = 21.1
@@ -51,12 +55,13 @@ class ServoModel:
     torque_filter_time: float = 0.02
     tracking_gain: float = 0.6
     tracking_filter_time: float = 0.0
+    tracking_lag: float = 0.05
 
     def __post_init__(self) -> None:
         require_positive('stiffness', self.stiffness)
         require_positive('torque_limit', self.torque_limit)
         for name in ('damping', 'armature', 'torque_filter_time', 'tracking_gain',
-                     'tracking_filter_time'):
+                     'tracking_filter_time', 'tracking_lag'):
             require_non_negative(name, getattr(self, name))
 
 
@@ -80,6 +85,9 @@ class ServoCompensation:
         self._velocity_index = model.velocity_indices(joint_order)
         self._plan: list[FloatArray] = []
         self._target: FloatArray | None = None
+        # The targets the measured joints answer, the last ``tracking_lag`` of them.
+        self._targets: deque[FloatArray] = deque(
+            maxlen=max(1, round(servo.tracking_lag / period)))
         self._torque: FloatArray | None = None
         self._tracking: FloatArray | None = None
 
@@ -87,6 +95,7 @@ class ServoCompensation:
         """Forget the history (after a jump of the targets: nothing to differentiate)."""
         self._plan.clear()
         self._target = None
+        self._targets.clear()
         self._torque = None
         self._tracking = None
 
@@ -110,8 +119,10 @@ class ServoCompensation:
         servo, dt = self.servo, self.period
         self._plan = [plan.copy(), *self._plan[:2]]
         torque = self._static_torque(target, left_share, com_acceleration)
-        if measured is not None and self._target is not None and servo.tracking_gain > 0.0:
-            error = self._target - measured
+        if measured is not None and self._targets and servo.tracking_gain > 0.0:
+            # Against the target it answers: compared with the last one, a moving joint's
+            # lag reads as an error, and fed back it leads the command by as much.
+            error = self._targets[0] - measured
             if self._tracking is not None and servo.tracking_filter_time > 0.0:
                 # Low-passed: the outer loop corrects a stiffness the model gets wrong
                 # (a slow sag); at the servo's own frequencies, with a measurement's age,
@@ -126,6 +137,7 @@ class ServoCompensation:
             acceleration = (self._plan[0] - 2.0 * self._plan[1] + self._plan[2]) / dt ** 2
             torque = torque + servo.armature * acceleration
         self._target = target.copy()
+        self._targets.append(self._target)
         torque = scale * np.clip(torque, -servo.torque_limit, servo.torque_limit)
         return np.asarray(target + torque / servo.stiffness, dtype=np.float64)
 

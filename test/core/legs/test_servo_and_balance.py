@@ -81,6 +81,25 @@ def test_tracking_gain_adds_the_measured_error(model):
                                atol=1e-12)
 
 
+def test_the_tracking_error_is_taken_against_the_target_the_joint_answers(model):
+    # A joint that follows its targets exactly, 4 periods late: no error to correct.
+    servo = ServoModel(damping=0.0, armature=0.0, tracking_gain=0.5, torque_filter_time=0.0,
+                       tracking_lag=0.02)
+    aligned = ServoCompensation(model, ORDER, servo, 0.005)
+    last = ServoCompensation(model, ORDER, replace(servo, tracking_lag=0.0), 0.005)
+    reference = ServoCompensation(model, ORDER, replace(servo, tracking_gain=0.0), 0.005)
+    start = _bent(model)
+    targets = [start + 0.002 * i for i in range(10)]   # 0.4 rad/s on every joint
+    for i, target in enumerate(targets):
+        measured = targets[i - 4] if i >= 4 else None
+        free = reference.command(target, target, 0.5)
+        with_lag = aligned.command(target, target, 0.5, measured=measured)
+        at_last = last.command(target, target, 0.5, measured=measured)
+    np.testing.assert_allclose(with_lag, free, atol=1e-12)
+    # Against the last target the lag reads as an error: 3 periods of motion, led.
+    np.testing.assert_allclose(at_last - free, 0.5 * 3 * 0.002, atol=1e-12)
+
+
 def test_a_filtered_tracking_error_comes_in_at_its_time_constant(model):
     servo = ServoModel(damping=0.0, armature=0.0, tracking_gain=0.5, torque_filter_time=0.0,
                        tracking_filter_time=0.02)
