@@ -13,11 +13,13 @@ injects, at fixed shares of the run, a planner restart, a leg_ik restart, a plan
 walking pushes on ``sim/push``. Around each fault the command is held at 0.1 m/s forward,
 and the report says how long after the fault ended the robot was not walking: the last time
 within the hold that the torso's forward speed over one step (``sim/ground_truth``, 0.5 s)
-was below half the held speed. Every ``--report`` seconds of sim time it prints a row: the
-wall time, each process's resident memory, falls (``sim/ground_truth``: torso below 0.15 m
-or tilted beyond 50 deg), joint commands NaN or outside the URDF's limits, the planner's fallback
-plans and re-stands, leg_ik's refused plans (not continuing the tracked one / not from its
-stance / while it closes its stance), pushes detected. The sim owns the clock here:
+was below half the held speed. A restart ends when the new process is heard from (its
+first plan, its first joint command), and the report says how long that took. Every
+``--report`` seconds of sim time it prints a row: the wall time, each process's resident
+memory, falls (``sim/ground_truth``: torso below 0.15 m or tilted beyond 50 deg), joint
+commands NaN or outside the URDF's limits, the planner's fallback plans and re-stands,
+leg_ik's refused plans (not continuing the tracked one / not from its stance / while it
+closes its stance), pushes detected. The sim owns the clock here:
 the kinematic soak (``python -m mpc_walking.tools.soak``) is where the clock jumps.
 """
 
@@ -34,6 +36,7 @@ import sys
 import tempfile
 import time
 
+from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist, Wrench
 from mpc_walking.core.legs.leg_controller import LEFT_LEG, RIGHT_LEG
@@ -54,7 +57,7 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.utilities import try_shutdown
 from rosgraph_msgs.msg import Clock
-from trajectory_msgs.msg import JointTrajectory
+from trajectory_msgs.msg import JointTrajectory, MultiDOFJointTrajectory
 
 FAULTS = (('planner restart', 0.2), ('push', 0.35), ('leg_ik restart', 0.5), ('push', 0.65),
           ('plan outage', 0.8))
@@ -68,6 +71,9 @@ PUSH_IMPULSE = 1.0
 [N s]."""
 SPEED_WINDOW = 0.5
 """The forward speed is averaged over this, about a step [s]."""
+RESTART_MARGIN = 0.01
+"""A restarted node's first message is stamped at least this after the restart [s] (the
+stopped process's last ones, still queued, are not)."""
 
 
 @dataclass
@@ -84,6 +90,34 @@ class SoakWatch:
     speeds: deque[tuple[float, float]] = field(default_factory=deque)
     fault_ends: dict[str, float] = field(default_factory=dict)
     last_slow: dict[str, float] = field(default_factory=dict)
+    restarted_at: dict[str, float] = field(default_factory=dict)
+
+    def restarted(self, name: str, stamp: float) -> None:
+        """
+        Note a node's restart; the fault ends when the new process is heard from.
+
+        :param name: the fault's name.
+        :param stamp: sim time of the restart [s].
+        """
+        self.restarted_at[name] = stamp
+        self.fault_ends.pop(name, None)
+
+    def heard_from(self, name: str, stamp: float) -> None:
+        """
+        Take a restarted node's message: its first one after the restart ends the fault.
+
+        :param name: the fault's name.
+        :param stamp: the message's stamp [s] (the old process's are stamped before).
+        """
+        at = self.restarted_at.get(name)
+        if at is not None and name not in self.fault_ends and stamp > at + RESTART_MARGIN:
+            self.fault_ends[name] = stamp
+
+    def back_after(self, name: str) -> float | None:
+        """Return how long a restarted node took to be heard from [s] (None: not yet)."""
+        if name not in self.restarted_at or name not in self.fault_ends:
+            return None
+        return self.fault_ends[name] - self.restarted_at[name]
 
     def record_speed(self, stamp: float, forward: float) -> None:
         """
@@ -105,6 +139,10 @@ class SoakWatch:
         if name not in self.fault_ends:
             return None
         return self.last_slow.get(name, self.fault_ends[name]) - self.fault_ends[name]
+
+
+def _seconds(stamp: Time) -> float:
+    return float(stamp.sec + stamp.nanosec * 1e-9)
 
 
 def _rss(pid: int) -> float:
@@ -177,6 +215,7 @@ class PhysicsSoak:
 
     def on_command(self, msg: JointTrajectory) -> None:
         """Count the joint commands NaN or outside the URDF's limits."""
+        self.watch.heard_from('leg_ik restart', _seconds(msg.header.stamp))
         if not msg.points:
             return
         by_name = dict(zip(msg.joint_names, msg.points[0].positions))
@@ -185,6 +224,10 @@ class PhysicsSoak:
         if not (np.all(np.isfinite(values)) and np.all(values >= self._lower - 1e-9)
                 and np.all(values <= self._upper + 1e-9)):
             self.watch.unsafe_commands += 1
+
+    def on_plan(self, msg: MultiDOFJointTrajectory) -> None:
+        """Take a plan: after the planner's restart, the new one is back."""
+        self.watch.heard_from('planner restart', _seconds(msg.header.stamp))
 
     def on_diagnostics(self, msg: DiagnosticArray) -> None:
         """Keep the latest values of each node's status."""
@@ -198,7 +241,7 @@ class PhysicsSoak:
     def on_truth(self, msg: Odometry) -> None:
         """Record a fall (once per fall: the robot is set up again by nobody)."""
         pose = msg.pose.pose
-        stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        stamp = _seconds(msg.header.stamp)
         down = pose.position.z < FALL_HEIGHT or tilt_of(pose.orientation) > FALL_TILT
         if down and not self.watch.fallen and stamp > 1.0:
             self.watch.falls.append(stamp)
@@ -258,6 +301,7 @@ def run(duration: float, report: float, seed: int = 0) -> bool:
     node.create_subscription(Odometry, 'sim/ground_truth', soak.on_truth, qos.SENSOR)
     node.create_subscription(JointTrajectory, 'joint_trajectory', soak.on_command,
                              qos.JOINT_COMMAND)
+    node.create_subscription(MultiDOFJointTrajectory, 'walk/footsteps', soak.on_plan, qos.PLAN)
     node.create_subscription(DiagnosticArray, '/diagnostics', soak.on_diagnostics,
                              qos.DIAGNOSTICS)
     print(f'{"sim":>7s} {"wall":>6s} {"RSS sim / planner / leg_ik [MiB]":>20s} {"falls":>5s} '
@@ -286,7 +330,7 @@ def run(duration: float, report: float, seed: int = 0) -> bool:
                     push.publish(force)
                 else:
                     soak.restart('walk_planner' if name == 'planner restart' else 'leg_ik')
-                    soak.watch.fault_ends[name] = soak.watch.now
+                    soak.watch.restarted(name, soak.watch.now)
             if now >= next_row:
                 print(soak.row(time.monotonic() - start), flush=True)
                 next_row += report
@@ -301,9 +345,11 @@ def run(duration: float, report: float, seed: int = 0) -> bool:
     resumed = True
     for name, at in soak.faults:
         if name != 'push':
-            stood = soak.watch.not_walking(name)
+            stood, back = soak.watch.not_walking(name), soak.watch.back_after(name)
+            heard = '' if back is None else f' (the new process heard from {back:.2f} s after)'
             print(f'{name} at {at:.0f} s: ' + ('not reached' if stood is None
-                                               else f'not walking for {stood:.2f} s after it'))
+                                               else f'not walking for {stood:.2f} s after it')
+                  + heard)
             resumed = resumed and stood is not None and stood <= 1.0
     print(f'falls at {[round(t, 1) for t in soak.watch.falls]} s; pushes of {PUSH_IMPULSE} '
           f'N s at {[at for n, at in soak.faults if n == "push"]} s; exit codes {codes}')

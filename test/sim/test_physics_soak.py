@@ -67,3 +67,20 @@ def test_refused_plans_are_leg_ik_refusals_by_kind_from_its_diagnostics():
     assert refused_plans({}) == '0/0/0'
     assert refused_plans({'plans_accepted': '90', 'plans_not_continuous': '3',
                           'plans_not_at_stance': '2', 'plans_closing_stance': '4'}) == '3/2/4'
+
+
+def test_a_restart_ends_when_the_new_process_is_heard_from_not_the_old_ones_last_message():
+    watch = SoakWatch()
+    watch.restarted('planner restart', 100.0)
+    watch.heard_from('planner restart', 99.95)    # queued from the stopped process
+    watch.heard_from('planner restart', 100.0)
+    assert watch.back_after('planner restart') is None
+    assert watch.not_walking('planner restart') is None
+    watch.heard_from('planner restart', 102.4)
+    watch.heard_from('planner restart', 102.5)    # only the first one counts
+    assert watch.back_after('planner restart') == 102.4 - 100.0
+    for i in range(600):   # walking again 0.3 s after the new planner's first plan
+        t = 100.0 + i / 100.0
+        watch.record_speed(t, HOLD.forward if t >= 102.7 else 0.0)
+    stood = watch.not_walking('planner restart')
+    assert stood is not None and 0.3 < stood < 0.6
