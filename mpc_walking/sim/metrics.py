@@ -101,9 +101,7 @@ class TrialResult:
         :param yaw_floor: [rad/s].
         :return: the worst error [-].
         """
-        errors = [s.error(i, linear_floor if i < 2 else yaw_floor)
-                  for s in self.segments if s.still is None for i in range(3)]
-        return max(errors, default=0.0)
+        return worst_velocity_error(self.segments, linear_floor, yaw_floor)
 
     @property
     def stops_end_still(self) -> bool:
@@ -122,32 +120,7 @@ def evaluate(log: WalkLog, schedule: Schedule) -> TrialResult:
     t = np.asarray(log.time)
     com = np.asarray(log.true_com)
     rpy = np.asarray(log.base_rpy)
-    yaw = np.unwrap(rpy[:, 2])
-    segments = []
-    drift = 0.0
-    for index, segment in enumerate(schedule.segments):
-        start, end = segment.start + SETTLE_TIME, schedule.end_of(index)
-        if log.fell_at is not None and end > log.fell_at:
-            break
-        mask = np.flatnonzero((t >= start) & (t <= end))
-        if mask.size < 10:
-            continue
-        first, last = mask[0], mask[-1]
-        span = t[last] - t[first]
-        turn = yaw[last] - yaw[first]
-        heading = yaw[first] + turn / 2.0
-        c, s = math.cos(heading), math.sin(heading)
-        dx, dy = com[last, :2] - com[first, :2]
-        measured = ((c * dx + s * dy) / span, (-s * dx + c * dy) / span, turn / span)
-        command = (segment.command.forward, segment.command.lateral, segment.command.yaw_rate)
-        still = None
-        if segment.command.is_zero:
-            tail = np.flatnonzero((t >= end - 0.5) & (t <= end))
-            speed = np.linalg.norm(np.diff(com[tail, :2], axis=0), axis=1) / np.diff(t[tail])
-            still = bool(speed.size and speed.max() < STILL_SPEED)
-        elif segment.command.yaw_rate == 0.0:
-            drift = max(drift, abs(math.degrees(turn)) / span * 10.0)
-        segments.append(SegmentResult(segment.name, command, measured, still))
+    segments, drift = settled_segments(t, com[:, :2], rpy[:, 2], schedule, log.fell_at)
     after = t >= STARTUP_TIME
     tilt = float(np.degrees(np.abs(rpy[after, :2]).max())) if after.any() else 0.0
     # NaN when the run had no estimates (a ROS run: the estimator is inside the node).
@@ -163,6 +136,64 @@ def evaluate(log: WalkLog, schedule: Schedule) -> TrialResult:
         contact_agreement=float(np.mean(log.contact_agrees)) if log.contact_agrees else 1.0,
         non_finite_commands=log.non_finite_commands,
         out_of_limit_commands=log.out_of_limit_commands)
+
+
+def worst_velocity_error(segments: tuple[SegmentResult, ...] | list[SegmentResult],
+                         linear_floor: float = 0.05, yaw_floor: float = 0.2) -> float:
+    """
+    Return the worst relative velocity error over the moving segments.
+
+    :param segments: the settled segments.
+    :param linear_floor: the smallest linear denominator [m/s].
+    :param yaw_floor: the smallest yaw-rate denominator [rad/s].
+    :return: the worst error [-].
+    """
+    errors = [s.error(i, linear_floor if i < 2 else yaw_floor)
+              for s in segments if s.still is None for i in range(3)]
+    return max(errors, default=0.0)
+
+
+def settled_segments(t: FloatArray, p_world_xy: FloatArray, yaw: FloatArray,
+                     schedule: Schedule, fell_at: float | None = None
+                     ) -> tuple[list[SegmentResult], float]:
+    """
+    Return each segment's settled motion and the heading drift walking straight.
+
+    :param t: sample times [s].
+    :param p_world_xy: the robot's horizontal position at them (its CoM, or its torso
+        through ROS: over a settled segment's seconds the two move alike), (n, 2) [m].
+    :param yaw: its heading [rad].
+    :param schedule: the commands.
+    :param fell_at: time of a fall [s] (the segments after it are not counted), or None.
+    :return: the segments, and the worst heading change walking straight [deg per 10 s].
+    """
+    yaw = np.unwrap(yaw)
+    segments = []
+    drift = 0.0
+    for index, segment in enumerate(schedule.segments):
+        start, end = segment.start + SETTLE_TIME, schedule.end_of(index)
+        if fell_at is not None and end > fell_at:
+            break
+        mask = np.flatnonzero((t >= start) & (t <= end))
+        if mask.size < 10:
+            continue
+        first, last = mask[0], mask[-1]
+        span = t[last] - t[first]
+        turn = yaw[last] - yaw[first]
+        heading = yaw[first] + turn / 2.0
+        c, s = math.cos(heading), math.sin(heading)
+        dx, dy = p_world_xy[last] - p_world_xy[first]
+        measured = ((c * dx + s * dy) / span, (-s * dx + c * dy) / span, turn / span)
+        command = (segment.command.forward, segment.command.lateral, segment.command.yaw_rate)
+        still = None
+        if segment.command.is_zero:
+            tail = np.flatnonzero((t >= end - 0.5) & (t <= end))
+            speed = np.linalg.norm(np.diff(p_world_xy[tail], axis=0), axis=1) / np.diff(t[tail])
+            still = bool(speed.size and speed.max() < STILL_SPEED)
+        elif segment.command.yaw_rate == 0.0:
+            drift = max(drift, abs(math.degrees(turn)) / span * 10.0)
+        segments.append(SegmentResult(segment.name, command, measured, still))
+    return segments, drift
 
 
 def _clipped(log: WalkLog, after: NDArray[np.bool_]) -> float:

@@ -2,7 +2,7 @@
 Randomized trials through the node processes: mujoco_sim, walk_planner and leg_ik.
 
 Usage: ``python -m mpc_walking.sim.process_trials [--count N] [--first I] [--repeat R]
-[--nominal] [--duration S] [--param NODE:NAME:=VALUE]``.
+[--nominal] [--scenarios] [--duration S] [--param NODE:NAME:=VALUE]``.
 
 Each trial is a draw of :mod:`mpc_walking.sim.robustness` (the same robot, the same
 schedule), run with ``mujoco_sim`` (the drawn robot as its parameters, lockstep on sim time),
@@ -10,7 +10,10 @@ schedule), run with ``mujoco_sim`` (the drawn robot as its parameters, lockstep 
 and sim time, and this process playing the schedule on ``cmd_vel`` at 10 Hz of sim time and
 watching ``sim/ground_truth`` for a fall (the simulator's own test: torso below 0.15 m or
 tilted beyond 50 deg). The processes' timing varies from run to run: ``--repeat`` runs each
-trial again. Prints one row per run and the falls.
+trial again. ``--scenarios`` runs the trial table's nominal omnidirectional scenario and
+its four hardest variations (:data:`SCENARIOS`) instead. Prints one row per run (with the
+worst settled velocity error of the segments before any fall, from the torso's true motion,
+and whether every stop ended standing still) and the falls.
 """
 
 from __future__ import annotations
@@ -33,9 +36,13 @@ from mpc_walking.ros import qos
 from mpc_walking.ros.parameters import parse_override
 from mpc_walking.ros.robot_description import robot_description_path
 from mpc_walking.sim import robustness
+from mpc_walking.sim import trials as trial_table
 from mpc_walking.sim.config import SimConfig
+from mpc_walking.sim.metrics import settled_segments, worst_velocity_error
 from mpc_walking.sim.simulator import FALL_HEIGHT, FALL_TILT
+from mpc_walking.sim.walking_loop import rpy_of
 from nav_msgs.msg import Odometry
+import numpy as np
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
@@ -44,6 +51,11 @@ from rosgraph_msgs.msg import Clock
 
 CONFIG = Path(__file__).resolve().parents[2] / 'config'
 _NOT_NODE_PARAMETERS = ('timestep', 'servo_kp', 'servo_damping')
+SCENARIOS: tuple[trial_table.Scenario, ...] = tuple(
+    s for s in trial_table.SCENARIOS if s.name in (
+        'omnidirectional', 'omni, servo gain -30 %', 'omni, servo gain +30 %',
+        'omni, latency 10 ms', 'omni, payload 0.3 kg'))
+"""The trial table's nominal scenario and its four hardest variations (``--scenarios``)."""
 
 
 @dataclass(frozen=True)
@@ -56,6 +68,9 @@ class ProcessRun:
     :param reached: the last sim time seen [s].
     :param exit_codes: each process's exit code after SIGINT (None: killed).
     :param wall_time: how long it took [s].
+    :param velocity_error: the worst settled velocity error of the segments before any
+        fall [-] (the trial table's figure, from the torso's true motion).
+    :param stops_still: whether every stop before any fall ended standing still.
     """
 
     seed: int
@@ -63,6 +78,8 @@ class ProcessRun:
     reached: float
     exit_codes: dict[str, int | None]
     wall_time: float
+    velocity_error: float = math.nan
+    stops_still: bool = True
 
 
 def _value(value: Any) -> str:
@@ -160,6 +177,7 @@ def run_trial(trial: robustness.Draw, env: dict[str, str], wall_limit: float,
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
     state: dict[str, float | None] = {'now': 0.0, 'fell': None, 'sent': -1.0}
+    truth: list[tuple[float, float, float, float]] = []   # (t, x, y, yaw)
     command = node.create_publisher(Twist, 'cmd_vel', qos.COMMAND)
 
     def on_clock(msg: Clock) -> None:
@@ -181,6 +199,9 @@ def run_trial(trial: robustness.Draw, env: dict[str, str], wall_limit: float,
         if state['fell'] is None and stamp > 1.0 and (
                 pose.position.z < FALL_HEIGHT or tilt_of(pose.orientation) > FALL_TILT):
             state['fell'] = stamp
+        q = pose.orientation
+        truth.append((stamp, pose.position.x, pose.position.y,
+                      float(rpy_of(np.array([q.x, q.y, q.z, q.w]))[2])))
 
     node.create_subscription(Clock, '/clock', on_clock, 10)
     node.create_subscription(Odometry, 'sim/ground_truth', on_truth, qos.SENSOR)
@@ -194,8 +215,12 @@ def run_trial(trial: robustness.Draw, env: dict[str, str], wall_limit: float,
         node.destroy_node()
         try_shutdown(context=context)
         codes = {name: stop_process(process) for name, process in processes.items()}
+    samples = np.array(truth) if truth else np.zeros((0, 4))
+    segments, _drift = settled_segments(samples[:, 0], samples[:, 1:3], samples[:, 3],
+                                        trial.schedule, state['fell'])
     return ProcessRun(trial.seed, state['fell'], float(state['now'] or 0.0), codes,
-                      time.monotonic() - start)
+                      time.monotonic() - start, worst_velocity_error(segments),
+                      all(s.still for s in segments if s.still is not None))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -211,6 +236,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--repeat', type=int, default=1, help='runs of each trial')
     parser.add_argument('--nominal', action='store_true',
                         help="the nominal robot on the seeds' schedules")
+    parser.add_argument('--scenarios', action='store_true',
+                        help="the trial table's nominal scenario and its four hardest "
+                        'variations instead of the draws')
     parser.add_argument('--duration', type=float, default=60.0, help='schedule length [s]')
     parser.add_argument('--param', action='append', default=[], metavar='NODE:NAME:=VALUE',
                         help='a parameter of walk_planner or leg_ik over its shipped file, '
@@ -228,19 +256,28 @@ def main(argv: list[str] | None = None) -> int:
                ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
                ROS_DOMAIN_ID=os.environ.get('ROS_DOMAIN_ID', str(os.getpid() % 90 + 5)))
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    seeds = robustness.TRIAL_SEEDS[args.first:args.first + args.count]
-    print(f'{"seed":>6s} {"run":>4s} {"fell":>6s} {"reached":>8s} {"wall":>6s}  exit codes')
-    falls = runs = 0
-    for seed in seeds:
+    trials: list[tuple[str, robustness.Draw]] = []
+    if args.scenarios:
+        trials = [(s.name, robustness.Draw(0, dict(s.sim), SimConfig(**s.sim), s.schedule))
+                  for s in SCENARIOS]
+    for seed in robustness.TRIAL_SEEDS[args.first:args.first + args.count]:
+        if args.scenarios:
+            break
         trial = robustness.draw(seed, args.duration)
         if args.nominal:
             trial = robustness.Draw(seed, {}, SimConfig(seed=seed), trial.schedule)
+        trials.append((str(seed), trial))
+    print(f'{"trial":>24s} {"run":>4s} {"fell":>6s} {"reached":>8s} {"v err":>6s} '
+          f'{"still":>5s} {"wall":>6s}  exit codes')
+    falls = runs = 0
+    for name, trial in trials:
         for index in range(args.repeat):
-            run = run_trial(trial, env, 20.0 * args.duration, overrides)
+            run = run_trial(trial, env, 20.0 * trial.schedule.duration, overrides)
             runs += 1
             falls += run.fell_at is not None
             fell = '-' if run.fell_at is None else f'{run.fell_at:.1f}'
-            print(f'{seed:6d} {index + 1:4d} {fell:>6s} {run.reached:8.1f} '
+            print(f'{name:>24s} {index + 1:4d} {fell:>6s} {run.reached:8.1f} '
+                  f'{100 * run.velocity_error:6.1f} {str(run.stops_still):>5s} '
                   f'{run.wall_time:6.0f}  {run.exit_codes}', flush=True)
     print(f'falls: {falls} of {runs} runs')
     return 0 if falls == 0 else 1
