@@ -71,6 +71,7 @@ class ProcessRun:
     :param velocity_error: the worst settled velocity error of the segments before any
         fall [-] (the trial table's figure, from the torso's true motion).
     :param stops_still: whether every stop before any fall ended standing still.
+    :param worst_segment: the segment of that error ('' without one).
     """
 
     seed: int
@@ -80,6 +81,7 @@ class ProcessRun:
     wall_time: float
     velocity_error: float = math.nan
     stops_still: bool = True
+    worst_segment: str = ''
 
 
 def _value(value: Any) -> str:
@@ -220,7 +222,9 @@ def run_trial(trial: robustness.Draw, env: dict[str, str], wall_limit: float,
                                         trial.schedule, state['fell'])
     return ProcessRun(trial.seed, state['fell'], float(state['now'] or 0.0), codes,
                       time.monotonic() - start, worst_velocity_error(segments),
-                      all(s.still for s in segments if s.still is not None))
+                      all(s.still for s in segments if s.still is not None),
+                      max(segments, key=lambda s: worst_velocity_error([s])).name
+                      if segments else '')
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -268,7 +272,7 @@ def main(argv: list[str] | None = None) -> int:
             trial = robustness.Draw(seed, {}, SimConfig(seed=seed), trial.schedule)
         trials.append((str(seed), trial))
     print(f'{"trial":>24s} {"run":>4s} {"fell":>6s} {"reached":>8s} {"v err":>6s} '
-          f'{"still":>5s} {"wall":>6s}  exit codes')
+          f'{"still":>5s} {"wall":>6s}  exit codes, worst segment')
     falls = runs = 0
     for name, trial in trials:
         for index in range(args.repeat):
@@ -278,7 +282,7 @@ def main(argv: list[str] | None = None) -> int:
             fell = '-' if run.fell_at is None else f'{run.fell_at:.1f}'
             print(f'{name:>24s} {index + 1:4d} {fell:>6s} {run.reached:8.1f} '
                   f'{100 * run.velocity_error:6.1f} {str(run.stops_still):>5s} '
-                  f'{run.wall_time:6.0f}  {run.exit_codes}', flush=True)
+                  f'{run.wall_time:6.0f}  {run.exit_codes}, {run.worst_segment}', flush=True)
     print(f'falls: {falls} of {runs} runs')
     return 0 if falls == 0 else 1
 
