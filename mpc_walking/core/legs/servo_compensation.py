@@ -55,7 +55,7 @@ class ServoModel:
     torque_filter_time: float = 0.02
     tracking_gain: float = 0.6
     tracking_filter_time: float = 0.0
-    tracking_lag: float = 0.05
+    tracking_lag: float = 0.0
 
     def __post_init__(self) -> None:
         require_positive('stiffness', self.stiffness)
