@@ -36,7 +36,6 @@ import sys
 import tempfile
 import time
 
-from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist, Wrench
 from mpc_walking.core.legs.leg_controller import LEFT_LEG, RIGHT_LEG
@@ -44,6 +43,7 @@ from mpc_walking.core.robot.leg_chain import LegSpec
 from mpc_walking.core.robot.robot_model import RobotModel
 from mpc_walking.core.walk_types import VelocityCommand
 from mpc_walking.ros import qos
+from mpc_walking.ros.conversions import seconds_of
 from mpc_walking.ros.robot_description import robot_description_path
 from mpc_walking.sim.config import SimConfig
 from mpc_walking.sim.process_trials import node_commands, stop_process, tilt_of
@@ -141,10 +141,6 @@ class SoakWatch:
         return self.last_slow.get(name, self.fault_ends[name]) - self.fault_ends[name]
 
 
-def _seconds(stamp: Time) -> float:
-    return float(stamp.sec + stamp.nanosec * 1e-9)
-
-
 def _rss(pid: int) -> float:
     """Return a process's resident set size [MiB], or NaN once it is gone."""
     try:
@@ -215,7 +211,7 @@ class PhysicsSoak:
 
     def on_command(self, msg: JointTrajectory) -> None:
         """Count the joint commands NaN or outside the URDF's limits."""
-        self.watch.heard_from('leg_ik restart', _seconds(msg.header.stamp))
+        self.watch.heard_from('leg_ik restart', seconds_of(msg.header.stamp))
         if not msg.points:
             return
         by_name = dict(zip(msg.joint_names, msg.points[0].positions))
@@ -227,7 +223,7 @@ class PhysicsSoak:
 
     def on_plan(self, msg: MultiDOFJointTrajectory) -> None:
         """Take a plan: after the planner's restart, the new one is back."""
-        self.watch.heard_from('planner restart', _seconds(msg.header.stamp))
+        self.watch.heard_from('planner restart', seconds_of(msg.header.stamp))
 
     def on_diagnostics(self, msg: DiagnosticArray) -> None:
         """Keep the latest values of each node's status."""
@@ -241,7 +237,7 @@ class PhysicsSoak:
     def on_truth(self, msg: Odometry) -> None:
         """Record a fall (once per fall: the robot is set up again by nobody)."""
         pose = msg.pose.pose
-        stamp = _seconds(msg.header.stamp)
+        stamp = seconds_of(msg.header.stamp)
         down = pose.position.z < FALL_HEIGHT or tilt_of(pose.orientation) > FALL_TILT
         if down and not self.watch.fallen and stamp > 1.0:
             self.watch.falls.append(stamp)
@@ -288,7 +284,7 @@ def run(duration: float, report: float, seed: int = 0) -> bool:
 
     def on_clock(msg: Clock) -> None:
         nonlocal sent
-        now = soak.watch.now = msg.clock.sec + msg.clock.nanosec * 1e-9
+        now = soak.watch.now = seconds_of(msg.clock)
         if now - sent >= 0.1:
             sent = now
             wanted = soak.command_at(now)

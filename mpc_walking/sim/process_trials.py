@@ -33,6 +33,7 @@ from typing import Any
 from geometry_msgs.msg import Twist
 from mpc_walking.core.errors import ConfigError
 from mpc_walking.ros import qos
+from mpc_walking.ros.conversions import seconds_of
 from mpc_walking.ros.parameters import parse_override
 from mpc_walking.ros.robot_description import robot_description_path
 from mpc_walking.sim import robustness
@@ -183,7 +184,7 @@ def run_trial(trial: robustness.Draw, env: dict[str, str], wall_limit: float,
     command = node.create_publisher(Twist, 'cmd_vel', qos.COMMAND)
 
     def on_clock(msg: Clock) -> None:
-        now = msg.clock.sec + msg.clock.nanosec * 1e-9
+        now = seconds_of(msg.clock)
         state['now'] = now
         sent = state['sent']
         assert sent is not None
@@ -197,7 +198,7 @@ def run_trial(trial: robustness.Draw, env: dict[str, str], wall_limit: float,
 
     def on_truth(msg: Odometry) -> None:
         pose = msg.pose.pose
-        stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        stamp = seconds_of(msg.header.stamp)
         if state['fell'] is None and stamp > 1.0 and (
                 pose.position.z < FALL_HEIGHT or tilt_of(pose.orientation) > FALL_TILT):
             state['fell'] = stamp

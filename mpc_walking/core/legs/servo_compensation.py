@@ -84,8 +84,8 @@ class ServoCompensation:
         self.period = period
         self._velocity_index = model.velocity_indices(joint_order)
         self._plan: list[FloatArray] = []
-        self._target: FloatArray | None = None
-        # The targets the measured joints answer, the last ``tracking_lag`` of them.
+        # The last targets, ``tracking_lag`` of them (at least one): the newest is
+        # differentiated, the oldest is the one the measured joints answer.
         self._targets: deque[FloatArray] = deque(
             maxlen=max(1, round(servo.tracking_lag / period)))
         self._torque: FloatArray | None = None
@@ -94,7 +94,6 @@ class ServoCompensation:
     def reset(self) -> None:
         """Forget the history (after a jump of the targets: nothing to differentiate)."""
         self._plan.clear()
-        self._target = None
         self._targets.clear()
         self._torque = None
         self._tracking = None
@@ -131,13 +130,12 @@ class ServoCompensation:
                     error - self._tracking)
             self._tracking = error
             torque = torque + servo.tracking_gain * servo.stiffness * error
-        if self._target is not None:
-            torque = torque + servo.damping * (target - self._target) / dt
+        if self._targets:
+            torque = torque + servo.damping * (target - self._targets[-1]) / dt
         if len(self._plan) == 3:
             acceleration = (self._plan[0] - 2.0 * self._plan[1] + self._plan[2]) / dt ** 2
             torque = torque + servo.armature * acceleration
-        self._target = target.copy()
-        self._targets.append(self._target)
+        self._targets.append(target.copy())
         torque = scale * np.clip(torque, -servo.torque_limit, servo.torque_limit)
         return np.asarray(target + torque / servo.stiffness, dtype=np.float64)
 
