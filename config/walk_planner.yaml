@@ -30,8 +30,8 @@ walk_planner:
     solver_max_iter: 60
     solver_active_set_max_iter: 300
     # command limits (changeable at run time)
-    max_forward: 0.2
-    max_lateral: 0.1
+    max_forward: 0.1
+    max_lateral: 0.05
     max_yaw_rate: 0.4
     max_linear_acceleration: 0.5
     max_yaw_acceleration: 1.0

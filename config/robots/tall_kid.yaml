@@ -16,8 +16,8 @@ walk_planner:
     right_sole_frame: 'right_foot_sole'
     max_step_length: 0.255
     max_step_width: 0.32
-    max_forward: 0.255
-    max_lateral: 0.125
+    max_forward: 0.125
+    max_lateral: 0.065
 # leg_ik: the legs, the standing pose, the swing and the servo model
 leg_ik:
   ros__parameters:

@@ -167,18 +167,20 @@ def transition_schedule(seed: int, duration: float = 60.0,
     return Schedule(tuple(segments), duration)
 
 
-def draw(seed: int, duration: float = 60.0) -> Draw:
+def draw(seed: int, duration: float = 60.0, limits: CommandLimits | None = None) -> Draw:
     """
     Return the robot and schedule of one seed.
 
     :param seed: the seed.
     :param duration: the schedule's length [s].
+    :param limits: the command limits the schedule spans (default: the shipped ones).
     :return: the draw.
     """
     rng = random.Random(seed)
     values: dict[str, Any] = {name: rng.uniform(*bounds) for name, bounds in RANGES.items()}
     values.update({name: rng.choice(options) for name, options in CHOICES.items()})
-    return Draw(seed, values, sim_config(values, seed), transition_schedule(seed, duration))
+    return Draw(seed, values, sim_config(values, seed),
+                transition_schedule(seed, duration, limits))
 
 
 def nominal_names(names: list[str]) -> tuple[str, ...]:
@@ -216,20 +218,21 @@ def with_nominal(trial: Draw, names: tuple[str, ...]) -> Draw:
     return Draw(trial.seed, values, sim_config(values, trial.seed), trial.schedule)
 
 
-def extremes(duration: float = 60.0, schedule_seeds: tuple[int, ...] = (1, 2)
-             ) -> list[Draw]:
+def extremes(duration: float = 60.0, schedule_seeds: tuple[int, ...] = (1, 2),
+             limits: CommandLimits | None = None) -> list[Draw]:
     """
     Return each parameter alone at both ends of its range (discrete: every choice).
 
     :param duration: the schedules' length [s].
     :param schedule_seeds: the schedules each is run on.
+    :param limits: the command limits the schedules span (default: the shipped ones).
     :return: the draws.
     """
     ends: list[tuple[str, Any]] = [(name, bound) for name, bounds in RANGES.items()
                                    for bound in bounds]
     ends += [(name, choice) for name, options in CHOICES.items() for choice in options]
     return [Draw(seed, {name: value}, sim_config({name: value}, seed),
-                 transition_schedule(seed, duration))
+                 transition_schedule(seed, duration, limits))
             for name, value in ends for seed in schedule_seeds]
 
 
@@ -500,13 +503,15 @@ def main(argv: list[str] | None = None) -> int:
                      '--nominal')
     pool_of_seeds = HELD_OUT_SEEDS if args.held_out else TRIAL_SEEDS
     seeds = pool_of_seeds[args.first:args.first + args.count]
+    # The schedules span the command limits the controller runs with (a sweep may change them).
+    limits = controller_setup(overrides).limits
     if args.extremes:
-        trials = extremes(args.duration)
+        trials = extremes(args.duration, limits=limits)
     elif args.nominal:
-        trials = [Draw(s, {}, SimConfig(seed=s), transition_schedule(s, args.duration))
+        trials = [Draw(s, {}, SimConfig(seed=s), transition_schedule(s, args.duration, limits))
                   for s in seeds]
     else:
-        trials = [with_nominal(draw(s, args.duration), kept_nominal) for s in seeds]
+        trials = [with_nominal(draw(s, args.duration, limits), kept_nominal) for s in seeds]
     print(f'{"seed":>6s} {"fell":>6s} {"v err":>7s} {"tilt":>6s} {"slip":>6s} {"clip":>6s} '
           f'{"push":>6s}\n{"":6s} {"[s]":>6s} {"[%]":>7s} {"[deg]":>6s} {"[mm]":>6s} '
           f'{"[%]":>6s}', flush=True)

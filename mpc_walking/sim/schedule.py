@@ -97,7 +97,7 @@ OMNIDIRECTIONAL = Schedule(_segments(
     (41.0, 0.07, 0.04, 0.0, 'diagonal'),
     (47.0, 0.1, 0.0, 0.2, 'walking turn'),
     (53.0, 0.0, 0.0, 0.0, 'stop'),
-    (56.0, 0.15, 0.0, 0.0, 'start again'),
+    (56.0, 0.1, 0.0, 0.0, 'start again'),
 ), duration=60.0)
 """The demo's 60 s schedule in all directions."""
 

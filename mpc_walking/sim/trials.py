@@ -61,7 +61,7 @@ def random_schedule(seed: int, duration: float = 60.0) -> Schedule:
     t = 3.0
     while t < duration - 4.0:
         kind = rng.choice(('forward', 'lateral', 'turn', 'mixed', 'stop'))
-        forward = rng.uniform(-0.08, 0.15) if kind in ('forward', 'mixed') else 0.0
+        forward = rng.uniform(-0.08, 0.1) if kind in ('forward', 'mixed') else 0.0
         lateral = rng.uniform(-0.05, 0.05) if kind in ('lateral', 'mixed') else 0.0
         yaw = rng.uniform(-0.3, 0.3) if kind in ('turn', 'mixed') else 0.0
         segments.append(Segment(round(t, 1), VelocityCommand(round(forward, 3),
@@ -84,7 +84,7 @@ VARIATIONS = (
 SCENARIOS = (
     Scenario('omnidirectional', OMNIDIRECTIONAL),
     *(Scenario(f'omni, {name}', OMNIDIRECTIONAL, sim) for name, sim in VARIATIONS),
-    Scenario('forward 0.2 m/s', constant(VelocityCommand(0.2, 0.0, 0.0), 15.0)),
+    Scenario('forward 0.1 m/s', constant(VelocityCommand(0.1, 0.0, 0.0), 15.0)),
     Scenario('backward 0.1 m/s', constant(VelocityCommand(-0.1, 0.0, 0.0), 15.0)),
 )
 HELD_OUT = (

@@ -57,7 +57,7 @@ OP3_STANCE = 0.1
 """The OP3's shipped stance width and foot separation [m]: the least, scaled by leg length."""
 SCALED = {   # the OP3's shipped figures that scale with leg length
     ('walk_planner', 'max_step_length'): 0.2, ('walk_planner', 'max_step_width'): 0.25,
-    ('walk_planner', 'max_forward'): 0.2, ('walk_planner', 'max_lateral'): 0.1,
+    ('walk_planner', 'max_forward'): 0.1, ('walk_planner', 'max_lateral'): 0.05,
     ('leg_ik', 'step_height'): 0.02, ('leg_ik', 'quick_step_height'): 0.03,
 }
 ZMP_SHARE = (0.7, 0.65)

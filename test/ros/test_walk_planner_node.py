@@ -64,7 +64,7 @@ def test_twist_yields_a_walking_plan_within_two_cycles(ros):
 
 
 def test_omnidirectional_sequence_keeps_every_published_invariant(ros):
-    sequence = [twist(0.2), twist(0.0, 0.15), twist(0.0, 0.0, 0.5), twist(-0.1), twist()]
+    sequence = [twist(0.1), twist(0.0, 0.05), twist(0.0, 0.0, 0.4), twist(-0.1), twist()]
     for command in sequence:
         for _ in range(25):
             ros.send(command)
@@ -91,7 +91,8 @@ def test_omnidirectional_sequence_keeps_every_published_invariant(ros):
     last = _trajectory(ros)
     np.testing.assert_allclose(last.com_velocity, 0.0, atol=1e-6)
     first = _trajectory(ros, 0).com_position[0]
-    assert np.linalg.norm(last.com_position[0, :2] - first[:2]) > 0.2   # it walked
+    # It walked: 2.5 s forward and back at 0.1 m/s and 2.5 s sideways at 0.05 m/s.
+    assert np.linalg.norm(last.com_position[0, :2] - first[:2]) > 0.08
 
 
 def test_stale_cmd_vel_brings_the_robot_to_rest(ros):

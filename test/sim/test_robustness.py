@@ -2,6 +2,7 @@
 
 from dataclasses import fields
 
+from mpc_walking.core.planning.command_filter import CommandLimits
 from mpc_walking.sim import robustness
 from mpc_walking.sim.config import SimConfig
 import pytest
@@ -32,13 +33,25 @@ def test_held_out_seeds_are_apart_from_the_trial_seeds():
 
 
 def test_a_schedule_changes_kind_at_every_segment_within_the_command_limits():
+    shipped = CommandLimits()
     schedule = robustness.transition_schedule(7)
     names = [segment.name for segment in schedule.segments]
     assert all(a != b for a, b in zip(names, names[1:]))
     for segment in schedule.segments:
         command = segment.command
-        assert abs(command.forward) <= 0.2 and abs(command.lateral) <= 0.1
-        assert abs(command.yaw_rate) <= 0.4
+        assert abs(command.forward) <= shipped.max_forward
+        assert abs(command.lateral) <= shipped.max_lateral
+        assert abs(command.yaw_rate) <= shipped.max_yaw_rate
+    assert max(abs(s.command.forward) for s in schedule.segments) > 0.6 * shipped.max_forward
+
+
+def test_a_sweep_of_the_command_limits_draws_its_schedules_over_them():
+    wider = CommandLimits(max_forward=0.3, max_lateral=0.15, max_yaw_rate=0.6)
+    shipped, widened = robustness.draw(1000), robustness.draw(1000, limits=wider)
+    assert widened.values == shipped.values
+    pairs = list(zip(shipped.schedule.segments, widened.schedule.segments))
+    assert pairs and all(a.name == b.name for a, b in pairs)
+    assert any(abs(b.command.forward) > CommandLimits().max_forward for _, b in pairs)
 
 
 def test_the_extremes_set_each_parameter_alone_to_each_end():

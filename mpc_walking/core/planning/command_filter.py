@@ -23,7 +23,11 @@ class CommandLimits:
     Limits on the walking command, robot frame.
 
     The defaults are what the shipped gait was verified to follow on the simulated robot
-    (docs/physics.md), not what the MPC could plan.
+    and on robots drawn around it (docs/physics.md, docs/robustness.md), not what the MPC
+    could plan: the swing's joint speeds grow with the speed (the hip pitch and knee targets
+    peak at 2.9 rad/s walking 0.1 m/s forward, at the 5 rad/s limit at 0.2 m/s; the hip and
+    ankle roll at 2.3 rad/s sideways at 0.05 m/s, 3.5 at 0.1), and a servo whose torque
+    limit its own damping uses up at a lower speed lets the swing foot land late and short.
 
     :param max_forward: largest forward and backward speed [m/s].
     :param max_lateral: largest sideways speed [m/s].
@@ -35,8 +39,8 @@ class CommandLimits:
     :param timeout: a command older than this is replaced by zero [s].
     """
 
-    max_forward: float = 0.2
-    max_lateral: float = 0.1
+    max_forward: float = 0.1
+    max_lateral: float = 0.05
     max_yaw_rate: float = 0.4
     max_linear_acceleration: float = 0.5
     max_yaw_acceleration: float = 1.0

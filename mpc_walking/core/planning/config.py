@@ -239,8 +239,9 @@ It differs from the paper's settings (``MpcConfig()``) where a physical robot ne
   sway cancel a small sideways command, a mean over one gait cycle does not see a speed
   that oscillates with the cycle);
 - ``com_height`` 0.22 m and ``double_support_ratio`` 0.1: a more bent knee and a longer
-  swing keep the joint speeds of a 0.2 m/s walk within 5 rad/s (the trailing leg is
-  nearly straight at 0.24 m);
+  swing keep the joint speeds of a 0.2 m/s walk within the 5 rad/s limit (the trailing
+  leg is nearly straight at 0.24 m); the command limits keep them well under it
+  (:class:`~mpc_walking.core.planning.command_filter.CommandLimits`);
 - ``foot_length`` 0.09 m and ``foot_width`` 0.05 m: the real sole (0.127 x 0.078 m) less a
   margin; with the paper's 0.06 x 0.03 m a measured state that the real foot still
   holds already has its capture point outside the MPC's rectangle, and the re-plan

@@ -46,11 +46,11 @@ def test_reference_changes_within_acceleration_limits():
 
 def test_stale_command_decays_to_zero():
     f = CommandFilter(CommandLimits(timeout=0.5))
-    f.receive(VelocityCommand(0.2, 0.0, 0.0), 0.0)
+    f.receive(VelocityCommand(0.1, 0.0, 0.0), 0.0)
     assert not f.is_stale(0.4)
     assert f.is_stale(0.6)
     outputs = [f.update(0.1 * k, 0.1) for k in range(1, 20)]
-    assert outputs[3].forward == pytest.approx(0.2)
+    assert outputs[3].forward == pytest.approx(0.1)
     assert outputs[-1] == VelocityCommand()
 
 
