@@ -22,6 +22,7 @@ leg_ik:
     com_iterations: 1
     plan_timeout: 1.5
     startup_ramp_time: 2.0
+    startup_ramp_speed: 1.0
     startup_wait: 0.5
     # servo model: commands lead the servos' lag and hold against gravity
     servo_compensation: true

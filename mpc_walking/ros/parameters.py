@@ -316,8 +316,12 @@ LEG_IK_PARAMETERS = (
     parameter(_SUPERVISOR, 'plan_timeout',
               'a plan older than this is stale: finish the step, stand [s]', 0.05, 10.0),
     parameter(_SUPERVISOR, 'startup_ramp_time',
-              'ramp from the measured joint state to the standing pose at start-up [s]',
-              0.0, 30.0),
+              'ramp from the measured joint state to the standing pose at start-up, at most '
+              '[s]', 0.0, 30.0),
+    parameter(_SUPERVISOR, 'startup_ramp_speed',
+              "the start-up ramp's peak joint speed: it lasts what the farthest joint and the "
+              "servo compensation's offset need (0: always startup_ramp_time) [rad/s]",
+              0.0, 10.0),
     parameter(_SUPERVISOR, 'startup_wait',
               'how long to wait for joint_states before starting [s]', 0.0, 10.0),
     parameter(_LEG_IK, 'servo_compensation',

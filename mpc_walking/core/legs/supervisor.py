@@ -99,7 +99,13 @@ class SupervisorConfig:
         tracked on its last plan and continued by its next one, without closing the
         stance; at 0.5 s such an outage stopped the walk for 2.3 s (the closing step and
         a start from standing; ``docs/faults.md``).
-    :param startup_ramp_time: duration of the start-up ramp to standing [s].
+    :param startup_ramp_time: duration of the start-up ramp to standing, at most [s].
+    :param startup_ramp_speed: the start-up ramp's peak joint speed: the ramp lasts what
+        the joint farthest from standing needs at this speed, plus what the servo
+        compensation's largest offset (which the ramp brings in) needs, up to
+        ``startup_ramp_time`` (0: always ``startup_ramp_time``) [rad/s]. A leg_ik
+        restarted mid-walk finds the joints near standing: a fixed 2 s ramp kept the
+        robot from walking for 2.9 s after the restart (docs/faults.md).
     :param startup_wait: how long to wait for a joint state before starting from the
         standing pose itself [s].
     """
@@ -107,12 +113,14 @@ class SupervisorConfig:
     period: float = 0.005
     plan_timeout: float = 1.5
     startup_ramp_time: float = 2.0
+    startup_ramp_speed: float = 1.0
     startup_wait: float = 0.5
 
     def __post_init__(self) -> None:
         require_positive('period', self.period)
         require_positive('plan_timeout', self.plan_timeout)
         require_non_negative('startup_ramp_time', self.startup_ramp_time)
+        require_non_negative('startup_ramp_speed', self.startup_ramp_speed)
         require_non_negative('startup_wait', self.startup_wait)
 
 
@@ -170,6 +178,8 @@ class LegSupervisor:
         self._received_at: float | None = None
         self._started_at: float | None = None
         self._ramp_from: tuple[float, FloatArray] | None = None
+        self._ramp_time = config.startup_ramp_time
+        """This ramp's duration [s] (:meth:`_start_ramp`)."""
         self._closing: WalkTrajectory | None = None
         self.plan_decision: PlanDecision | None = None
         """What was done with the last plan received."""
@@ -223,7 +233,7 @@ class LegSupervisor:
         self.sampler.reset()
         self._solve_pose.restart()
         if self.limiter.last is not None:
-            self._ramp_from = (now, self.limiter.last.copy())
+            self._start_ramp(now, self.limiter.last)
 
     def receive(self, trajectory: WalkTrajectory) -> None:
         """
@@ -255,7 +265,7 @@ class LegSupervisor:
                 return None
             self.limiter.reset(self.standing if measured is None else measured)
             assert self.limiter.last is not None
-            self._ramp_from = (now, self.limiter.last.copy())
+            self._start_ramp(now, self.limiter.last)
         # Never more than one period's worth of motion per command: after a stall (or the
         # first jump of a simulated clock) the joints must not leap towards the target.
         period = self.config.period
@@ -303,17 +313,31 @@ class LegSupervisor:
             return None
         return ServoCommand(held.copy(), np.zeros_like(held), False, self.state)
 
+    def _start_ramp(self, now: float, q0: FloatArray) -> None:
+        """Begin the ramp from ``q0`` to standing, as long as its largest move needs."""
+        self._ramp_from = (now, q0.copy())
+        config = self.config
+        self._ramp_time = config.startup_ramp_time
+        if config.startup_ramp_speed > 0.0:
+            distance = float(np.max(np.abs(self.standing - q0), initial=0.0))
+            if self.compensation is not None:
+                servo = self.compensation.servo
+                distance += servo.torque_limit / servo.stiffness
+            # A smoothstep peaks at 1.5 times its mean speed.
+            self._ramp_time = min(self._ramp_time,
+                                  1.5 * distance / config.startup_ramp_speed)
+
     def _ramp_progress(self, now: float) -> float:
         """Return how far the start-up ramp is, 1 after it."""
-        if self._ramp_from is None or self.config.startup_ramp_time <= 0.0:
+        if self._ramp_from is None or self._ramp_time <= 0.0:
             return 1.0
-        return _smoothstep((now - self._ramp_from[0]) / self.config.startup_ramp_time)
+        return _smoothstep((now - self._ramp_from[0]) / self._ramp_time)
 
     def _target(self, now: float, attitude: TorsoAttitude | None,
                 measured: FloatArray | None) -> PoseCommand:
         if self._ramp_from is not None:
             start, q0 = self._ramp_from
-            ramp = self.config.startup_ramp_time
+            ramp = self._ramp_time
             if ramp > 0.0 and now - start < ramp:
                 self.state = ServoState.RAMPING
                 return PoseCommand.joint_space(

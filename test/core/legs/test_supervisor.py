@@ -70,6 +70,28 @@ def test_waits_for_a_joint_state_then_ramps_from_it():
     np.testing.assert_allclose(commands[-1].positions, STANDING)
 
 
+@pytest.mark.parametrize('offset, expected', [(0.02, 0.03), (0.3, 0.45), (0.9, 1.0)])
+def test_the_ramp_lasts_what_its_largest_move_needs_at_its_speed(offset, expected):
+    # A smoothstep's peak speed is 1.5 times its mean: 1.5 x 0.3 rad at 1 rad/s is 0.45 s;
+    # startup_ramp_time (1 s) bounds it.
+    supervisor = _supervisor(startup_wait=0.0, startup_ramp_time=1.0, startup_ramp_speed=1.0)
+    measured = np.array([offset, -offset / 2.0])
+    commands = _run(supervisor, 0.0, 1.2, measured)
+    ramping = [c for c in commands if c.state is ServoState.RAMPING]
+    assert len(ramping) * PERIOD == pytest.approx(expected, abs=PERIOD)
+    speeds = np.abs(np.diff([c.positions for c in commands], axis=0)) / PERIOD
+    if expected < 1.0:
+        assert speeds.max() <= 1.0 + 1e-6
+    np.testing.assert_allclose(commands[-1].positions, STANDING)
+
+
+def test_without_a_ramp_speed_the_ramp_takes_its_whole_time():
+    supervisor = _supervisor(startup_wait=0.0, startup_ramp_time=0.5, startup_ramp_speed=0.0)
+    commands = _run(supervisor, 0.0, 0.7, np.array([0.02, 0.0]))
+    ramping = [c for c in commands if c.state is ServoState.RAMPING]
+    assert len(ramping) * PERIOD == pytest.approx(0.5, abs=PERIOD)
+
+
 def test_no_joint_state_starts_from_the_standing_pose_after_the_wait():
     supervisor = _supervisor(startup_wait=0.1, startup_ramp_time=0.0)
     commands = _run(supervisor, 0.0, 0.2)
