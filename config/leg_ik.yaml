@@ -33,6 +33,7 @@ leg_ik:
     servo_tracking_gain: 0.6
     servo_tracking_filter_time: 0.0
     servo_tracking_lag: 0.0
+    servo_tracking_damping: 0.0
     # balance feedback from imu/data
     balance_feedback: true
     balance_tilt_gain: 1.0

@@ -88,6 +88,7 @@ class LegIkNode(ManagedNode):
         self._last_tick: float | None = None
         self._halves: dict[type, Any] = {}
         self._measured: NDArray[np.float64] | None = None
+        self._measured_velocity: NDArray[np.float64] | None = None
         self._attitude: tuple[float, TorsoAttitude] | None = None
 
         # Raw: the plans are read from their bytes (a fifth of the node's load as objects).
@@ -172,13 +173,18 @@ class LegIkNode(ManagedNode):
             self._halves.clear()
 
     def _on_joint_state(self, msg: JointState) -> None:
-        self._measured = None
+        self._measured = self._measured_velocity = None
         if len(msg.name) != len(msg.position):
             return
         by_name = dict(zip(msg.name, msg.position))
         if all(name in by_name for name in self.joint_order):
             values = np.array([by_name[name] for name in self.joint_order], dtype=float)
             self._measured = values if np.all(np.isfinite(values)) else None
+        if self._measured is not None and len(msg.velocity) == len(msg.name):
+            # Optional in JointState: without it the servo compensation adds no damping.
+            rates = dict(zip(msg.name, msg.velocity))
+            velocity = np.array([rates[name] for name in self.joint_order], dtype=float)
+            self._measured_velocity = velocity if np.all(np.isfinite(velocity)) else None
 
     def _on_imu(self, msg: Imu) -> None:
         q, w = msg.orientation, msg.angular_velocity
@@ -234,7 +240,7 @@ class LegIkNode(ManagedNode):
         attitude = None
         if self._attitude is not None and is_fresh(self._attitude[0], now, self._imu_timeout):
             attitude = self._attitude[1]
-        command = self.supervisor.tick(now, self._measured, attitude)
+        command = self.supervisor.tick(now, self._measured, attitude, self._measured_velocity)
         if command is None:
             return
         if command.state is ServoState.HOLDING:

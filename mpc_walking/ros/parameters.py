@@ -343,6 +343,10 @@ LEG_IK_PARAMETERS = (
     parameter(_SERVO, 'tracking_lag',
               'lag of the measured joints behind their targets the tracking error is taken '
               'at (at least one period) [s]', 0.0, 0.5, name='servo_tracking_lag'),
+    parameter(_SERVO, 'tracking_damping',
+              'damping added on the joint velocity error: the targets rate minus the '
+              'joint_states velocity (none without velocities) [N m s/rad]', 0.0, 100.0,
+              name='servo_tracking_damping'),
     parameter(_LEG_IK, 'balance_feedback',
               'correct the torso attitude from imu/data (hip and ankle strategies)'),
     parameter(_BALANCE, 'tilt_gain', 'torso counter-rotation per radian of tilt error [-]',

@@ -406,7 +406,47 @@ def report(outcomes: list[Outcome]) -> list[str]:
         cells = '  '.join(f'{label}: {f}/{n}' for label, f, n in rows if n)
         if cells:
             lines.append(f'  {name:20s} {cells}')
+    cells = '  '.join(f'{label}: {f}/{n}' for label, f, n in fall_rates_by_damping_ratio(outcomes))
+    if cells:
+        lines.append(f'  {"servo damping ratio":20s} {cells}')
     return lines
+
+
+def servo_damping_ratio(sim: SimConfig) -> float:
+    """
+    Return the simulated servo's damping ratio on its rotor inertia, b / (2 sqrt(k J)).
+
+    The link's own inertia lowers it further; the nominal servo's is 0.56.
+
+    :param sim: the simulated robot.
+    :return: the ratio [-].
+    """
+    stiffness = sim.servo_kp * sim.servo_gain_scale
+    damping = sim.servo_damping * sim.servo_damping_scale
+    return damping / (2.0 * math.sqrt(stiffness * sim.armature))
+
+
+def fall_rates_by_damping_ratio(outcomes: list[Outcome], bins: int = 5
+                                ) -> list[tuple[str, int, int]]:
+    """
+    Return the falls and runs by quantile of the drawn servos' damping ratio.
+
+    Three drawn parameters (damping, stiffness, armature) make it: no one of them alone
+    says how far a servo rings.
+
+    :param outcomes: the trials.
+    :param bins: how many quantiles.
+    :return: [(ratio range, falls, runs)], lowest ratios first.
+    """
+    ranked = sorted(outcomes, key=lambda o: servo_damping_ratio(o.draw.sim))
+    rows = []
+    for index in range(bins):
+        part = ranked[index * len(ranked) // bins:(index + 1) * len(ranked) // bins]
+        if part:
+            low, high = (servo_damping_ratio(o.draw.sim) for o in (part[0], part[-1]))
+            rows.append((f'{low:.2f}..{high:.2f}', sum(o.fell_at is not None for o in part),
+                         len(part)))
+    return rows
 
 
 def plot(outcomes: list[Outcome], path: Path) -> None:

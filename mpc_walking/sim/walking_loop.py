@@ -265,7 +265,8 @@ class WalkingLoop:
                 last_plan = now
             measured = reading.positions[self._sim_index]
             attitude = TorsoAttitude.from_imu(reading.orientation, reading.angular_velocity)
-            command = supervisor.tick(now, measured, attitude)
+            command = supervisor.tick(now, measured, attitude,
+                                      reading.velocities[self._sim_index])
             if command is not None:
                 if not np.all(np.isfinite(command.positions)):
                     log.non_finite_commands += 1

@@ -111,3 +111,18 @@ def test_sweep_arguments_are_parsed_and_checked():
     for bad in ('legs.com_gain', 'legs.com_gain=x', 'legs.no_such_gain=1'):
         with pytest.raises(ValueError):
             robustness.parse_overrides([bad])
+
+
+def test_the_damping_ratio_rows_rank_the_robots_by_their_servos():
+    assert robustness.servo_damping_ratio(SimConfig()) == pytest.approx(0.556, abs=1e-3)
+    soft = SimConfig(servo_damping_scale=0.5)
+    assert robustness.servo_damping_ratio(soft) == pytest.approx(0.278, abs=1e-3)
+    trials = [robustness.draw(seed) for seed in robustness.TRIAL_SEEDS[:10]]
+    ranked = sorted(trials, key=lambda t: robustness.servo_damping_ratio(t.sim))
+    # The two least damped fall, nothing else: all falls in the first fifth.
+    outcomes = [robustness.Outcome(t, 5.0 if t in ranked[:2] else None, 0.0, 0.0, 0.0, 0.0,
+                                   0, 0) for t in trials]
+    rows = robustness.fall_rates_by_damping_ratio(outcomes)
+    assert [(falls, runs) for _, falls, runs in rows] == [(2, 2), (0, 2), (0, 2), (0, 2),
+                                                          (0, 2)]
+    assert 'servo damping ratio' in robustness.report(outcomes)[-1]

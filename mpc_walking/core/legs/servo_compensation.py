@@ -46,6 +46,11 @@ class ServoModel:
     :param tracking_lag: how long the measured joints are taken to lag behind their
         targets (command latency, sensor age, the servo's own lag): the tracking error
         compares them with the target of that long ago, at least the last one [s].
+    :param tracking_damping: damping added through the command on the joint velocity
+        error (the targets' rate minus the measured velocity) [N m s/rad]: the tracking
+        loop above closes on a measurement some milliseconds old, which acts as negative
+        damping (tracking gain x stiffness x delay); on a servo less damped than the model
+        the swing leg then rings at the servo's own frequency.
     """
 
     stiffness: float = 21.1
@@ -56,12 +61,13 @@ class ServoModel:
     tracking_gain: float = 0.6
     tracking_filter_time: float = 0.0
     tracking_lag: float = 0.0
+    tracking_damping: float = 0.0
 
     def __post_init__(self) -> None:
         require_positive('stiffness', self.stiffness)
         require_positive('torque_limit', self.torque_limit)
         for name in ('damping', 'armature', 'torque_filter_time', 'tracking_gain',
-                     'tracking_filter_time', 'tracking_lag'):
+                     'tracking_filter_time', 'tracking_lag', 'tracking_damping'):
             require_non_negative(name, getattr(self, name))
 
 
@@ -100,7 +106,8 @@ class ServoCompensation:
 
     def command(self, target: FloatArray, plan: FloatArray, left_share: float,
                 scale: float = 1.0, measured: FloatArray | None = None,
-                com_acceleration: FloatArray | None = None) -> FloatArray:
+                com_acceleration: FloatArray | None = None,
+                measured_velocity: FloatArray | None = None) -> FloatArray:
         """
         Return the servo command for this period.
 
@@ -113,6 +120,8 @@ class ServoCompensation:
         :param measured: the measured joints, configured order [rad], or None.
         :param com_acceleration: the planned CoM acceleration, torso heading frame
             [m/s^2], or None (static).
+        :param measured_velocity: the measured joint velocities, configured order
+            [rad/s], or None (no damping added).
         :return: the command [rad] (not clipped to the joint limits).
         """
         servo, dt = self.servo, self.period
@@ -131,7 +140,10 @@ class ServoCompensation:
             self._tracking = error
             torque = torque + servo.tracking_gain * servo.stiffness * error
         if self._targets:
-            torque = torque + servo.damping * (target - self._targets[-1]) / dt
+            rate = (target - self._targets[-1]) / dt
+            torque = torque + servo.damping * rate
+            if measured_velocity is not None and servo.tracking_damping > 0.0:
+                torque = torque + servo.tracking_damping * (rate - measured_velocity)
         if len(self._plan) == 3:
             acceleration = (self._plan[0] - 2.0 * self._plan[1] + self._plan[2]) / dt ** 2
             torque = torque + servo.armature * acceleration

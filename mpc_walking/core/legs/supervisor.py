@@ -246,7 +246,8 @@ class LegSupervisor:
         self._pending = [*self._pending[-(MAX_PENDING - 1):], trajectory]
 
     def tick(self, now: float, measured: FloatArray | None,
-             attitude: TorsoAttitude | None = None) -> ServoCommand | None:
+             attitude: TorsoAttitude | None = None,
+             measured_velocity: FloatArray | None = None) -> ServoCommand | None:
         """
         Return this tick's command, or None while waiting for a first joint state.
 
@@ -254,6 +255,8 @@ class LegSupervisor:
         :param measured: the measured joints (configured order, finite) or None.
         :param attitude: the torso's measured attitude (fresh), or None: no balance
             feedback.
+        :param measured_velocity: the measured joint velocities (configured order,
+            finite) [rad/s], or None.
         :return: the command.
         """
         if self._started_at is None:
@@ -289,7 +292,7 @@ class LegSupervisor:
             acceleration = None if pose is None else pose.com_acceleration
             command = np.clip(
                 self.compensation.command(positions, plan, share, self._ramp_progress(now),
-                                          measured, acceleration),
+                                          measured, acceleration, measured_velocity),
                 self.limiter.lower, self.limiter.upper)
             if self._last_command is not None:
                 # The lead lets the command outrun the joint, never by more than this.

@@ -81,6 +81,31 @@ def test_tracking_gain_adds_the_measured_error(model):
                                atol=1e-12)
 
 
+def test_tracking_damping_adds_torque_on_the_velocity_error(model):
+    servo = ServoModel(damping=0.0, armature=0.0, tracking_gain=0.0, torque_filter_time=0.0,
+                       tracking_damping=0.8)
+    damped = ServoCompensation(model, ORDER, servo, 0.005)
+    free = ServoCompensation(model, ORDER, replace(servo, tracking_damping=0.0), 0.005)
+    start = _bent(model)
+    moving = start + 0.005                       # every target at 1 rad/s
+    measured_velocity = np.full(len(ORDER), 0.25)
+    for c in (damped, free):
+        c.command(start, start, 0.5, measured=start)
+    extra = (damped.command(moving, moving, 0.5, measured=start,
+                            measured_velocity=measured_velocity)
+             - free.command(moving, moving, 0.5, measured=start,
+                            measured_velocity=measured_velocity))
+    # 0.8 N m s/rad on 0.75 rad/s of velocity error, through the servo's stiffness.
+    np.testing.assert_allclose(extra, 0.8 * 0.75 / servo.stiffness, atol=1e-12)
+    # Without a measured velocity nothing is added.
+    again = ServoCompensation(model, ORDER, servo, 0.005)
+    reference = ServoCompensation(model, ORDER, replace(servo, tracking_damping=0.0), 0.005)
+    for c in (again, reference):
+        c.command(start, start, 0.5)
+    np.testing.assert_allclose(again.command(moving, moving, 0.5),
+                               reference.command(moving, moving, 0.5), atol=1e-12)
+
+
 def test_the_tracking_error_is_taken_against_the_target_the_joint_answers(model):
     # A joint that follows its targets exactly, 4 periods late: no error to correct.
     servo = ServoModel(damping=0.0, armature=0.0, tracking_gain=0.5, torque_filter_time=0.0,
