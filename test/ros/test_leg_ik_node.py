@@ -94,6 +94,33 @@ def test_startup_ramps_from_the_measured_joint_state_without_a_jump():
         ros.close()
 
 
+def test_joint_state_velocities_are_taken_only_whole_and_finite():
+    ros = RosHarness(LegIkNode, startup_wait=0.0, command_type='forward_position')
+    try:
+        commands = ros.listen('forward_position_controller/commands', Float64MultiArray)
+        joints = list(ros.node.joint_order)
+        states = ros.helper.create_publisher(JointState, 'joint_states', 10)
+        position = [0.0] * len(joints)
+
+        def received(velocity):
+            states.publish(JointState(name=joints, position=position, velocity=velocity))
+            ros.spin_for(0.1)
+            return ros.node._measured, ros.node._measured_velocity
+
+        measured, velocity = received([0.5] * len(joints))
+        assert measured is not None
+        np.testing.assert_allclose(velocity, 0.5)
+        bad = [0.5] * len(joints)
+        bad[3] = float('nan')
+        for partial_or_bad in (bad, [0.5] * 3, []):
+            measured, velocity = received(partial_or_bad)
+            assert measured is not None and velocity is None
+        ros.tick(count=3, period=0.005, topic='forward_position_controller/commands')
+        assert commands and np.all(np.isfinite(commands[-1].data))
+    finally:
+        ros.close()
+
+
 def test_a_switch_to_sim_time_after_start_up_still_completes_the_ramp():
     # Started on the wall clock, then put on sim time: the clock jumps back by decades.
     def wall_clock_leg_ik(context, parameter_overrides):
