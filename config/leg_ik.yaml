@@ -30,10 +30,10 @@ leg_ik:
     servo_damping: 1.084
     servo_armature: 0.045
     servo_torque_limit: 5.0
-    servo_tracking_gain: 0.6
+    servo_tracking_gain: 0.0
     servo_tracking_filter_time: 0.0
     servo_tracking_lag: 0.0
-    servo_tracking_damping: 0.0
+    servo_tracking_damping: 0.5
     # balance feedback from imu/data
     balance_feedback: true
     balance_tilt_gain: 1.0

@@ -33,7 +33,7 @@ leg_ik:
     servo_damping: 1.6
     servo_armature: 0.08
     servo_torque_limit: 8.4
-    servo_tracking_gain: 0.3
+    servo_tracking_damping: 0.9
     step_height: 0.025
     quick_step_height: 0.04
 # mujoco_sim: the simulated robot's servos (read by the simulation tools only)

@@ -23,9 +23,11 @@ gait it ships, which was measured on it; docs/your_robot.md has the table):
 - step span, step heights and command limits: the OP3's, scaled by leg length (thigh plus
   shank: the same gait, geometrically similar, at the same cadence);
 - the base frame (the root link), the joint order and, for the simulator, the stance;
-- ``servo_tracking_gain``: the OP3's outer servo loop adds 0.6 x 21.1 N m/rad of
-  stiffness; a stiffer servo gets the gain that adds as much (at most 0.6): more, with a
-  command latency, is a delayed stiff loop that falls.
+- ``servo_tracking_damping``: the damping the OP3's command adds on the joint velocity
+  error, 0.5 N m s/rad, is a share of its servo's critical damping ``2 sqrt(k J)``; another
+  servo gets the same share (the servo tracking loop stays off, as on the OP3: through a
+  measurement's delay it took the damping of the least damped servos away,
+  docs/robustness.md).
 
 Not derived: the servos (stiffness, damping, armature, dry friction, torque limit). The
 URDF's ``<dynamics>`` damping and friction and ``<limit effort>`` are used when present;
@@ -64,10 +66,9 @@ ZMP_SHARE = (0.7, 0.65)
 """Share of the sole's length and width the MPC's ZMP rectangle uses [-]."""
 FOOT_GAP = 0.02
 """Least gap between the soles standing [m]."""
-OP3_ADDED_STIFFNESS = 0.6 * 21.1
-"""What leg_ik's servo tracking loop adds to the OP3's servos, tracking gain x stiffness
-[N m/rad]: more, with 10 ms of command latency, made the second robot fall (the sweep in
-docs/your_robot.md)."""
+OP3_DAMPING_SHARE = 0.5 / (2.0 * math.sqrt(21.1 * 0.045))
+"""What leg_ik's ``servo_tracking_damping`` adds to the OP3's servos, as a share of their
+critical damping 2 sqrt(k J) [-] (the sweep in docs/robustness.md)."""
 MEASURED = ('servo_stiffness', 'servo_damping', 'servo_armature', 'servo_frictionloss',
             'servo_torque_limit')
 """The servo figures that must be measured on the robot (or read from its URDF)."""
@@ -206,8 +207,8 @@ def derive(urdf_path: Path, left_sole: str | None = None, right_sole: str | None
         'right_leg_joints': list(legs[1].joints), 'left_sole_frame': left_sole,
         'right_sole_frame': right_sole, 'com_height': com_height, 'stance_width': separation,
         **{k: v for k, v in servos.items() if k != 'servo_frictionloss'},
-        'servo_tracking_gain': min(0.6, _round(OP3_ADDED_STIFFNESS / servos['servo_stiffness'],
-                                               0.05))}
+        'servo_tracking_damping': _round(OP3_DAMPING_SHARE * 2.0 * math.sqrt(
+            servos['servo_stiffness'] * servos['servo_armature']), 0.05)}
     for (node, name), value in SCALED.items():
         (planner if node == 'walk_planner' else leg_ik)[name] = _round(value * scale)
     sim: dict[str, object] = {

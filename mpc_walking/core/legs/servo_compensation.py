@@ -58,10 +58,10 @@ class ServoModel:
     armature: float = 0.045
     torque_limit: float = 5.0
     torque_filter_time: float = 0.02
-    tracking_gain: float = 0.6
+    tracking_gain: float = 0.0
     tracking_filter_time: float = 0.0
     tracking_lag: float = 0.0
-    tracking_damping: float = 0.0
+    tracking_damping: float = 0.5
 
     def __post_init__(self) -> None:
         require_positive('stiffness', self.stiffness)
