@@ -11,8 +11,10 @@ the OP3's). The command adds the torque the servo must make, divided by its stif
 ``tau_static`` holds the commanded configuration against gravity with the weight shared
 between the soles as planned. The velocity is the targets' finite difference, the
 acceleration the planned joints' second difference (the balance feedback's would amplify
-sensor noise). The added torque is bounded by the servo's torque limit: the command is
-the target plus at most ``torque_limit / k`` (0.24 rad here).
+sensor noise). Where joint_states carry velocities, ``tracking_damping`` times the
+velocity error (target rate minus measured) is added too: damping the servo may lack. The
+added torque is bounded by the servo's torque limit: the command is the target plus at
+most ``torque_limit / k`` (0.24 rad here).
 """
 
 from __future__ import annotations
@@ -47,10 +49,11 @@ class ServoModel:
         targets (command latency, sensor age, the servo's own lag): the tracking error
         compares them with the target of that long ago, at least the last one [s].
     :param tracking_damping: damping added through the command on the joint velocity
-        error (the targets' rate minus the measured velocity) [N m s/rad]: the tracking
-        loop above closes on a measurement some milliseconds old, which acts as negative
-        damping (tracking gain x stiffness x delay); on a servo less damped than the model
-        the swing leg then rings at the servo's own frequency.
+        error (the targets' rate minus the measured velocity) [N m s/rad]: a servo less
+        damped than the model otherwise rings at its own frequency in the swing. (The
+        tracking loop above, 0 by default, closes on a measurement some milliseconds old
+        and takes about ``tracking_gain x stiffness x delay`` of damping away instead;
+        docs/robustness.md.)
     """
 
     stiffness: float = 21.1
