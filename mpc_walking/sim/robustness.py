@@ -402,13 +402,12 @@ def report(outcomes: list[Outcome]) -> list[str]:
                  f'{sum(o.pushes_detected > 0 for o in outcomes)} runs; unsafe joint '
                  f'commands (never sent): {sum(o.unsafe_commands for o in outcomes)}')
     lines.append('fall rate by range bin (falls / runs):')
-    for name, rows in fall_rates_by_bin(outcomes).items():
+    table = {**fall_rates_by_bin(outcomes),
+             'servo damping ratio': fall_rates_by_damping_ratio(outcomes)}
+    for name, rows in table.items():
         cells = '  '.join(f'{label}: {f}/{n}' for label, f, n in rows if n)
         if cells:
             lines.append(f'  {name:20s} {cells}')
-    cells = '  '.join(f'{label}: {f}/{n}' for label, f, n in fall_rates_by_damping_ratio(outcomes))
-    if cells:
-        lines.append(f'  {"servo damping ratio":20s} {cells}')
     return lines
 
 

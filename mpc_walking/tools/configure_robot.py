@@ -43,6 +43,7 @@ from pathlib import Path
 import sys
 import xml.etree.ElementTree as ElementTree  # noqa: N813 (the stdlib's own name)
 
+from mpc_walking.core.legs.servo_compensation import ServoModel
 from mpc_walking.core.legs.whole_body import JointSpacePose, standing_targets, WholeBodyIk
 from mpc_walking.core.robot.leg_chain import LegSpec, ModelError
 from mpc_walking.core.robot.robot_model import moving_chain, RobotModel
@@ -66,14 +67,16 @@ ZMP_SHARE = (0.7, 0.65)
 """Share of the sole's length and width the MPC's ZMP rectangle uses [-]."""
 FOOT_GAP = 0.02
 """Least gap between the soles standing [m]."""
-OP3_DAMPING_SHARE = 0.5 / (2.0 * math.sqrt(21.1 * 0.045))
-"""What leg_ik's ``servo_tracking_damping`` adds to the OP3's servos, as a share of their
-critical damping 2 sqrt(k J) [-] (the sweep in docs/robustness.md)."""
+
 MEASURED = ('servo_stiffness', 'servo_damping', 'servo_armature', 'servo_frictionloss',
             'servo_torque_limit')
 """The servo figures that must be measured on the robot (or read from its URDF)."""
 OP3_SERVO = {'servo_stiffness': 21.1, 'servo_damping': 1.084, 'servo_armature': 0.045,
              'servo_frictionloss': 0.03, 'servo_torque_limit': 5.0}
+OP3_DAMPING_SHARE = ServoModel().tracking_damping / (
+    2.0 * math.sqrt(OP3_SERVO['servo_stiffness'] * OP3_SERVO['servo_armature']))
+"""What leg_ik's ``servo_tracking_damping`` adds to the OP3's servos, as a share of their
+critical damping 2 sqrt(k J) [-] (the sweep in docs/robustness.md)."""
 
 
 def _round(value: float, step: float = 0.005) -> float:
