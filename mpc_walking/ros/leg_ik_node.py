@@ -60,6 +60,18 @@ _DECISION_WARNINGS = {
 }
 
 
+def _in_order(names: Any, values: Any, order: tuple[str, ...]
+              ) -> NDArray[np.float64] | None:
+    """Return a JointState field in ``order``: None unless one per name, complete, finite."""
+    if len(names) != len(values):
+        return None
+    by_name = dict(zip(names, values))
+    if not all(name in by_name for name in order):
+        return None
+    ordered = np.array([by_name[name] for name in order], dtype=float)
+    return ordered if np.all(np.isfinite(ordered)) else None
+
+
 class LegIkNode(ManagedNode):
     """
     Turn walk trajectories into leg joint commands.
@@ -173,18 +185,11 @@ class LegIkNode(ManagedNode):
             self._halves.clear()
 
     def _on_joint_state(self, msg: JointState) -> None:
-        self._measured = self._measured_velocity = None
-        if len(msg.name) != len(msg.position):
-            return
-        by_name = dict(zip(msg.name, msg.position))
-        if all(name in by_name for name in self.joint_order):
-            values = np.array([by_name[name] for name in self.joint_order], dtype=float)
-            self._measured = values if np.all(np.isfinite(values)) else None
-        if self._measured is not None and len(msg.velocity) == len(msg.name):
-            # Optional in JointState: without it the servo compensation adds no damping.
-            rates = dict(zip(msg.name, msg.velocity))
-            velocity = np.array([rates[name] for name in self.joint_order], dtype=float)
-            self._measured_velocity = velocity if np.all(np.isfinite(velocity)) else None
+        self._measured = _in_order(msg.name, msg.position, self.joint_order)
+        # Velocities are optional in JointState: without them the servo compensation adds
+        # no damping.
+        self._measured_velocity = (None if self._measured is None
+                                   else _in_order(msg.name, msg.velocity, self.joint_order))
 
     def _on_imu(self, msg: Imu) -> None:
         q, w = msg.orientation, msg.angular_velocity
