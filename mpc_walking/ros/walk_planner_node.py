@@ -105,7 +105,8 @@ class WalkPlannerNode(ManagedNode):
                                    Footstep(0.0, -half, 0.0, Side.RIGHT))
         self._frame = node.world_frame
         # A horizon valid in itself may still be too long for this computer: refused here.
-        cycle = require_cycle_budget(config, 2.0 * half)
+        # (Kept: the median cycle time measured at start-up [s].)
+        cycle = self.startup_cycle_time = require_cycle_budget(config, 2.0 * half)
         self._pending: dict[str, parameters.ParameterValue] = {}
         self._time = NodeTime(self, config.sample_period)
         self.counters = PlannerCounters()

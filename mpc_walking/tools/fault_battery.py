@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 from dataclasses import dataclass
 from pathlib import Path
+import re
 import sys
 import tempfile
 import threading
@@ -248,36 +249,50 @@ def _level(status: DiagnosticStatus) -> str:
             DiagnosticStatus.ERROR: 'ERROR'}.get(status.level, '?')
 
 
-def _refused(**parameters: Any) -> Outcome:
+def _started(**parameters: Any) -> tuple[Outcome, float | None]:
+    """Start walk_planner: refused or not, and the cycle time it measured [s] (if said)."""
     context = Context()
     rclpy.init(context=context)
     try:
-        WalkPlannerNode(context=context, parameter_overrides=sim_time_override(**parameters))
+        node = WalkPlannerNode(context=context,
+                               parameter_overrides=sim_time_override(**parameters))
+        cycle = node.startup_cycle_time
+        node.destroy_node()   # type: ignore[no-untyped-call]
     except ConfigError as error:
-        return Outcome(f'refused: {error}', True)
+        said = re.search(r'a cycle takes ([0-9.]+) ms', str(error))
+        return Outcome(f'refused: {error}', True), (None if said is None
+                                                    else float(said.group(1)) / 1e3)
     finally:
         try_shutdown(context=context)
-    return Outcome('accepted', False)
+    return Outcome(f'accepted ({cycle * 1e3:.1f} ms a cycle)', False), cycle
 
 
-NEAR_BUDGET = 0.25
-"""A cycle time within this share of the budget is refused or accepted by the timing."""
+def _refused(**parameters: Any) -> Outcome:
+    """Start walk_planner: whether it refused."""
+    return _started(**parameters)[0]
+
+
+SAME_TIMING = 4.0
+"""The node's start-up timing and this tool's of the same cycle agree within this factor
+(two timings on a loaded machine differ: 50.4 ms in the node against a 20 ms median here)."""
 
 
 def long_horizon() -> Outcome:
-    """Start walk_planner with 200 samples: refused exactly when too slow here."""
+    """Start walk_planner with 200 samples: refused exactly when its own timing is too slow."""
     from mpc_walking.core.planning.config import ROBOT_GAIT
     from mpc_walking.core.planning.cycle_budget import CYCLE_BUDGET, median_cycle_time
 
     config = ROBOT_GAIT.with_changes(horizon_samples=200)
     budget = CYCLE_BUDGET * config.sample_period
+    outcome, measured = _started(horizon_samples=200)
+    if measured is None:
+        return Outcome(f'{outcome.observed} (no cycle time said)', False)
+    # Judged by the node's own figure (a faster computer may plan 200 samples in time: then
+    # it must be accepted); this tool's timing only checks that the figure is a timing.
     median = median_cycle_time(config, 0.1)
-    outcome = _refused(horizon_samples=200)
-    if abs(median - budget) < NEAR_BUDGET * budget:
-        # Two timings of the same cycle this close to the budget may fall either side.
-        return Outcome(f'{outcome.observed} (near the budget: either is right)', True)
-    # A faster computer may plan 200 samples in time: then it must be accepted.
-    return Outcome(outcome.observed, outcome.passed == (median > budget))
+    plausible = median / SAME_TIMING <= measured <= median * SAME_TIMING
+    return Outcome(f'{outcome.observed}; {median * 1e3:.1f} ms a cycle timed here',
+                   plausible and outcome.passed == (measured > budget))
 
 
 def misconfiguration() -> Outcome:
