@@ -257,7 +257,7 @@ def _started(**parameters: Any) -> tuple[Outcome, float | None]:
         node = WalkPlannerNode(context=context,
                                parameter_overrides=sim_time_override(**parameters))
         cycle = node.startup_cycle_time
-        node.destroy_node()   # type: ignore[no-untyped-call]
+        node.destroy_node()
     except ConfigError as error:
         said = re.search(r'a cycle takes ([0-9.]+) ms', str(error))
         return Outcome(f'refused: {error}', True), (None if said is None
