@@ -14,7 +14,6 @@ from __future__ import annotations
 import argparse
 from dataclasses import dataclass
 from pathlib import Path
-import re
 import sys
 import tempfile
 import threading
@@ -27,6 +26,7 @@ from mpc_walking.bag.cli import replay, replay_main
 from mpc_walking.bag.mcap_bag import BagWriter
 from mpc_walking.core.errors import ConfigError
 from mpc_walking.core.legs.supervisor import PlanDecision, ServoState
+from mpc_walking.core.planning.cycle_budget import CycleBudgetError
 from mpc_walking.harness.node_graph import Graph, SERVO_PERIOD, twist
 from mpc_walking.harness.plan_checks import diagnostic_values
 from mpc_walking.harness.replay import replay_through_planner
@@ -259,9 +259,8 @@ def _started(**parameters: Any) -> tuple[Outcome, float | None]:
         cycle = node.startup_cycle_time
         node.destroy_node()
     except ConfigError as error:
-        said = re.search(r'a cycle takes ([0-9.]+) ms', str(error))
-        return Outcome(f'refused: {error}', True), (None if said is None
-                                                    else float(said.group(1)) / 1e3)
+        measured = error.cycle_time if isinstance(error, CycleBudgetError) else None
+        return Outcome(f'refused: {error}', True), measured
     finally:
         try_shutdown(context=context)
     return Outcome(f'accepted ({cycle * 1e3:.1f} ms a cycle)', False), cycle

@@ -149,13 +149,20 @@ def test_an_invalid_world_frame_is_refused(frame):
 def test_a_horizon_this_machine_cannot_plan_in_time_is_refused():
     from mpc_walking.core.errors import ConfigError
     from mpc_walking.core.planning.config import ROBOT_GAIT
-    from mpc_walking.core.planning.cycle_budget import median_cycle_time, require_cycle_budget
+    from mpc_walking.core.planning.cycle_budget import (
+        CycleBudgetError,
+        median_cycle_time,
+        require_cycle_budget,
+    )
 
     median = median_cycle_time(ROBOT_GAIT, 0.1)
     assert require_cycle_budget(ROBOT_GAIT, 0.1, budget=1.0) > 0.0
     # A budget below the measured time stands in for a horizon too long for the machine.
-    with pytest.raises(ConfigError, match='horizon_samples.*a cycle takes'):
+    with pytest.raises(ConfigError, match='horizon_samples.*a cycle takes') as refused:
         require_cycle_budget(ROBOT_GAIT, 0.1, budget=0.01 * median / ROBOT_GAIT.sample_period)
+    # The measured time travels with the error (the fault battery judges by it).
+    assert isinstance(refused.value, CycleBudgetError)
+    assert refused.value.cycle_time > 0.01 * median
 
 
 def test_a_tools_override_is_typed_like_the_declared_parameter_or_refused():

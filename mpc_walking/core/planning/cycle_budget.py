@@ -22,6 +22,20 @@ TIMED_CYCLES = 6
 """Walking cycles timed (the first one, the cold start, is not counted)."""
 
 
+class CycleBudgetError(ConfigError):
+    """
+    A horizon this machine cannot plan within its budget.
+
+    :param horizon: the refused ``horizon_samples``.
+    :param bound: the requirement, with the measured time.
+    :param cycle_time: the measured median cycle [s].
+    """
+
+    def __init__(self, horizon: int, bound: str, cycle_time: float) -> None:
+        super().__init__('horizon_samples', horizon, bound)
+        self.cycle_time = cycle_time
+
+
 def median_cycle_time(config: MpcConfig, stance_width: float) -> float:
     """
     Return the median time of one MPC cycle while walking forward, on this machine.
@@ -50,11 +64,12 @@ def require_cycle_budget(config: MpcConfig, stance_width: float,
     :param stance_width: distance between the feet at start [m].
     :param budget: share of the sample period a cycle may take [-].
     :return: the measured median cycle time [s].
-    :raises ConfigError: naming the horizon and the measured time.
+    :raises CycleBudgetError: naming the horizon and the measured time.
     """
     median = median_cycle_time(config, stance_width)
     if median > budget * config.sample_period:
-        raise ConfigError('horizon_samples', config.horizon_samples,
-                          f'a horizon planned within {budget:.0%} of the {config.sample_period}'
-                          f' s period on this machine (a cycle takes {median * 1e3:.1f} ms)')
+        raise CycleBudgetError(
+            config.horizon_samples,
+            f'a horizon planned within {budget:.0%} of the {config.sample_period} s period on '
+            f'this machine (a cycle takes {median * 1e3:.1f} ms)', median)
     return median
