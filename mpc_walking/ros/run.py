@@ -1,4 +1,4 @@
-"""The Jazzy ``main()`` of every node: init, spin, clean shutdown on SIGINT or external."""
+"""The Jazzy ``main()`` of every node: init, spin, clean shutdown on SIGINT or SIGTERM."""
 
 from __future__ import annotations
 
@@ -15,47 +15,58 @@ import rclpy
 from rclpy.exceptions import ParameterException
 from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import ok, try_shutdown
 
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+"""The signals that stop a node (a terminal's Ctrl-C; ``ros2 launch`` escalating)."""
 
-class SigintRecord:
+WAKE_PERIOD = 0.1
+"""The longest a wait of the spin blocks, so a stop signal is acted on in time [s]."""
+
+
+class StopSignal:
     """
-    Remembers a SIGINT, for the errors it causes before the context says so.
+    The first SIGINT or SIGTERM, handled in the main thread; the ones after it ignored.
 
-    rclpy's handler shuts the context down from a thread of its own and calls the handler it
-    replaced: this one, in the main thread at its next bytecode, which raises the
-    KeyboardInterrupt as Python's own would. Python code runs inside rclpy's take (the
-    message's constructor), and a KeyboardInterrupt raised there comes out as pybind11's
-    RuntimeError ("Unable to convert call argument '0' to Python object"); on a loaded
-    machine the context can still be ok at that point (a CI run saw it: exit 1). SIGTERM
-    is not chained to Python (its handler is the default), so it raises nothing inside a
-    callback and the context is already down when the errors it causes come.
+    rclpy's own handlers (``rclpy.init``'s default) shut the contexts down from a thread of
+    their own at the signal, while the main thread, interrupted, goes on to destroy the
+    node's entities: the two tear the middleware down at once, and mujoco_sim's exit
+    crashed (SIGSEGV in ``Publisher.destroy``) in 1 of 40 SIGINTs here (docs/faults.md). So
+    the nodes start rclpy without its handlers, and this one raises a KeyboardInterrupt in
+    the main thread, as Python's own SIGINT handler does; the teardown (executor, node,
+    context) then runs in order on that one thread, and a second signal (a terminal's
+    Ctrl-C reaches ``ros2 launch`` and its children, which launch then forwards) does not
+    interrupt it. Python code runs inside rclpy's take (the message's constructor), and a
+    KeyboardInterrupt raised there comes out as pybind11's RuntimeError ("Unable to
+    convert call argument '0' to Python object"): ``received`` tells that error from a
+    fault of the node.
     """
 
     def __init__(self) -> None:
-        self.received = False
+        self.received: signal.Signals | None = None
 
     def install(self) -> None:
-        """Handle SIGINT here, before ``rclpy.init`` puts its handler in front."""
+        """Handle the stop signals here (only the main thread can)."""
         if threading.current_thread() is threading.main_thread():
-            signal.signal(signal.SIGINT, self._on_sigint)
+            for signum in STOP_SIGNALS:
+                signal.signal(signum, self._on_signal)
 
-    def _on_sigint(self, _signum: int, _frame: FrameType | None) -> None:
-        self.received = True
+    def _on_signal(self, signum: int, _frame: FrameType | None) -> None:
+        if self.received is not None:
+            return   # stopping already: let the teardown finish
+        self.received = signal.Signals(signum)
         raise KeyboardInterrupt
 
 
 def run_node(make_node: Callable[[], Node], name: str, args: list[str] | None = None,
              executor_type: Callable[[], Executor] = LeanExecutor) -> None:
     """
-    Create a node, spin it until shutdown and tear it down.
+    Create a node, spin it until a stop signal or shutdown and tear it down.
 
-    rclpy's signal handler shuts the context down on SIGINT and SIGTERM wherever the node
-    is; a callback running then (a publish, the next wait set, a message being taken) fails
-    with an RCLError or a RuntimeError. Any error raised once a SIGINT arrived or the
-    context is no longer ok is that stop, not a fault: exit 0. A second SIGINT (a
-    terminal's Ctrl-C reaches ``ros2 launch`` and its children, which launch then
-    forwards) must not interrupt the teardown, so it is swallowed there.
+    Any error raised once a stop signal arrived is that stop, not a fault: exit 0. The
+    spin's waits are bounded by :data:`WAKE_PERIOD`: with no rclpy signal handler to wake
+    them, a node without a timer (robot_description_publisher) would otherwise wait on.
 
     :param make_node: builds the node (after ``rclpy.init``).
     :param name: logger name for start-up errors.
@@ -63,28 +74,27 @@ def run_node(make_node: Callable[[], Node], name: str, args: list[str] | None = 
     :param executor_type: makes the executor that spins the node (the nodes': LeanExecutor).
     :raises SystemExit: with code 2 when the node cannot start (invalid parameters or model).
     """
-    sigint = SigintRecord()
-    sigint.install()
-    rclpy.init(args=args)
+    stop = StopSignal()
+    stop.install()
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     executor = executor_type()
     try:
         node = make_node()
         parameter_report.report(node, sys.argv if args is None else args)
-        rclpy.spin(node, executor)
+        executor.add_node(node)
+        while stop.received is None and executor.context.ok():
+            executor.spin_once(timeout_sec=WAKE_PERIOD)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (MpcWalkingError, ParameterException) as error:
         rclpy.logging.get_logger(name).fatal(f'cannot start: {error}')
         raise SystemExit(2) from error
     except Exception:
-        if ok() and not sigint.received:
+        if ok() and stop.received is None:
             raise   # a fault of the node itself
     finally:
-        try:
-            executor.shutdown()
-            if node is not None:
-                node.destroy_node()
-            try_shutdown()
-        except KeyboardInterrupt:
-            pass
+        executor.shutdown()
+        if node is not None:
+            node.destroy_node()
+        try_shutdown()

@@ -1,7 +1,7 @@
 """
 Signal the nodes at random points of their cycle: every exit must be clean (code 0).
 
-Starts ``walk_planner`` or ``leg_ik`` (``python -m``, this source tree) again and again,
+Starts each executable of :data:`NODES` (``python -m``, this source tree) again and again,
 waits until it runs, sends SIGINT or SIGTERM after a random delay and records the exit code
 and whether a traceback was printed. Meanwhile this process runs the kinematic test robot
 at 1 kHz (IMU samples, leg_ik's commands echoed as joint states), so the signal also lands
@@ -34,6 +34,12 @@ NODES = {
     'walk_planner': ('mpc_walking.ros.walk_planner_node', 'standing until cmd_vel',
                      ['-p', 'horizon_samples:=100']),
     'leg_ik': ('mpc_walking.ros.leg_ik_node', 'leg_ik:', ['-p', 'startup_wait:=0.0']),
+    # Four publishers at 200 Hz: SIGINT once crashed its teardown (docs/faults.md).
+    'mujoco_sim': ('mpc_walking.sim.mujoco_sim_node', 'mujoco_sim:',
+                   ['-p', 'lockstep:=false', '-p', 'real_time_factor:=1.0']),
+    # No timer at all: a stop signal must still end its wait.
+    'robot_description_publisher': ('mpc_walking.ros.robot_description_publisher_node',
+                                    ' on /robot_description', []),
 }
 """node -> (module, the log line that says it runs, extra ROS arguments: a long cycle)."""
 
