@@ -93,9 +93,9 @@ class StateFeedbackConfig:
     :param bias_time: time constant of the innovation's bias estimate, which is not blended
         in (0: none) [s]. 0.3 s, with the bound, from the kinematic soak with leg_ik's
         servo compensation on (fallback plans in its first 41 s: 155 without the gate, 58
-        at 1 s, 3 at 0.3 s with a 10 mm bound, 0 with 5 mm); the walking trials and the
-        randomized robots (10-17 falls in 40 for every setting tried, also without any
-        feedback) do not tell them apart (``docs/robustness.md``).
+        at 1 s, 3 at 0.3 s with a 10 mm bound, 0 with 5 mm). With leg_ik's servo loop of
+        2026-12-24 the randomized robots need it too: 2 falls in the first 40 draws (30 s)
+        with the gate, 14 without (``docs/robustness.md``).
     :param innovation_bound: the largest capture-point innovation blended in (0: no bound)
         [m].
     :raises ConfigError: when a gain is outside [0, 1] or the timeout is not positive.
