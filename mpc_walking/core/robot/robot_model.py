@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 
+from mpc_walking.core.geometry import rotation_quaternion
 from mpc_walking.core.robot.leg_chain import (
     closest_point,
     IkStatus,
@@ -250,7 +251,9 @@ class RobotModel:
             yaw = math.atan2(R_world_base[1, 0], R_world_base[0, 0])
             config[3:7] = (0.0, 0.0, math.sin(yaw / 2.0), math.cos(yaw / 2.0))
         else:
-            config[3:7] = pin.Quaternion(R_world_base).coeffs()
+            # Not pin.Quaternion(R): in this Pinocchio it leaks some 80 bytes a call, which
+            # at leg_ik's servo rate grew its resident memory 9 MiB every 5 min (docs/faults.md).
+            config[3:7] = rotation_quaternion(R_world_base)
         for side, values in legs.items():
             config[self._leg_q_index[side]] = values
         return config

@@ -138,3 +138,34 @@ def test_a_leg_in_the_air_is_placed_over_the_stance_sole_and_levelled_in_the_wor
                                atol=1e-6)
     np.testing.assert_allclose(world @ soles[Side.LEFT][1], np.eye(3), atol=1e-6)
     assert not np.allclose(soles[Side.LEFT][1], np.eye(3), atol=0.1)
+
+
+def _resident_mib():
+    with open('/proc/self/status') as status:
+        for line in status:
+            if line.startswith('VmRSS:'):
+                return int(line.split()[1]) / 1024.0
+    raise LookupError('VmRSS')
+
+
+def test_a_tilted_base_keeps_its_rotation_and_allocates_nothing_per_call(model):
+    rotation = tilt_rotation(0.05, -0.03) @ np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0],
+                                                       [0.0, 0.0, 1.0]])
+    q = model.configuration(np.zeros(3), rotation, {})
+    x, y, z, w = q[3:7]
+    assert np.isclose(np.linalg.norm(q[3:7]), 1.0)
+    # The quaternion's rotation is the one given.
+    rebuilt = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    assert np.allclose(rebuilt, rotation, atol=1e-12)
+    # pin.Quaternion(R) leaked about 80 bytes a call (3.8 MiB per 50000 here), which at the
+    # servo rate grew leg_ik by 9 MiB every 5 minutes.
+    if not Path('/proc/self/status').exists():
+        pytest.skip('resident memory is read from /proc')
+    for _ in range(5000):
+        model.configuration(np.zeros(3), rotation, {}, q)
+    before = _resident_mib()
+    for _ in range(50000):
+        model.configuration(np.zeros(3), rotation, {}, q)
+    assert _resident_mib() - before < 1.0
