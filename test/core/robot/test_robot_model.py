@@ -149,8 +149,8 @@ def _resident_mib():
 
 
 def test_a_tilted_base_keeps_its_rotation_and_allocates_nothing_per_call(model):
-    rotation = tilt_rotation(0.05, -0.03) @ np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0],
-                                                       [0.0, 0.0, 1.0]])
+    quarter_turn = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    rotation = tilt_rotation(0.05, -0.03) @ quarter_turn
     q = model.configuration(np.zeros(3), rotation, {})
     x, y, z, w = q[3:7]
     assert np.isclose(np.linalg.norm(q[3:7]), 1.0)
