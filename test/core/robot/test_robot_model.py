@@ -9,6 +9,7 @@ from mpc_walking.core.legs.whole_body import standing_targets, SwingPlacement, W
 from mpc_walking.core.robot.leg_chain import IkStatus, LegSpec, ModelError
 from mpc_walking.core.robot.robot_model import RobotModel
 from mpc_walking.core.walk_types import Side
+from mpc_walking.tools.soak import resident_memory
 import numpy as np
 import pytest
 
@@ -140,14 +141,6 @@ def test_a_leg_in_the_air_is_placed_over_the_stance_sole_and_levelled_in_the_wor
     assert not np.allclose(soles[Side.LEFT][1], np.eye(3), atol=0.1)
 
 
-def _resident_mib():
-    with open('/proc/self/status') as status:
-        for line in status:
-            if line.startswith('VmRSS:'):
-                return int(line.split()[1]) / 1024.0
-    raise LookupError('VmRSS')
-
-
 def test_a_tilted_base_keeps_its_rotation_and_allocates_nothing_per_call(model):
     quarter_turn = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
     rotation = tilt_rotation(0.05, -0.03) @ quarter_turn
@@ -165,7 +158,7 @@ def test_a_tilted_base_keeps_its_rotation_and_allocates_nothing_per_call(model):
         pytest.skip('resident memory is read from /proc')
     for _ in range(5000):
         model.configuration(np.zeros(3), rotation, {}, q)
-    before = _resident_mib()
+    before = resident_memory()
     for _ in range(50000):
         model.configuration(np.zeros(3), rotation, {}, q)
-    assert _resident_mib() - before < 1.0
+    assert resident_memory() - before < 1.0
