@@ -45,6 +45,11 @@ class StopSignal:
 
     def __init__(self) -> None:
         self.received: signal.Signals | None = None
+        self._ignored = False
+
+    def ignore(self) -> None:
+        """Ignore the stop signals from now on (the teardown has begun)."""
+        self._ignored = True
 
     def install(self) -> None:
         """Handle the stop signals here (only the main thread can)."""
@@ -53,7 +58,7 @@ class StopSignal:
                 signal.signal(signum, self._on_signal)
 
     def _on_signal(self, signum: int, _frame: FrameType | None) -> None:
-        if self.received is not None:
+        if self.received is not None or self._ignored:
             return   # stopping already: let the teardown finish
         self.received = signal.Signals(signum)
         raise KeyboardInterrupt
@@ -94,6 +99,7 @@ def run_node(make_node: Callable[[], Node], name: str, args: list[str] | None = 
         if ok() and stop.received is None:
             raise   # a fault of the node itself
     finally:
+        stop.ignore()   # a signal first arriving now (after a start-up error) must not cut it
         executor.shutdown()
         if node is not None:
             node.destroy_node()
