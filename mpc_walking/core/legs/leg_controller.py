@@ -17,6 +17,7 @@ from mpc_walking.core.legs.balance import BalanceConfig, BalanceFeedback
 from mpc_walking.core.legs.joint_limiter import JointLimiter
 from mpc_walking.core.legs.sampler import SamplerConfig, TrajectorySampler
 from mpc_walking.core.legs.servo_compensation import ServoCompensation, ServoModel
+from mpc_walking.core.legs.stance import MeasuredLegs
 from mpc_walking.core.legs.supervisor import LegSupervisor, SupervisorConfig
 from mpc_walking.core.legs.whole_body import (
     BalancedPose,
@@ -26,6 +27,10 @@ from mpc_walking.core.legs.whole_body import (
 )
 from mpc_walking.core.robot.robot_model import RobotModel
 from mpc_walking.core.validation import require_non_negative, require_positive
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
 
 LEFT_LEG = ('l_hip_yaw', 'l_hip_roll', 'l_hip_pitch', 'l_knee', 'l_ank_pitch', 'l_ank_roll')
 """The shipped robot's left leg joints, hip to ankle (the URDF's names)."""
@@ -115,6 +120,11 @@ def build_leg_supervisor(model: RobotModel, config: LegControllerConfig) -> LegS
     pose = BalancedPose(plan, balanced, balance, ground, estimator, config.supervisor.period,
                         com_gain=config.com_gain, com_filter_time=config.com_filter_time,
                         heading_gain=config.heading_gain)
+    joint_order = tuple(config.joint_order)
+
+    def measure_legs(joints: FloatArray) -> MeasuredLegs:
+        return MeasuredLegs(*model.body_in_base(joint_order, joints))
+
     return LegSupervisor(config.supervisor, TrajectorySampler(config.sampler), pose, standing,
                          stance, JointLimiter(plan.lower, plan.upper, plan.velocity),
-                         compensation)
+                         compensation, measure_legs)

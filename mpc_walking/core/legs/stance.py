@@ -14,6 +14,7 @@ other foot steps beside it, the CoM returns to the middle. No foot slides on the
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 import math
 
 from mpc_walking.core.geometry import rotate_planar, wrap_angle
@@ -39,6 +40,24 @@ SWING_TIME = 0.6
 """Time the closing step's foot is in the air [s]."""
 SAMPLE_PERIOD = 0.02
 """Sampling of the closing trajectory (exact at the samples, constant jerk between) [s]."""
+TAKEOVER_TOLERANCE = 0.03
+"""A plan's feet and CoM this close to the measured ones, relative to the support sole, are
+where the robot is: a leg_ik started mid-walk takes that plan over [m]."""
+TAKEOVER_YAW_TOLERANCE = 0.1
+"""The same for the other foot's yaw relative to the support sole [rad]."""
+
+
+@dataclass(frozen=True)
+class MeasuredLegs:
+    """
+    The legs' geometry from the measured joints alone, in the torso's (root link's) frame.
+
+    :param soles: side -> (sole position [m], rotation).
+    :param com: the whole-body CoM ``[x, y, z]`` [m].
+    """
+
+    soles: dict[Side, tuple[FloatArray, FloatArray]]
+    com: FloatArray
 
 
 def _footstep(target: FootTarget, side: Side) -> Footstep:
@@ -104,6 +123,38 @@ def starts_from_stance(plan: WalkTrajectory, t: float, stance: BodyTargets) -> b
     planned = rotate_planar(-left.yaw, com - middle)
     standing = rotate_planar(-stance_left.yaw, stance.com[:2] - stance_middle)
     return bool(np.hypot(*(planned - standing)) <= POSITION_TOLERANCE)
+
+
+def matches_measured(targets: BodyTargets, measured: MeasuredLegs) -> bool:
+    """
+    Return True when the targets put the feet and the CoM where the joints have them.
+
+    Both are compared in the support sole's frame (the left sole's in double support): the
+    other sole (its height above the support sole included) and the CoM. The torso's
+    attitude and the plan's world frame do not enter: a restarted leg_ik, which knows
+    neither, finds whether a plan is the one the robot is in the middle of.
+
+    :param targets: the plan's targets now.
+    :param measured: the measured legs.
+    :return: every offset within ``TAKEOVER_TOLERANCE`` / ``TAKEOVER_YAW_TOLERANCE``.
+    """
+    support = Side.LEFT if targets.swing is not Side.LEFT else Side.RIGHT
+    planned_support, planned_other = targets.foot(support), targets.foot(support.other)
+    origin = np.array([planned_support.x, planned_support.y, planned_support.z])
+    planned = [np.array([*rotate_planar(-planned_support.yaw, point[:2] - origin[:2]),
+                         point[2] - origin[2]])
+               for point in (np.array([planned_other.x, planned_other.y, planned_other.z]),
+                             np.asarray(targets.com, dtype=float))]
+    p_base_support, R_base_support = measured.soles[support]  # noqa: N806
+    p_base_other, R_base_other = measured.soles[support.other]  # noqa: N806
+    actual = [R_base_support.T @ (point - p_base_support)
+              for point in (p_base_other, measured.com)]
+    R_support_other = R_base_support.T @ R_base_other  # noqa: N806
+    yaw = math.atan2(R_support_other[1, 0], R_support_other[0, 0])
+    return (all(float(np.linalg.norm(a - b)) <= TAKEOVER_TOLERANCE
+                for a, b in zip(planned, actual))
+            and abs(wrap_angle(yaw - (planned_other.yaw - planned_support.yaw)))
+            <= TAKEOVER_YAW_TOLERANCE)
 
 
 def _quintic(p0: FloatArray, v0: FloatArray, a0: FloatArray, p1: FloatArray,

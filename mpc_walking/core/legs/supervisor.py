@@ -13,6 +13,7 @@ it the time, the measured joints and the trajectories it receives.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 import enum
 from typing import Protocol
@@ -22,7 +23,13 @@ from mpc_walking.core.legs.balance import TorsoAttitude
 from mpc_walking.core.legs.joint_limiter import JointLimiter
 from mpc_walking.core.legs.sampler import BodyTargets, TrajectorySampler
 from mpc_walking.core.legs.servo_compensation import ServoCompensation
-from mpc_walking.core.legs.stance import closing_step, continues, starts_from_stance
+from mpc_walking.core.legs.stance import (
+    closing_step,
+    continues,
+    matches_measured,
+    MeasuredLegs,
+    starts_from_stance,
+)
 from mpc_walking.core.legs.whole_body import PoseCommand
 from mpc_walking.core.timing import is_fresh
 from mpc_walking.core.trajectory import WalkTrajectory
@@ -162,11 +169,17 @@ class LegSupervisor:
     :param limiter: the joint limiter.
     :param compensation: turns joint targets into servo commands (sag and lag), or None
         to command the targets themselves.
+    :param measure_legs: the measured joints (configured order) to the legs' geometry, or
+        None: a supervisor started mid-walk always ramps to standing first. With it, during
+        the start-up ramp, a plan whose feet and CoM are where the joints have them
+        (:func:`~mpc_walking.core.legs.stance.matches_measured`) is taken over at once: a
+        leg_ik restarted while the planner walks on picks up the step the robot is in.
     """
 
     def __init__(self, config: SupervisorConfig, sampler: TrajectorySampler,
                  solve_pose: PoseSolver, standing: FloatArray, stance: BodyTargets,
-                 limiter: JointLimiter, compensation: ServoCompensation | None = None) -> None:
+                 limiter: JointLimiter, compensation: ServoCompensation | None = None,
+                 measure_legs: Callable[[FloatArray], MeasuredLegs] | None = None) -> None:
         self.config = config
         self.sampler = sampler
         self.standing = standing
@@ -174,6 +187,10 @@ class LegSupervisor:
         self.limiter = limiter
         self.compensation = compensation
         self._solve_pose = solve_pose
+        self._measure_legs = measure_legs
+        self._may_take_over = measure_legs is not None
+        """Until the start-up ramp ends or a plan is decided: a plan may be taken over."""
+        self._takeover_checked: WalkTrajectory | None = None
         self._pending: list[WalkTrajectory] = []
         self._received_at: float | None = None
         self._started_at: float | None = None
@@ -227,6 +244,7 @@ class LegSupervisor:
         if not self._stopped:
             return
         self._stopped = False
+        self._may_take_over = False
         self._pending.clear()
         self._received_at = None
         self._closing = None
@@ -341,11 +359,12 @@ class LegSupervisor:
         if self._ramp_from is not None:
             start, q0 = self._ramp_from
             ramp = self._ramp_time
-            if ramp > 0.0 and now - start < ramp:
+            if ramp > 0.0 and now - start < ramp and not self._take_over(now, measured):
                 self.state = ServoState.RAMPING
                 return PoseCommand.joint_space(
                     q0 + _smoothstep((now - start) / ramp) * (self.standing - q0))
             self._ramp_from = None
+            self._may_take_over = False
         for plan in self._pending:
             self.plan_decision = self._decide(plan, now)
             self.decisions[self.plan_decision] += 1
@@ -380,6 +399,33 @@ class LegSupervisor:
         targets = self.sampler.sample(now)
         assert targets is not None
         return self._solve_pose(targets, attitude, measured)
+
+    def _take_over(self, now: float, measured: FloatArray | None) -> bool:
+        """
+        During the start-up ramp: take the latest plan if the robot is where it has it.
+
+        Each plan is checked once, on the tick after it arrived. Taken, the ramp ends (the
+        limiter goes on from the measured joints) and the plans before it are not entered.
+        """
+        if (not self._may_take_over or self._measure_legs is None or measured is None
+                or not self._pending or self._pending[-1] is self._takeover_checked):
+            return False
+        plan = self._takeover_checked = self._pending[-1]
+        self.sampler.reset()
+        self.sampler.set_trajectory(plan, now)
+        targets = self.sampler.sample(now)
+        if targets is None or not matches_measured(targets, self._measure_legs(measured)):
+            self.sampler.reset()
+            return False
+        for _older in self._pending[:-1]:
+            self.decisions[PlanDecision.NOT_AT_STANCE] += 1
+        self._pending.clear()
+        self._solve_pose.restart()
+        self._received_at = now
+        self.plan_decision = PlanDecision.ACCEPTED
+        self.decisions[PlanDecision.ACCEPTED] += 1
+        self._may_take_over = False
+        return True
 
     def _decide(self, plan: WalkTrajectory, now: float) -> PlanDecision:
         """Accept a plan that continues the tracked one, or that starts from the stance."""

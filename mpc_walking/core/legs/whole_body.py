@@ -24,6 +24,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
+COLD_ITERATIONS = 20
+"""Pelvis-from-CoM iterations of an IK's first solve (converged to well under 1 um)."""
 
 
 @dataclass(frozen=True)
@@ -77,6 +79,8 @@ class WholeBodyIk:
         self.com_iterations = max(1, com_iterations)
         self._com_from_base = model.com(model.neutral) - model.neutral[:3]
         self._q = model.neutral.copy()
+        self._warm = False
+        """After the first solve: its CoM offset is the warm start of the next."""
 
     def solve(self, targets: BodyTargets, torso_tilt: FloatArray | None = None,
               placed_through: SwingPlacement | None = None) -> PoseSolution:
@@ -121,7 +125,12 @@ class WholeBodyIk:
         status: dict[Side, IkStatus] = {}
         error = math.inf
         inverse = rotation.T
-        for _ in range(self.com_iterations):
+        # The first solve starts from the neutral pose's CoM offset: converged, so that a
+        # leg_ik taking over a walk mid-stride does not jump by its first iterations' error.
+        iterations = self.com_iterations if self._warm else max(self.com_iterations,
+                                                                COLD_ITERATIONS)
+        self._warm = True
+        for _ in range(iterations):
             for side in Side:
                 p_sole, r_base_sole = soles[side]
                 p_base_sole = inverse @ (p_sole - p_base)

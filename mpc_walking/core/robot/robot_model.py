@@ -95,6 +95,19 @@ class RobotModel:
         q = self.set_joint_positions(self.neutral, names, values)
         return self.sole_poses(self.configuration(np.zeros(3), np.eye(3), {}, q))
 
+    def body_in_base(self, names: tuple[str, ...], values: FloatArray
+                     ) -> tuple[dict[Side, tuple[FloatArray, FloatArray]], FloatArray]:
+        """
+        Return both soles' poses and the whole-body CoM in the root link's frame.
+
+        :param names: joint names (the others at their neutral values).
+        :param values: their positions [rad].
+        :return: side -> (sole position [m], rotation), and the CoM ``[x, y, z]`` [m].
+        """
+        q = self.configuration(np.zeros(3), np.eye(3), {},
+                               self.set_joint_positions(self.neutral, names, values))
+        return self.sole_poses(q), self.com(q)
+
     @property
     def total_mass(self) -> float:
         """Return the robot's mass [kg]."""

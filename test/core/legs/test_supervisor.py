@@ -3,6 +3,12 @@
 from dataclasses import replace
 
 from mpc_walking.core.legs.joint_limiter import JointLimiter
+from mpc_walking.core.legs.leg_controller import (
+    build_leg_supervisor,
+    LEFT_LEG,
+    LegControllerConfig,
+    RIGHT_LEG,
+)
 from mpc_walking.core.legs.sampler import SamplerConfig, TrajectorySampler
 from mpc_walking.core.legs.supervisor import (
     LegSupervisor,
@@ -13,7 +19,10 @@ from mpc_walking.core.legs.supervisor import (
 from mpc_walking.core.legs.whole_body import PoseCommand, standing_targets
 from mpc_walking.core.planning.config import MpcConfig
 from mpc_walking.core.planning.planner import WalkPlanner
+from mpc_walking.core.robot.leg_chain import LegSpec
+from mpc_walking.core.robot.robot_model import RobotModel
 from mpc_walking.core.walk_types import VelocityCommand
+from mpc_walking.ros.robot_description import robot_description_path
 from mpc_walking.tools.analysis import standing_feet
 import numpy as np
 import pytest
@@ -222,3 +231,60 @@ def test_plans_from_another_planner_once_the_tracked_one_fell_silent_end_the_tra
     # Within 0.3 s of silence still tracked; then over, well before plan_timeout.
     assert states[0] is ServoState.TRACKING
     assert states[-1] in (ServoState.FINISHING_STEP, ServoState.RETURNING)
+
+
+@pytest.fixture(scope='module')
+def robot():
+    return RobotModel(str(robot_description_path('')), LegSpec(LEFT_LEG, 'l_sole'),
+                      LegSpec(RIGHT_LEG, 'r_sole'))
+
+
+def _leg_ik(robot):
+    """Return the shipped IK on the shipped robot, without servo model or feedback."""
+    config = LegControllerConfig(joint_order=(*LEFT_LEG, *RIGHT_LEG), servo=None,
+                                 balance=None, ground_slope=False, com_gain=0.0,
+                                 heading_gain=0.0, supervisor=SupervisorConfig(startup_wait=0.0))
+    return build_leg_supervisor(robot, config)
+
+
+def _walked(robot, cycles):
+    """Return a supervisor that tracked ``cycles`` plans of a walk, and the plans."""
+    config = MpcConfig()
+    planner = WalkPlanner(config, *standing_feet(config))
+    plans = [planner.step(WALK) for _ in range(cycles + 2)]
+    walking = _leg_ik(robot)
+    walking.tick(plans[0].time, None)
+    _run(walking, plans[0].time, walking._ramp_time + 0.01)
+    for plan in plans[:cycles]:
+        walking.receive(plan.trajectory)
+        commands = _run(walking, plan.time, 0.1)
+    assert commands[-1].state is ServoState.TRACKING
+    return walking, commands[-1], plans
+
+
+@pytest.mark.parametrize('cycles', [21, 24])   # (double support, then mid-swing)
+def test_a_leg_ik_started_mid_walk_takes_over_the_plan_the_robot_is_in(robot, cycles):
+    walking, last, plans = _walked(robot, cycles)
+    now = plans[cycles].time
+    restarted = _leg_ik(robot)
+    assert restarted.tick(now - PERIOD, last.positions).state is ServoState.RAMPING
+    restarted.receive(plans[cycles].trajectory)
+    walking.receive(plans[cycles].trajectory)
+    taken = restarted.tick(now, last.positions)
+    assert taken.state is ServoState.TRACKING
+    assert restarted.decisions[PlanDecision.ACCEPTED] == 1
+    # It goes on as the leg_ik that never stopped (within what one tick may move).
+    expected = walking.tick(now, last.positions)
+    assert np.abs(taken.positions - expected.positions).max() < 0.01
+    for k in range(1, 20):
+        assert restarted.tick(now + k * PERIOD, None).state is ServoState.TRACKING
+
+
+def test_a_leg_ik_started_elsewhere_ramps_to_standing_and_refuses_the_mid_stride_plan(robot):
+    _walking, _last, plans = _walked(robot, 24)
+    now = plans[24].time
+    restarted = _leg_ik(robot)
+    restarted.tick(now - PERIOD, restarted.standing)
+    restarted.receive(plans[24].trajectory)
+    assert restarted.tick(now, restarted.standing).state is ServoState.STANDING
+    assert restarted.decisions[PlanDecision.NOT_AT_STANCE] == 1
