@@ -396,6 +396,31 @@ def join_plan(com: ComSamples, contacts: ContactSchedule) -> WalkTrajectory:
                           contacts.weight_shift_end)
 
 
+class PlanHalves:
+    """The two messages of a cycle's plan (CoM samples, contact schedule), joined."""
+
+    def __init__(self) -> None:
+        self._com: ComSamples | None = None
+        self._contacts: ContactSchedule | None = None
+
+    def add(self, half: ComSamples | ContactSchedule) -> WalkTrajectory | None:
+        """
+        Take one half; return the trajectory once both halves of one cycle are in.
+
+        :param half: the CoM samples or the contact schedule of a cycle.
+        :return: the joined trajectory, or None while its other half is missing.
+        """
+        if isinstance(half, ComSamples):
+            self._com = half
+        else:
+            self._contacts = half
+        com, contacts = self._com, self._contacts
+        if com is None or contacts is None or com.start != contacts.start:
+            return None
+        self._com = self._contacts = None
+        return join_plan(com, contacts)
+
+
 def trajectory_from_msgs(com_msg: MultiDOFJointTrajectory,
                          footsteps_msg: MultiDOFJointTrajectory) -> WalkTrajectory:
     """

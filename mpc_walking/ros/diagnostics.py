@@ -35,6 +35,8 @@ class PlannerCounters:
     """Timer ticks run (a tick between two MPC samples only looks for a push)."""
     restands: int = 0
     """Times the plan started over standing because leg_ik refused it in mid-stride."""
+    takeovers: int = 0
+    """Times the plan went on from the trajectory leg_ik followed instead (refusing it)."""
     cycles: int = 0
     commands_received: int = 0
     measurements_received: int = 0
@@ -247,6 +249,7 @@ def planner_status(plan: WalkPlan, counters: PlannerCounters, requested: Velocit
         'deadline_misses': str(counters.deadline_misses),
         'fallback_plans': str(counters.fallback_plans),
         'restands': str(counters.restands),
+        'takeovers': str(counters.takeovers),
         'caught_up_samples': str(counters.caught_up_samples),
         'commanded_velocity': _command(requested),
         'achievable_velocity': _command(achievable),

@@ -22,8 +22,7 @@ from mpc_walking.ros.conversions import (
     com_samples,
     ComSamples,
     contact_schedule,
-    ContactSchedule,
-    join_plan,
+    PlanHalves,
     PlanMessageError,
     read_plan_bytes,
 )
@@ -34,11 +33,13 @@ from mpc_walking.ros.joint_command_serialization import (
 )
 from mpc_walking.ros.managed_node import ManagedNode
 from mpc_walking.ros.node_time import NodeTime
+from mpc_walking.ros.plan_serialization import com_trajectory_bytes, footsteps_bytes
 from mpc_walking.ros.robot_description import robot_model
 from mpc_walking.ros.run import run_node
 from mpc_walking.ros.throttled_log import ThrottledLog
 import numpy as np
 from numpy.typing import NDArray
+from rclpy.time import Time
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Bool, Float64MultiArray, String
 from std_srvs.srv import Trigger
@@ -58,6 +59,8 @@ _DECISION_WARNINGS = {
                                 '(mid-stride) not entered; waiting for the planner to stand',
     PlanDecision.CLOSING_STANCE: 'closing the stance after the plans stopped: plans wait',
 }
+_FOLLOWING_ANOTHER = (PlanDecision.NOT_CONTINUOUS, PlanDecision.CLOSING_STANCE)
+"""Refusals made while the legs follow a trajectory of their own, which they publish."""
 
 
 def _in_order(names: Any, values: Any, order: tuple[str, ...]
@@ -98,7 +101,7 @@ class LegIkNode(ManagedNode):
         self.rejected_imu = 0
         self.late_ticks = 0
         self._last_tick: float | None = None
-        self._halves: dict[type, Any] = {}
+        self._halves = PlanHalves()
         self._measured: NDArray[np.float64] | None = None
         self._measured_velocity: NDArray[np.float64] | None = None
         self._attitude: tuple[float, TorsoAttitude] | None = None
@@ -136,6 +139,13 @@ class LegIkNode(ManagedNode):
         # stance, it starts over from one (after a plan outage, or this node restarted).
         self._plans_pub = self.create_publisher(String, 'walk/plan_decision', qos.STATE)
         self._decision_sent: PlanDecision | None = None
+        # With a refusal, the trajectory the legs follow instead (the last plan of a planner
+        # that went silent, the closing step): the planner plans its continuation.
+        self._followed_com_pub = self.create_publisher(
+            MultiDOFJointTrajectory, 'walk/legs/com_trajectory', qos.PLAN)
+        self._followed_footsteps_pub = self.create_publisher(
+            MultiDOFJointTrajectory, 'walk/legs/footsteps', qos.PLAN)
+        self._plan_frame = ''
         self.manage([self._timer], settings.lifecycle.autostart)
         self.get_logger().info(f'leg_ik: {len(self.joint_order)} joints at '
                                f'{1.0 / self._period:g} Hz ({self.command_type})')
@@ -154,8 +164,11 @@ class LegIkNode(ManagedNode):
 
     # Callbacks: convert, validate and store; a trajectory once both halves of a cycle are in.
     def _on_com(self, data: bytes) -> None:
-        self._receive(lambda raw: com_samples(read_plan_bytes(raw, 'walk/com_trajectory')),
-                      data)
+        def read(raw: bytes) -> ComSamples:
+            decoded = read_plan_bytes(raw, 'walk/com_trajectory')
+            self._plan_frame = decoded.frame_id
+            return com_samples(decoded)
+        self._receive(read, data)
 
     def _on_footsteps(self, data: bytes) -> None:
         self._receive(lambda raw: contact_schedule(read_plan_bytes(raw, 'walk/footsteps')),
@@ -170,10 +183,8 @@ class LegIkNode(ManagedNode):
             self.rejected_plans += 1
             self._log.warning('rejected', f'plan rejected: {error}')
             return
-        self._halves[type(half)] = half
-        com, contacts = self._halves.get(ComSamples), self._halves.get(ContactSchedule)
-        if com is not None and contacts is not None and com.start == contacts.start:
-            trajectory = join_plan(com, contacts)
+        trajectory = self._halves.add(half)
+        if trajectory is not None:
             height = float(trajectory.com_position[0, 2])
             if abs(height - self._com_height) > COM_HEIGHT_TOLERANCE:
                 # The standing pose (start-up, stale plans) is built for leg_ik's own height.
@@ -182,7 +193,6 @@ class LegIkNode(ManagedNode):
                     f'at {self._com_height:.3f} m (com_height): set both alike')
             # Plans are stamped on ROS time; the supervisor lives on this node's timeline.
             self.supervisor.receive(trajectory.shifted(self._time.timeline.offset))
-            self._halves.clear()
 
     def _on_joint_state(self, msg: JointState) -> None:
         self._measured = _in_order(msg.name, msg.position, self.joint_order)
@@ -262,6 +272,8 @@ class LegIkNode(ManagedNode):
             if decision is not None and decision is not self._decision_sent:
                 self._decision_sent = decision
                 self._plans_pub.publish(String(data=decision.value))
+            if decision in _FOLLOWING_ANOTHER:
+                self._publish_followed()
         self._publish(command.positions, command.velocities)
 
     def _on_diagnostics(self) -> None:
@@ -301,6 +313,18 @@ class LegIkNode(ManagedNode):
         self._diagnostics_pub.publish(status_array(
             self.get_clock().now().to_msg(), self.get_fully_qualified_name(), 'legs', level,
             message, values))
+
+    def _publish_followed(self) -> None:
+        """Publish the trajectory the legs follow, on ROS time (walk/legs/*)."""
+        followed = self.supervisor.followed
+        if followed is None:
+            return
+        trajectory = followed.shifted(-self._time.timeline.offset)
+        stamp = Time(nanoseconds=round(trajectory.start * 1e9)).to_msg()
+        self._followed_com_pub.publish(com_trajectory_bytes(trajectory, stamp,
+                                                            self._plan_frame))
+        self._followed_footsteps_pub.publish(footsteps_bytes(trajectory, stamp,
+                                                             self._plan_frame))
 
     def _publish(self, positions: NDArray[np.float64], velocities: NDArray[np.float64]) -> None:
         # As CDR bytes: a message object and its conversion cost 6 % of a core at 200 Hz.

@@ -57,11 +57,13 @@ class DecodedTrajectory:
     :param stamp: the header stamp [s].
     :param joint_names: the joints.
     :param points: the points.
+    :param frame_id: the header's frame.
     """
 
     stamp: float
     joint_names: tuple[str, ...]
     points: tuple[DecodedPoint, ...]
+    frame_id: str = ''
 
 
 class _Reader:
@@ -130,7 +132,7 @@ def read_multi_dof_trajectory(data: bytes) -> DecodedTrajectory:
     """
     reader = _Reader(data)
     stamp = reader.time()
-    reader.string()  # frame_id
+    frame_id = reader.string()
     names = tuple(reader.string() for _ in range(reader.count(5)))
     points = []
     for _ in range(reader.count(20)):
@@ -138,4 +140,4 @@ def read_multi_dof_trajectory(data: bytes) -> DecodedTrajectory:
         velocities = reader.doubles(reader.count(_TWIST * 8), _TWIST)
         accelerations = reader.doubles(reader.count(_TWIST * 8), _TWIST)
         points.append(DecodedPoint(transforms, velocities, accelerations, reader.time()))
-    return DecodedTrajectory(stamp, names, tuple(points))
+    return DecodedTrajectory(stamp, names, tuple(points), frame_id)

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Any
+from typing import Any, Callable
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist, TwistStamped
@@ -32,9 +32,20 @@ from mpc_walking.core.planning.cycle_budget import require_cycle_budget
 from mpc_walking.core.planning.planner import WalkPlanner
 from mpc_walking.core.planning.walk_plan import PlanStatus, WalkPlan
 from mpc_walking.core.planning.walking_state import WalkingPhase, WalkingState
+from mpc_walking.core.trajectory import WalkTrajectory
 from mpc_walking.core.walk_types import Footstep, GaitMode, Side, VelocityCommand
 from mpc_walking.ros import parameters, qos
-from mpc_walking.ros.conversions import odometry_values, twist_to_command
+from mpc_walking.ros.conversions import (
+    com_samples,
+    ComSamples,
+    contact_schedule,
+    ContactSchedule,
+    odometry_values,
+    PlanHalves,
+    PlanMessageError,
+    read_plan_bytes,
+    twist_to_command,
+)
 from mpc_walking.ros.diagnostics import (
     planner_problems,
     planner_status,
@@ -130,6 +141,13 @@ class WalkPlannerNode(ManagedNode):
         self.create_subscription(String, 'walk/plan_decision', self._on_plan_decision,
                                  qos.STATE)
         self._legs_refuse = False
+        # What the legs follow when they refuse the plans: planned on from (take_over).
+        self.create_subscription(MultiDOFJointTrajectory, 'walk/legs/com_trajectory',
+                                 self._on_followed_com, qos.PLAN, raw=True)
+        self.create_subscription(MultiDOFJointTrajectory, 'walk/legs/footsteps',
+                                 self._on_followed_footsteps, qos.PLAN, raw=True)
+        self._followed_halves = PlanHalves()
+        self._followed: WalkTrajectory | None = None
         self._com_pub = self.create_publisher(MultiDOFJointTrajectory, 'walk/com_trajectory',
                                               qos.PLAN)
         self._footsteps_pub = self.create_publisher(MultiDOFJointTrajectory, 'walk/footsteps',
@@ -235,6 +253,26 @@ class WalkPlannerNode(ManagedNode):
         # leg_ik stands and takes only a plan that starts from its stance.
         self._legs_refuse = msg.data == PlanDecision.NOT_AT_STANCE.value
 
+    def _on_followed_com(self, data: bytes) -> None:
+        self._receive_followed(
+            lambda: com_samples(read_plan_bytes(data, 'walk/legs/com_trajectory')))
+
+    def _on_followed_footsteps(self, data: bytes) -> None:
+        self._receive_followed(
+            lambda: contact_schedule(read_plan_bytes(data, 'walk/legs/footsteps')))
+
+    def _receive_followed(self, read: Callable[[], ComSamples | ContactSchedule]) -> None:
+        if self._time.now() is None:
+            return
+        try:
+            trajectory = self._followed_halves.add(read())
+        except PlanMessageError as error:
+            self._log.warning('followed', f'walk/legs trajectory rejected: {error}')
+            return
+        if trajectory is not None:
+            # On ROS time: onto this node's timeline.
+            self._followed = trajectory.shifted(self._time.timeline.offset)
+
     def _on_enable(self, request: SetBool.Request, response: SetBool.Response
                    ) -> SetBool.Response:
         self._gate.enable(bool(request.data))
@@ -328,6 +366,10 @@ class WalkPlannerNode(ManagedNode):
             self._filter.receive(VelocityCommand(), now)
         self._gate_changed = False
         reference = self._reference = self._filter.update(now, dt)
+        followed, self._followed = self._followed, None
+        resumed_at = None if followed is None else self._take_over(followed, now, reference)
+        if resumed_at is not None:
+            at, missed, self._last_cycle, self._legs_refuse = resumed_at, 0, resumed_at, False
         if missed:
             # The process stalled: the legs kept tracking the last plan, which walked on.
             self.counters.fallback_plans += self.planner.catch_up(reference, missed)
@@ -359,6 +401,27 @@ class WalkPlannerNode(ManagedNode):
         if elapsed > period:
             self.counters.deadline_misses += 1
         self.counters.record_cycle(elapsed)
+
+    def _take_over(self, followed: WalkTrajectory, now: float,
+                   reference: VelocityCommand) -> float | None:
+        """
+        Plan on from the trajectory the legs follow instead of this node's plans.
+
+        From its last sample instant at or before now (its steps land on those), so the
+        next plan continues it.
+
+        :return: that instant [s], or None when the planner cannot continue it there.
+        """
+        period = self.planner.config.sample_period
+        step = followed.next_step(now)
+        anchor = followed.start if step is None else step.touchdown
+        at = anchor - math.ceil((anchor - now) / period - 1e-6) * period
+        if not self.planner.take_over(followed, at, reference):
+            return None
+        self.counters.takeovers += 1
+        self.get_logger().info(f'the legs follow a trajectory of their own '
+                               f'({self.planner.state.mode.value}): planning on from it')
+        return at
 
     def _on_odometry_timer(self) -> None:
         now = self._time.now()

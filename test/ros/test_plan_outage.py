@@ -42,9 +42,13 @@ def test_walking_resumes_after_a_plan_outage_longer_than_the_timeout():
         assert graph.leg_ik.supervisor.state is not ServoState.TRACKING
         graph.ros.executor.add_node(graph.planner)
         assert _resumed(graph)
-        assert graph.planner.counters.restands == 1
-        refused = graph.leg_ik.supervisor.decisions[PlanDecision.NOT_AT_STANCE]
-        assert 1 <= refused <= 2   # refused until the planner heard it, not for ever
+        # Refused while leg_ik closed its stance, the planner took over its closing step
+        # (both feet down) and walked on from it: no start over from standing.
+        assert graph.planner.counters.takeovers >= 1
+        assert graph.planner.counters.restands == 0
+        decisions = graph.leg_ik.supervisor.decisions
+        refused = decisions[PlanDecision.CLOSING_STANCE] + decisions[PlanDecision.NOT_CONTINUOUS]
+        assert 1 <= refused <= 3   # refused until the planner heard it, not for ever
         assert graph.non_finite == graph.out_of_limits == 0
     finally:
         graph.close()

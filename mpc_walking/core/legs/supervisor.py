@@ -28,6 +28,7 @@ from mpc_walking.core.legs.stance import (
     continues,
     matches_measured,
     MeasuredLegs,
+    POSITION_TOLERANCE,
     starts_from_stance,
 )
 from mpc_walking.core.legs.whole_body import PoseCommand
@@ -220,6 +221,16 @@ class LegSupervisor:
     def stopped(self) -> bool:
         """Return True while the emergency stop holds the joints."""
         return self._stopped
+
+    @property
+    def followed(self) -> WalkTrajectory | None:
+        """
+        Return the trajectory the legs follow: the tracked plan or the closing step.
+
+        None while standing (or ramping) with no trajectory. A planner whose plans are
+        refused takes it over, to plan its continuation.
+        """
+        return self.sampler.trajectory
 
     def is_stepping(self, now: float) -> bool:
         """
@@ -430,6 +441,14 @@ class LegSupervisor:
     def _decide(self, plan: WalkTrajectory, now: float) -> PlanDecision:
         """Accept a plan that continues the tracked one, or that starts from the stance."""
         if self._closing is not None:
+            # A planner that took over the closing step walks on from it: both feet down in
+            # both, the CoM where the closing step has it.
+            if (self._closing.swing_at(now) is None and plan.swing_at(now) is None
+                    and continues(self._closing, plan, now, POSITION_TOLERANCE)):
+                self._closing = None
+                self.sampler.set_trajectory(plan, now)
+                self._received_at = now
+                return PlanDecision.ACCEPTED
             return PlanDecision.CLOSING_STANCE
         tracked = self.sampler.trajectory
         if self._received_at is not None and tracked is not None:

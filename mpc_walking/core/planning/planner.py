@@ -32,11 +32,13 @@ from mpc_walking.core.planning.planner_state import (
 from mpc_walking.core.planning.qp_solver import QpSolver
 from mpc_walking.core.planning.recovery_policy import RecoveryPolicy, StepChoice
 from mpc_walking.core.planning.replan_timing import ReplanTiming
+from mpc_walking.core.planning.resumed_state import resumed_state
 from mpc_walking.core.planning.solve_ladder import CORRECTION_SHARES, SolveLadder
 from mpc_walking.core.planning.standing_cycle import StandingCycle
 from mpc_walking.core.planning.walk_plan import PlanStatus, WalkPlan
 from mpc_walking.core.planning.walking_cycle import WalkingCycle
 from mpc_walking.core.planning.walking_qp import MpcInputs, WalkingQp, WalkingQpBuilder
+from mpc_walking.core.trajectory import WalkTrajectory
 from mpc_walking.core.walk_types import Footstep, GaitMode, VelocityCommand
 import numpy as np
 from numpy.typing import NDArray
@@ -103,6 +105,31 @@ class WalkPlanner:
         state = self._state
         self._stand_on(*side_by_side(state.position, state.heading, self._stance_width),
                        state.time, state.steps_taken)
+
+    def take_over(self, trajectory: WalkTrajectory, at: float,
+                  command: VelocityCommand | None = None) -> bool:
+        """
+        Plan on from the trajectory the legs follow, at one of its sample instants.
+
+        For legs that refuse this planner's plans because they follow another trajectory
+        (a restarted planner's predecessor's last plan, the closing step they took when the
+        plans stopped): the next plan starts where that one has the robot at ``at``, so it
+        continues it (:mod:`.resumed_state`).
+
+        :param trajectory: the legs' trajectory, on this planner's timeline.
+        :param at: the instant to plan from next [s].
+        :param command: the command the step in progress is planned for, robot frame.
+        :return: False (nothing changed) where the gait cannot continue the trajectory.
+        """
+        state = resumed_state(trajectory, at, self.config, self._gait.history_length,
+                              command or VelocityCommand(), self._state.steps_taken)
+        if state is None:
+            return False
+        self._state = state
+        self._recovery.reset()
+        self._timing = ReplanTiming(self.config.sample_period)
+        self._uncorrected = None
+        return True
 
     def reconfigure(self, config: MpcConfig) -> None:
         """
