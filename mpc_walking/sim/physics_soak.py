@@ -4,9 +4,10 @@ The physics soak: mujoco_sim and the installed nodes as processes, for a long si
 Usage: ``python -m mpc_walking.tools.soak --physics [--duration 3600] [--report 300]
 [--seed N]`` (or ``python -m mpc_walking.sim.physics_soak``).
 
-``mujoco_sim`` (the nominal robot, lockstep on sim time), ``walk_planner`` and ``leg_ik``
-run as processes of their own with the shipped parameter files; this process plays random
-commands over the shipped limits on ``cmd_vel`` (the randomized trials' schedule:
+``mujoco_sim`` (the nominal robot, lockstep on sim time, at most at real time:
+``--real-time-factor``), ``walk_planner`` and ``leg_ik`` run as processes of their own
+with the shipped parameter files; this process plays random commands over the shipped
+limits on ``cmd_vel`` (the randomized trials' schedule:
 :func:`mpc_walking.sim.robustness.transition_schedule`, every kind of transition) and
 injects, at fixed shares of the run, a planner restart, a leg_ik restart, a plan outage
 (the planner's process stopped for ``outage`` seconds of sim time: SIGSTOP, SIGCONT) and
@@ -71,6 +72,10 @@ PUSH_IMPULSE = 1.0
 [N s]."""
 SPEED_WINDOW = 0.5
 """The forward speed is averaged over this, about a step [s]."""
+REAL_TIME_FACTOR = 1.0
+"""mujoco_sim at most at real time, as the robot: a restarted node's start-up and discovery
+take wall time, which a lockstep sim running ahead while the node is missing (three times
+real time, with one node fewer to wait for) multiplies in sim time."""
 RESTART_MARGIN = 0.01
 """A restarted node's first message is stamped at least this after the restart [s] (the
 stopped process's last ones, still queued, are not)."""
@@ -89,6 +94,8 @@ class SoakWatch:
     fallen: bool = False
     speeds: deque[tuple[float, float]] = field(default_factory=deque)
     fault_ends: dict[str, float] = field(default_factory=dict)
+    hold_ends: dict[str, float] = field(default_factory=dict)
+    """When the command held around each fault ends: the watch ends with it [s]."""
     last_slow: dict[str, float] = field(default_factory=dict)
     restarted_at: dict[str, float] = field(default_factory=dict)
 
@@ -131,7 +138,8 @@ class SoakWatch:
             self.speeds.popleft()
         mean = sum(v for _, v in self.speeds) / len(self.speeds)
         for name, end in self.fault_ends.items():
-            if end <= stamp <= end + HOLD_AFTER and mean < 0.5 * HOLD.forward:
+            if end <= stamp <= self.hold_ends.get(name, end + HOLD_AFTER) \
+                    and mean < 0.5 * HOLD.forward:
                 self.last_slow[name] = stamp
 
     def not_walking(self, name: str) -> float | None:
@@ -170,10 +178,12 @@ class PhysicsSoak:
     :param seed: the schedule's seed.
     :param env: the processes' environment (their ROS domain).
     :param outage: how long the planner is stopped [s of sim time].
+    :param real_time_factor: mujoco_sim's pace, at most this multiple of real time (0: as
+        fast as the nodes keep up).
     """
 
     def __init__(self, duration: float, seed: int, env: dict[str, str],
-                 outage: float = 1.0) -> None:
+                 outage: float = 1.0, real_time_factor: float = REAL_TIME_FACTOR) -> None:
         self.duration = duration
         self.env = env
         self.outage = outage
@@ -184,7 +194,8 @@ class PhysicsSoak:
         self._joints = (*LEFT_LEG, *RIGHT_LEG)
         self._lower, self._upper, _ = model.joint_limits(self._joints)
         self.watch = SoakWatch()
-        self.commands = node_commands(SimConfig(seed=seed))
+        self.commands = node_commands(
+            SimConfig(seed=seed), {'mujoco_sim': [f'real_time_factor:={real_time_factor}']})
         self.processes: dict[str, subprocess.Popen[bytes]] = {}
 
     def start(self) -> None:
@@ -257,13 +268,15 @@ class PhysicsSoak:
                 f'{planner.get("pushes_detected", "-"):>6s} {legs.get("state", "-"):>14s}')
 
 
-def run(duration: float, report: float, seed: int = 0) -> bool:
+def run(duration: float, report: float, seed: int = 0,
+        real_time_factor: float = REAL_TIME_FACTOR) -> bool:
     """
     Run the physics soak and print a row per report window.
 
     :param duration: sim time [s].
     :param report: sim time between rows [s].
     :param seed: the schedule's seed.
+    :param real_time_factor: mujoco_sim's pace (see :data:`REAL_TIME_FACTOR`).
     :return: True when nothing fell, no command was unsafe and the robot walked again
         within 1 s after every fault.
     """
@@ -271,7 +284,7 @@ def run(duration: float, report: float, seed: int = 0) -> bool:
     env = dict(os.environ, ROS_HOME=home, ROS_LOG_DIR=os.path.join(home, 'log'),
                ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
                ROS_DOMAIN_ID=os.environ.get('ROS_DOMAIN_ID', str(os.getpid() % 90 + 5)))
-    soak = PhysicsSoak(duration, seed, env)
+    soak = PhysicsSoak(duration, seed, env, real_time_factor=real_time_factor)
     soak.start()
     context = Context()
     rclpy.init(context=context, domain_id=int(env['ROS_DOMAIN_ID']))
@@ -316,7 +329,9 @@ def run(duration: float, report: float, seed: int = 0) -> bool:
                 soak.watch.fault_ends['plan outage'] = now
                 stopped_until = None
             if pending and now >= pending[0][1]:
-                name, _at = pending.pop(0)
+                name, at = pending.pop(0)
+                # (the command after the hold is the schedule's: no longer the fault's)
+                soak.watch.hold_ends[name] = at + HOLD_AFTER
                 if name == 'plan outage':
                     soak.processes['walk_planner'].send_signal(signal.SIGSTOP)
                     stopped_until = now + soak.outage
@@ -363,9 +378,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--duration', type=float, default=3600.0, help='sim time [s]')
     parser.add_argument('--report', type=float, default=300.0, help='sim time per row [s]')
     parser.add_argument('--seed', type=int, default=0)
+    parser.add_argument('--real-time-factor', type=float, default=REAL_TIME_FACTOR,
+                        help='mujoco_sim at most this multiple of real time (0: no cap)')
     args = parser.parse_args(argv)
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    return 0 if run(args.duration, args.report, args.seed) else 1
+    return 0 if run(args.duration, args.report, args.seed, args.real_time_factor) else 1
 
 
 if __name__ == '__main__':
