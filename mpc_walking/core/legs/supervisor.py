@@ -41,6 +41,8 @@ from numpy.typing import NDArray
 FloatArray = NDArray[np.float64]
 MAX_PENDING = 4
 """Plans kept between two ticks (more only arrive when the servo loop stalls)."""
+TOUCHDOWN_TOLERANCE = 1e-6
+"""Two steps in the air landing this close together are one (the sampler's test) [s]."""
 COMMAND_RATE_FACTOR = 2.0
 """With the servo compensation, a command moves at most this many joint speed limits."""
 SILENT_PLANNER = 0.3
@@ -155,6 +157,15 @@ class ServoCommand:
 def _smoothstep(x: float) -> float:
     x = min(max(x, 0.0), 1.0)
     return x * x * (3.0 - 2.0 * x)
+
+
+def _same_swing(a: WalkTrajectory, b: WalkTrajectory, t: float) -> bool:
+    """Return True when both have both feet down at t, or the same foot in the air."""
+    swing_a, swing_b = a.swing_at(t), b.swing_at(t)
+    if swing_a is None or swing_b is None:
+        return swing_a is swing_b
+    return (swing_a.side is swing_b.side
+            and abs(swing_a.touchdown - swing_b.touchdown) <= TOUCHDOWN_TOLERANCE)
 
 
 class LegSupervisor:
@@ -441,9 +452,10 @@ class LegSupervisor:
     def _decide(self, plan: WalkTrajectory, now: float) -> PlanDecision:
         """Accept a plan that continues the tracked one, or that starts from the stance."""
         if self._closing is not None:
-            # A planner that took over the closing step walks on from it: both feet down in
-            # both, the CoM where the closing step has it.
-            if (self._closing.swing_at(now) is None and plan.swing_at(now) is None
+            # A planner that took over the closing step walks on from it: the same feet on
+            # the ground and in the air (its step may land elsewhere), the CoM where the
+            # closing step has it.
+            if (_same_swing(self._closing, plan, now)
                     and continues(self._closing, plan, now, POSITION_TOLERANCE)):
                 self._closing = None
                 self.sampler.set_trajectory(plan, now)
