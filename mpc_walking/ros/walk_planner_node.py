@@ -365,7 +365,14 @@ class WalkPlannerNode(ManagedNode):
             # At once, not at the next cmd_vel: the reference ramps down to zero.
             self._filter.receive(VelocityCommand(), now)
         self._gate_changed = False
-        reference = self._reference = self._filter.update(now, dt)
+        if not missed:
+            reference = self._reference = self._filter.update(now, dt)
+        else:
+            # After a stall the commands sent meanwhile still wait in this node's queue: the
+            # missed cycles and this one follow the reference from before it (as the plan
+            # the legs tracked did), not a command timeout that the stall itself made (it
+            # stopped a walk after a 1 s outage: docs/faults.md).
+            reference = self._reference
         followed, self._followed = self._followed, None
         resumed_at = None if followed is None else self._take_over(followed, now, reference)
         if resumed_at is not None:
