@@ -59,8 +59,6 @@ _DECISION_WARNINGS = {
                                 '(mid-stride) not entered; waiting for the planner to stand',
     PlanDecision.CLOSING_STANCE: 'closing the stance after the plans stopped: plans wait',
 }
-_FOLLOWING_ANOTHER = (PlanDecision.NOT_CONTINUOUS, PlanDecision.CLOSING_STANCE)
-"""Refusals made while the legs follow a trajectory of their own, which they publish."""
 
 
 def _in_order(names: Any, values: Any, order: tuple[str, ...]
@@ -139,8 +137,9 @@ class LegIkNode(ManagedNode):
         # stance, it starts over from one (after a plan outage, or this node restarted).
         self._plans_pub = self.create_publisher(String, 'walk/plan_decision', qos.STATE)
         self._decision_sent: PlanDecision | None = None
-        # With a refusal, the trajectory the legs follow instead (the last plan of a planner
-        # that went silent, the closing step): the planner plans its continuation.
+        # With a plan refused as not continuous, the plan the legs follow instead (the last
+        # one of a planner that went silent, a restarted one's predecessor): the planner
+        # plans its continuation.
         self._followed_com_pub = self.create_publisher(
             MultiDOFJointTrajectory, 'walk/legs/com_trajectory', qos.PLAN)
         self._followed_footsteps_pub = self.create_publisher(
@@ -272,7 +271,7 @@ class LegIkNode(ManagedNode):
             if decision is not None and decision is not self._decision_sent:
                 self._decision_sent = decision
                 self._plans_pub.publish(String(data=decision.value))
-            if decision in _FOLLOWING_ANOTHER:
+            if decision is PlanDecision.NOT_CONTINUOUS:
                 self._publish_followed()
         self._publish(command.positions, command.velocities)
 
@@ -315,8 +314,8 @@ class LegIkNode(ManagedNode):
             message, values))
 
     def _publish_followed(self) -> None:
-        """Publish the trajectory the legs follow, on ROS time (walk/legs/*)."""
-        followed = self.supervisor.followed
+        """Publish the plan the legs follow, on ROS time (walk/legs/*)."""
+        followed = self.supervisor.tracked_plan
         if followed is None:
             return
         trajectory = followed.shifted(-self._time.timeline.offset)

@@ -42,13 +42,9 @@ def test_walking_resumes_after_a_plan_outage_longer_than_the_timeout():
         assert graph.leg_ik.supervisor.state is not ServoState.TRACKING
         graph.ros.executor.add_node(graph.planner)
         assert _resumed(graph)
-        # Refused while leg_ik closed its stance, the planner took over its closing step
-        # (both feet down) and walked on from it: no start over from standing.
-        assert graph.planner.counters.takeovers >= 1
-        assert graph.planner.counters.restands == 0
-        decisions = graph.leg_ik.supervisor.decisions
-        refused = decisions[PlanDecision.CLOSING_STANCE] + decisions[PlanDecision.NOT_CONTINUOUS]
-        assert 1 <= refused <= 3   # refused until the planner heard it, not for ever
+        assert graph.planner.counters.restands == 1
+        refused = graph.leg_ik.supervisor.decisions[PlanDecision.NOT_AT_STANCE]
+        assert 1 <= refused <= 2   # refused until the planner heard it, not for ever
         assert graph.non_finite == graph.out_of_limits == 0
     finally:
         graph.close()
@@ -79,5 +75,29 @@ def test_after_the_clock_jumps_back_every_plan_continues_the_tracked_one():
         decisions = graph.leg_ik.supervisor.decisions
         assert decisions[PlanDecision.ACCEPTED] > 150
         assert sum(decisions.values()) == decisions[PlanDecision.ACCEPTED]
+    finally:
+        graph.close()
+
+
+def test_a_restarted_planner_takes_over_the_plan_the_legs_are_in():
+    graph = Graph(history=False)
+    try:
+        graph.run(3.0)
+        graph.run(5.0, twist(0.1))
+        graph.stop_planner(graph.planner)   # killed: leg_ik tracks its last plan meanwhile
+        graph.run(0.5, twist(0.1))
+        graph.planner = graph.start_planner()
+        states = set()
+        for _ in range(20):
+            graph.run(0.1, twist(0.1))
+            states.add(graph.leg_ik.supervisor.state)
+        # Its first plan refused as not continuous, it planned on from the one the legs
+        # tracked: they never stopped following plans.
+        assert graph.planner.counters.takeovers == 1
+        assert graph.planner.counters.restands == 0
+        assert states == {ServoState.TRACKING}
+        assert graph.leg_ik.supervisor.decisions[PlanDecision.NOT_CONTINUOUS] == 1
+        assert _resumed(graph, 2.0)
+        assert graph.non_finite == graph.out_of_limits == 0
     finally:
         graph.close()

@@ -87,20 +87,18 @@ def same_feet(a: tuple[Footstep, Footstep], b: tuple[Footstep, Footstep]) -> boo
                for p, q in zip(a, b))
 
 
-def continues(tracked: WalkTrajectory, plan: WalkTrajectory, t: float,
-              com_tolerance: float = COM_CONTINUITY) -> bool:
+def continues(tracked: WalkTrajectory, plan: WalkTrajectory, t: float) -> bool:
     """
     Return True when ``plan`` has the feet on the ground and the CoM where ``tracked`` has.
 
     :param tracked: the trajectory being followed.
     :param plan: the new one.
     :param t: time [s].
-    :param com_tolerance: how far the CoMs may be apart [m].
     :return: whether it continues the tracked one.
     """
     com_offset = plan.com(t)[0][:2] - tracked.com(t)[0][:2]
     return (same_feet(tracked.feet_on_ground(t), plan.feet_on_ground(t))
-            and bool(np.hypot(*com_offset) <= com_tolerance))
+            and bool(np.hypot(*com_offset) <= COM_CONTINUITY))
 
 
 def starts_from_stance(plan: WalkTrajectory, t: float, stance: BodyTargets) -> bool:

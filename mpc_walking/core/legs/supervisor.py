@@ -28,7 +28,6 @@ from mpc_walking.core.legs.stance import (
     continues,
     matches_measured,
     MeasuredLegs,
-    POSITION_TOLERANCE,
     starts_from_stance,
 )
 from mpc_walking.core.legs.whole_body import PoseCommand
@@ -41,14 +40,13 @@ from numpy.typing import NDArray
 FloatArray = NDArray[np.float64]
 MAX_PENDING = 4
 """Plans kept between two ticks (more only arrive when the servo loop stalls)."""
-TOUCHDOWN_TOLERANCE = 1e-6
-"""Two steps in the air landing this close together are one (the sampler's test) [s]."""
 COMMAND_RATE_FACTOR = 2.0
 """With the servo compensation, a command moves at most this many joint speed limits."""
 SILENT_PLANNER = 0.3
-"""A tracked plan not renewed for this long while plans that do not continue it arrive:
-its planner is gone (a planner sends one every 0.1 s), and another speaks, a restarted one.
-The tracked plan is then over, as after ``plan_timeout``: the step ends, the stance closes
+"""A tracked plan not renewed for this long, while for as long only plans that do not
+continue it arrive: its planner is gone (a planner sends one every 0.1 s) and another speaks
+that did not take it over (a restarted planner plans on from it at its first refusal). The
+tracked plan is then over, as after ``plan_timeout``: the step ends, the stance closes
 [s]."""
 
 
@@ -159,15 +157,6 @@ def _smoothstep(x: float) -> float:
     return x * x * (3.0 - 2.0 * x)
 
 
-def _same_swing(a: WalkTrajectory, b: WalkTrajectory, t: float) -> bool:
-    """Return True when both have both feet down at t, or the same foot in the air."""
-    swing_a, swing_b = a.swing_at(t), b.swing_at(t)
-    if swing_a is None or swing_b is None:
-        return swing_a is swing_b
-    return (swing_a.side is swing_b.side
-            and abs(swing_a.touchdown - swing_b.touchdown) <= TOUCHDOWN_TOLERANCE)
-
-
 class LegSupervisor:
     """
     Decide every tick's joint command.
@@ -203,6 +192,8 @@ class LegSupervisor:
         self._may_take_over = measure_legs is not None
         """Until the start-up ramp ends or a plan is decided: a plan may be taken over."""
         self._takeover_checked: WalkTrajectory | None = None
+        self._refused_since: float | None = None
+        """The first of the plans refused as not continuous since the last one accepted."""
         self._pending: list[WalkTrajectory] = []
         self._received_at: float | None = None
         self._started_at: float | None = None
@@ -234,13 +225,15 @@ class LegSupervisor:
         return self._stopped
 
     @property
-    def followed(self) -> WalkTrajectory | None:
+    def tracked_plan(self) -> WalkTrajectory | None:
         """
-        Return the trajectory the legs follow: the tracked plan or the closing step.
+        Return the plan the legs follow (tracking it or finishing its step), or None.
 
-        None while standing (or ramping) with no trajectory. A planner whose plans are
-        refused takes it over, to plan its continuation.
+        None while closing the stance (the legs' own step), standing or ramping. A planner
+        whose plans are refused as not continuous takes it over, to plan its continuation.
         """
+        if self._closing is not None or self._received_at is None:
+            return None
         return self.sampler.trajectory
 
     def is_stepping(self, now: float) -> bool:
@@ -452,20 +445,16 @@ class LegSupervisor:
     def _decide(self, plan: WalkTrajectory, now: float) -> PlanDecision:
         """Accept a plan that continues the tracked one, or that starts from the stance."""
         if self._closing is not None:
-            # A planner that took over the closing step walks on from it: the same feet on
-            # the ground and in the air (its step may land elsewhere), the CoM where the
-            # closing step has it.
-            if (_same_swing(self._closing, plan, now)
-                    and continues(self._closing, plan, now, POSITION_TOLERANCE)):
-                self._closing = None
-                self.sampler.set_trajectory(plan, now)
-                self._received_at = now
-                return PlanDecision.ACCEPTED
+            # Not even a plan that takes the closing step over: started from its moving CoM
+            # (a weight shift against it) the robot fell in the physics soak (docs/faults.md).
             return PlanDecision.CLOSING_STANCE
         tracked = self.sampler.trajectory
         if self._received_at is not None and tracked is not None:
             if not continues(tracked, plan, now):
-                if now - self._received_at > SILENT_PLANNER:
+                if self._refused_since is None:
+                    self._refused_since = now
+                if (now - self._received_at > SILENT_PLANNER
+                        and now - self._refused_since >= SILENT_PLANNER):
                     self._received_at = min(self._received_at,
                                             now - self.config.plan_timeout)
                 return PlanDecision.NOT_CONTINUOUS
@@ -478,4 +467,5 @@ class LegSupervisor:
             self._solve_pose.restart()
             self.sampler.set_trajectory(plan, now)
         self._received_at = now
+        self._refused_since = None
         return PlanDecision.ACCEPTED

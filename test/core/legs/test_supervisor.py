@@ -290,40 +290,27 @@ def test_a_leg_ik_started_elsewhere_ramps_to_standing_and_refuses_the_mid_stride
     assert restarted.decisions[PlanDecision.NOT_AT_STANCE] == 1
 
 
-def _closing(seconds_in):
-    """Return a supervisor closing its stance ``seconds_in`` after it began, and the time."""
+def test_closing_its_stance_leg_ik_refuses_even_a_plan_that_takes_its_step_over():
+    # Started from the closing step's moving CoM, a planner's weight shift fell in the
+    # physics soak: the closing ends standing, and the planner starts from there.
     supervisor = _supervisor(startup_wait=0.0, startup_ramp_time=0.0, plan_timeout=0.2)
     config = MpcConfig()
     planner = WalkPlanner(config, *standing_feet(config))
     for plan in [planner.step(WALK) for _ in range(12)]:
         supervisor.receive(plan.trajectory)
         _run(supervisor, plan.time, 0.1)
+    assert supervisor.tracked_plan is plan.trajectory
     now = plan.time + 0.1
     while supervisor.state is not ServoState.RETURNING:
         supervisor.tick(now, None)
         now += PERIOD
-    began = supervisor.followed.start
-    _run(supervisor, now, began + seconds_in - now)
-    return supervisor, began + seconds_in
-
-
-@pytest.mark.parametrize('seconds_in, taken', [
-    (0.3, True),    # the CoM moving over the foot that stays, both feet down
-    (0.9, False),   # the foot in the air longer than the planner's swing: not yet
-    (1.15, True),   # the rest of that swing: a step of the planner's
-    (1.7, True),    # both feet down again
-])
-def test_a_planner_takes_over_the_closing_step_where_its_gait_can(seconds_in, taken):
-    supervisor, now = _closing(seconds_in)
-    closing = supervisor.followed
-    config = MpcConfig()
-    planner = WalkPlanner(config, *standing_feet(config))
-    period = config.sample_period
-    (step,) = closing.steps
-    at = step.touchdown - np.ceil((step.touchdown - now) / period - 1e-6) * period
-    assert planner.take_over(closing, at, WALK) is taken
-    if not taken:
-        return
-    supervisor.receive(planner.step(WALK).trajectory)
-    assert supervisor.tick(now, None).state is ServoState.TRACKING
-    assert supervisor.plan_decision is PlanDecision.ACCEPTED
+    assert supervisor.tracked_plan is None
+    closing = supervisor.sampler.trajectory
+    _run(supervisor, now, 0.3)
+    now += 0.3
+    restarted = WalkPlanner(config, *standing_feet(config))
+    at = config.sample_period * np.floor(now / config.sample_period)
+    assert restarted.take_over(closing, at, WALK)   # (both feet down: it could)
+    supervisor.receive(restarted.step(WALK).trajectory)
+    assert supervisor.tick(now, None).state is ServoState.RETURNING
+    assert supervisor.plan_decision is PlanDecision.CLOSING_STANCE
