@@ -15,6 +15,7 @@ from __future__ import annotations
 from dataclasses import replace
 import math
 
+from mpc_walking.core.geometry import mean_yaw, wrap_angle
 from mpc_walking.core.planning.config import MpcConfig
 from mpc_walking.core.planning.planner_state import frozen_array, PlannerState, standing_state
 from mpc_walking.core.trajectory import WalkTrajectory
@@ -23,14 +24,6 @@ import numpy as np
 
 GRID_TOLERANCE = 1e-3
 """A touchdown this close to a sample instant is on the planner's grid [s]."""
-
-
-def _mean_yaw(a: float, b: float) -> float:
-    return math.atan2(math.sin(a) + math.sin(b), math.cos(a) + math.cos(b))
-
-
-def _wrapped(angle: float) -> float:
-    return math.remainder(angle, 2.0 * math.pi)
 
 
 def resumed_state(trajectory: WalkTrajectory, at: float, config: MpcConfig,
@@ -89,15 +82,15 @@ def resumed_state(trajectory: WalkTrajectory, at: float, config: MpcConfig,
         support, swing = feet[step.side], feet[step.side.other]
         lift_off = swing
         # The heading integrates the command from the standing one.
-        heading = _mean_yaw(left.yaw, right.yaw) + command.yaw_rate * into_step * period
+        heading = mean_yaw(left.yaw, right.yaw) + command.yaw_rate * into_step * period
     else:
         support, lift_off = feet[step.side.other], feet[step.side]
         # The heading turns evenly over the step to the yaw of the footstep it ends on.
-        heading = support.yaw + share * _wrapped(step.target.yaw - support.yaw)
+        heading = support.yaw + share * wrap_angle(step.target.yaw - support.yaw)
         # The planner's swing foot moves evenly from its lift-off towards the footstep.
         swing = Footstep(lift_off.x + share * (step.target.x - lift_off.x),
                          lift_off.y + share * (step.target.y - lift_off.y),
-                         lift_off.yaw + share * _wrapped(step.target.yaw - lift_off.yaw),
+                         lift_off.yaw + share * wrap_angle(step.target.yaw - lift_off.yaw),
                          step.side)
     return PlannerState(
         com=com, time=at, mode=mode, samples_into_step=into_step, idle_samples=0,
