@@ -111,10 +111,9 @@ class WalkPlanner:
         """
         Plan on from the trajectory the legs follow, at one of its sample instants.
 
-        For legs that refuse this planner's plans because they follow another trajectory
-        (a restarted planner's predecessor's last plan, the closing step they took when the
-        plans stopped): the next plan starts where that one has the robot at ``at``, so it
-        continues it (:mod:`.resumed_state`).
+        For legs that refuse this planner's plans because they track another one (a
+        restarted planner's predecessor's last plan): the next plan starts where that one
+        has the robot at ``at``, so it continues it (:mod:`.resumed_state`).
 
         :param trajectory: the legs' trajectory, on this planner's timeline.
         :param at: the instant to plan from next [s].

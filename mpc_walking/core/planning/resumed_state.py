@@ -2,12 +2,13 @@
 The planner state that continues a trajectory the legs are following.
 
 A planner that starts while the legs walk on another planner's last plan (it was
-restarted), or whose plans the legs refuse (they closed their stance with a step of their
-own), plans from what the legs do: the CoM where that trajectory has it, the feet on the
-ground it has, and the step in progress at its phase, so that the legs take its next plan as
-the continuation of the one they track. Where the planner's gait cannot represent the
-trajectory at that instant (a foot in the air longer than the planner's swing, a touchdown
-off the sample grid), there is no such state and the caller waits for a better instant.
+restarted), and whose plans the legs therefore refuse, plans from what the legs do: the CoM
+where that trajectory has it, the feet on the ground it has, and the step in progress at
+its phase, so that the legs take its next plan as the continuation of the one they track.
+Where the planner's gait cannot represent the trajectory at that instant (a foot in the air
+longer than the planner's swing, a touchdown off the sample grid), there is no such state
+and the caller waits for a better instant. (The legs' own closing step is representable in
+its double-support phases, but leg_ik does not hand it over: docs/faults.md.)
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ def resumed_state(trajectory: WalkTrajectory, at: float, config: MpcConfig,
     """
     Return the planner's state at ``at`` on the trajectory, or None where it has none.
 
-    :param trajectory: the trajectory the legs follow (a plan, or the legs' closing step).
+    :param trajectory: the trajectory the legs follow (a plan).
     :param at: the sample instant to plan from, within the trajectory [s].
     :param config: the planner's configuration (its step timing).
     :param history_length: how many past CoM positions the mean-velocity window keeps.
