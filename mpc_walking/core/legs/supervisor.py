@@ -4,11 +4,13 @@ The servo-side supervisor: what leg_ik commands in every state, at every tick.
 States: waiting for the first joint state; ramping from the measured joints to the standing
 pose; standing before any trajectory; tracking the latest trajectory; finishing the current
 step after the trajectories stopped; returning to the standing pose with a closing step of
-its own (no foot slides). A plan is taken when it continues the tracked one or, standing,
-when it starts from the stance (:mod:`~mpc_walking.core.legs.stance`). Each tick yields one
-command through the joint limiter, so whatever the state, the command is finite, within the
-joint limits and one period's worth of motion from the last one. Pure: the leg_ik node feeds
-it the time, the measured joints and the trajectories it receives.
+its own (no foot slides). A plan is taken when it continues the tracked one, standing when
+it starts from the stance, and during the start-up ramp when it has the robot where the
+measured joints are (a leg_ik restarted mid-walk; :mod:`~mpc_walking.core.legs.stance`).
+Each tick yields one command through the joint limiter, so whatever the state, the command
+is finite, within the joint limits and one period's worth of motion from the last one.
+Pure: the leg_ik node feeds it the time, the measured joints and the trajectories it
+receives.
 """
 
 from __future__ import annotations
