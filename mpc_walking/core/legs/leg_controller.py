@@ -120,10 +120,8 @@ def build_leg_supervisor(model: RobotModel, config: LegControllerConfig) -> LegS
     pose = BalancedPose(plan, balanced, balance, ground, estimator, config.supervisor.period,
                         com_gain=config.com_gain, com_filter_time=config.com_filter_time,
                         heading_gain=config.heading_gain)
-    joint_order = tuple(config.joint_order)
-
     def measure_legs(joints: FloatArray) -> MeasuredLegs:
-        return MeasuredLegs(*model.body_in_base(joint_order, joints))
+        return MeasuredLegs(*model.body_in_base(config.joint_order, joints))
 
     return LegSupervisor(config.supervisor, TrajectorySampler(config.sampler), pose, standing,
                          stance, JointLimiter(plan.lower, plan.upper, plan.velocity),

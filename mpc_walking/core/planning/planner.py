@@ -88,8 +88,12 @@ class WalkPlanner:
     def _stand_on(self, left_foot: Footstep, right_foot: Footstep, at: float,
                   steps_taken: int) -> None:
         """Set the state: standing at rest over these feet at this time."""
-        self._state = standing_state(left_foot, right_foot, at, self._gait.history_length,
-                                     steps_taken)
+        self._start_from(standing_state(left_foot, right_foot, at, self._gait.history_length,
+                                        steps_taken))
+
+    def _start_from(self, state: PlannerState) -> None:
+        """Plan from this state next, nothing of the previous plans carried over."""
+        self._state = state
         self._recovery.reset()
         self._timing = ReplanTiming(self.config.sample_period)
         self._uncorrected: FloatArray | None = None
@@ -121,13 +125,10 @@ class WalkPlanner:
         :return: False (nothing changed) where the gait cannot continue the trajectory.
         """
         state = resumed_state(trajectory, at, self.config, self._gait.history_length,
-                              command or VelocityCommand(), self._state.steps_taken)
+                              command, self._state.steps_taken)
         if state is None:
             return False
-        self._state = state
-        self._recovery.reset()
-        self._timing = ReplanTiming(self.config.sample_period)
-        self._uncorrected = None
+        self._start_from(state)
         return True
 
     def reconfigure(self, config: MpcConfig) -> None:

@@ -92,8 +92,7 @@ class RobotModel:
         :param values: their positions [rad].
         :return: side -> (position [m], rotation).
         """
-        q = self.set_joint_positions(self.neutral, names, values)
-        return self.sole_poses(self.configuration(np.zeros(3), np.eye(3), {}, q))
+        return self.sole_poses(self._base_configuration(names, values))
 
     def body_in_base(self, names: tuple[str, ...], values: FloatArray
                      ) -> tuple[dict[Side, tuple[FloatArray, FloatArray]], FloatArray]:
@@ -104,9 +103,13 @@ class RobotModel:
         :param values: their positions [rad].
         :return: side -> (sole position [m], rotation), and the CoM ``[x, y, z]`` [m].
         """
-        q = self.configuration(np.zeros(3), np.eye(3), {},
-                               self.set_joint_positions(self.neutral, names, values))
+        q = self._base_configuration(names, values)
         return self.sole_poses(q), self.com(q)
+
+    def _base_configuration(self, names: tuple[str, ...], values: FloatArray) -> FloatArray:
+        """Return the configuration with these joints, the root link at the origin."""
+        return self.configuration(np.zeros(3), np.eye(3), {},
+                                  self.set_joint_positions(self.neutral, names, values))
 
     @property
     def total_mass(self) -> float:
