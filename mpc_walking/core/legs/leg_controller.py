@@ -120,6 +120,7 @@ def build_leg_supervisor(model: RobotModel, config: LegControllerConfig) -> LegS
     pose = BalancedPose(plan, balanced, balance, ground, estimator, config.supervisor.period,
                         com_gain=config.com_gain, com_filter_time=config.com_filter_time,
                         heading_gain=config.heading_gain)
+
     def measure_legs(joints: FloatArray) -> MeasuredLegs:
         return MeasuredLegs(*model.body_in_base(config.joint_order, joints))
 
