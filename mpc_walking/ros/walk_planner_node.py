@@ -141,6 +141,8 @@ class WalkPlannerNode(ManagedNode):
         self.create_subscription(String, 'walk/plan_decision', self._on_plan_decision,
                                  qos.STATE)
         self._legs_refuse = False
+        self._legs_closing = False
+        self._closing_restands = 0
         # What the legs follow when they refuse the plans: planned on from (take_over).
         self.create_subscription(MultiDOFJointTrajectory, 'walk/legs/com_trajectory',
                                  self._on_followed_com, qos.PLAN, raw=True)
@@ -250,8 +252,13 @@ class WalkPlannerNode(ManagedNode):
                                    np.array([w.x, w.y, w.z]))
 
     def _on_plan_decision(self, msg: String) -> None:
-        # leg_ik stands and takes only a plan that starts from its stance.
+        # leg_ik stands and takes only a plan that starts from its stance; or it closes its
+        # stance (sent once, latched: it lasts until the next decision).
         self._legs_refuse = msg.data == PlanDecision.NOT_AT_STANCE.value
+        closing = msg.data == PlanDecision.CLOSING_STANCE.value
+        if closing and not self._legs_closing:
+            self._closing_restands = 0
+        self._legs_closing = closing
 
     def _on_followed_com(self, data: bytes) -> None:
         self._receive_followed(
@@ -381,7 +388,19 @@ class WalkPlannerNode(ManagedNode):
             # The process stalled: the legs kept tracking the last plan, which walked on.
             self.counters.fallback_plans += self.planner.catch_up(reference, missed)
             self.counters.caught_up_samples += missed
-        if self._legs_refuse:
+        if self._legs_closing and self.planner.state.mode is not GaitMode.STANDING:
+            # The legs close their stance (the plans stopped for longer than their
+            # plan_timeout: a restarted planner's came late) and will take only a plan that
+            # starts from it: each plan starts over from the stance, so that the first one
+            # after the closing step is taken (a plan walked on from the first refused one
+            # was refused again at the stance: 0.3-0.5 s more standing; docs/faults.md).
+            self.planner.stand_again()
+            if not self._closing_restands:
+                self.counters.restands += 1
+                self.get_logger().info('leg_ik closes its stance: planning from a stance '
+                                       'until it takes a plan')
+            self._closing_restands += 1
+        elif self._legs_refuse:
             self._legs_refuse = False
             if self.planner.state.mode is not GaitMode.STANDING:
                 # The legs closed their stance (a plan outage, leg_ik restarted) and take

@@ -43,8 +43,11 @@ def test_walking_resumes_after_a_plan_outage_longer_than_the_timeout():
         graph.ros.executor.add_node(graph.planner)
         assert _resumed(graph)
         assert graph.planner.counters.restands == 1
-        refused = graph.leg_ik.supervisor.decisions[PlanDecision.NOT_AT_STANCE]
-        assert 1 <= refused <= 2   # refused until the planner heard it, not for ever
+        decisions = graph.leg_ik.supervisor.decisions
+        # Refused while the legs closed their stance, not at the stance after it: the
+        # planner started over from it when it heard of the closing.
+        assert 1 <= decisions[PlanDecision.CLOSING_STANCE] <= 25
+        assert decisions[PlanDecision.NOT_AT_STANCE] == 0
         assert graph.non_finite == graph.out_of_limits == 0
     finally:
         graph.close()
@@ -97,6 +100,34 @@ def test_a_restarted_planner_takes_over_the_plan_the_legs_are_in():
         assert graph.planner.counters.restands == 0
         assert states == {ServoState.TRACKING}
         assert graph.leg_ik.supervisor.decisions[PlanDecision.NOT_CONTINUOUS] == 1
+        assert _resumed(graph, 2.0)
+        assert graph.non_finite == graph.out_of_limits == 0
+    finally:
+        graph.close()
+
+
+def test_a_planner_restarted_while_the_legs_close_their_stance_is_taken_after_it():
+    graph = Graph(history=False)
+    try:
+        graph.run(3.0)
+        graph.run(5.0, twist(0.1))
+        graph.stop_planner(graph.planner)
+        graph.run(2.5, twist(0.1))   # past plan_timeout (1.5 s) and the step in the air
+        assert graph.leg_ik.supervisor.state is ServoState.RETURNING
+        graph.planner = graph.start_planner()
+        returning = 0.0
+        while graph.leg_ik.supervisor.state is ServoState.RETURNING:
+            graph.run(0.1, twist(0.1))
+            returning += 0.1
+            assert returning < 3.0
+        graph.run(0.3, twist(0.1))
+        # Its plans started over from the stance while refused: the first one after the
+        # closing step was taken, none refused at the stance.
+        decisions = graph.leg_ik.supervisor.decisions
+        assert decisions[PlanDecision.CLOSING_STANCE] >= 1
+        assert decisions[PlanDecision.NOT_AT_STANCE] == 0
+        assert graph.leg_ik.supervisor.state is ServoState.TRACKING
+        assert graph.planner.counters.restands == 1
         assert _resumed(graph, 2.0)
         assert graph.non_finite == graph.out_of_limits == 0
     finally:
