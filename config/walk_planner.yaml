@@ -48,7 +48,7 @@ walk_planner:
     push_threshold: 0.0
     push_gain: 0.0
     feedback_bias_time: 0.3
-    innovation_bound: 0.005
+    innovation_bound: 0.003
     replan_rate: 0.0
     measurement_timeout: 0.2
     publish_markers: true

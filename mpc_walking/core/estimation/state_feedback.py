@@ -97,7 +97,11 @@ class StateFeedbackConfig:
         2026-12-24 the randomized robots need it too: 2 falls in the first 40 draws (30 s)
         with the gate, 14 without (``docs/robustness.md``).
     :param innovation_bound: the largest capture-point innovation blended in (0: no bound)
-        [m].
+        [m]. 3 mm: with 5 mm the kinematic soak with leg_ik's servo compensation still had
+        2 plans of 600 s from a reduced correction on one seed of three (the lead, which
+        changes with the pose within a step, left at the bound in one direction cycle
+        after cycle); with 3 mm none on four seeds, and the randomized robots no worse
+        (``docs/timing.md``, ``docs/robustness.md``).
     :raises ConfigError: when a gain is outside [0, 1] or the timeout is not positive.
     """
 
@@ -107,7 +111,7 @@ class StateFeedbackConfig:
     push_threshold: float = 0.0
     push_gain: float = 0.0
     bias_time: float = 0.3
-    innovation_bound: float = 0.005
+    innovation_bound: float = 0.003
 
     def __post_init__(self) -> None:
         for name in ('gain', 'velocity_gain', 'push_gain'):
