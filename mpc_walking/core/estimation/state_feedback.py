@@ -101,7 +101,8 @@ class StateFeedbackConfig:
         2 plans of 600 s from a reduced correction on one seed of three (the lead, which
         changes with the pose within a step, left at the bound in one direction cycle
         after cycle); with 3 mm none on four seeds, and the randomized robots no worse
-        (``docs/timing.md``, ``docs/robustness.md``).
+        (``docs/timing.md``, ``docs/robustness.md``). The price: the nominal robot's
+        largest torso tilt in the trial table 1.6 deg, 0.9 with 5 mm (``docs/physics.md``).
     :raises ConfigError: when a gain is outside [0, 1] or the timeout is not positive.
     """
 
